@@ -1,0 +1,147 @@
+//! The block traits of the thesis' control architecture (Fig. 4.6).
+//!
+//! Every trait is small, object-safe (`Box<dyn RedundancyResolver>` works) and writes
+//! into caller-owned, preallocated outputs. Implementations document whether they are
+//! real-time safe (no heap allocation per call after construction).
+
+use crate::state::{ActuatorCommand, ContactState, Measurement, Reference, Split};
+use crate::MmError;
+use nalgebra::{DMatrix, DVector, Isometry3, Vector3, Vector6};
+
+/// Forward kinematics of one end-effector frame E of a model.
+///
+/// Conventions: `q` has length [`nq`](Kinematics::nq), `v` length
+/// [`nv`](Kinematics::nv); outputs are in the world frame W (see [`crate::notation`]).
+pub trait Kinematics {
+    /// Number of position coordinates.
+    fn nq(&self) -> usize;
+    /// Number of velocity coordinates.
+    fn nv(&self) -> usize;
+    /// Pose X_WE of the end-effector in W.
+    fn ee_pose(&mut self, q: &[f64], x_we: &mut Isometry3<f64>) -> Result<(), MmError>;
+    /// Jacobian J_WE (6 × nv): rows 0-2 linear velocity of E's origin, rows 3-5 angular
+    /// velocity, both in W. `j_we` must already be 6 × nv.
+    fn ee_jacobian(&mut self, q: &[f64], j_we: &mut DMatrix<f64>) -> Result<(), MmError>;
+    /// `J̇_WE(q, v) v`: E's classical linear and angular acceleration in W when q̈ = 0.
+    fn ee_jdot_v(&mut self, q: &[f64], v: &[f64], dj_v: &mut Vector6<f64>) -> Result<(), MmError>;
+}
+
+/// Joint-space rigid-body dynamics `M(q) q̈ + C(q, q̇) q̇ + G(q) = τ` (thesis Eq. 2.17
+/// without contact).
+pub trait Dynamics {
+    /// Number of velocity coordinates (size of M).
+    fn nv(&self) -> usize;
+    /// Joint-space mass matrix M(q) (nv × nv, symmetric positive definite).
+    fn mass_matrix(&mut self, q: &[f64], m: &mut DMatrix<f64>) -> Result<(), MmError>;
+    /// Coriolis and centrifugal vector C(q, v) v (nv).
+    fn coriolis(&mut self, q: &[f64], v: &[f64], c: &mut DVector<f64>) -> Result<(), MmError>;
+    /// Gravity vector G(q) (nv).
+    fn gravity(&mut self, q: &[f64], g: &mut DVector<f64>) -> Result<(), MmError>;
+}
+
+/// Splits an end-effector reference between the mobile base and the arm (thesis §4.1).
+pub trait RedundancyResolver {
+    /// Computes the split for the reference at time `t` (s) with control period `dt` (s),
+    /// given the latest measurement.
+    fn resolve(
+        &mut self,
+        t: f64,
+        dt: f64,
+        reference: &Reference,
+        measurement: &Measurement,
+        split: &mut Split,
+    ) -> Result<(), MmError>;
+    /// Forgets all internal state (e.g. the last planned base position).
+    fn reset(&mut self);
+}
+
+/// Decides whether the end-effector is in contact and which force it should exert
+/// (thesis Eq. 4.11).
+pub trait ContactObserver {
+    /// Processes one force sample `f_measured` (f_WE in W, N) taken at time `t` (s).
+    fn observe(
+        &mut self,
+        t: f64,
+        dt: f64,
+        f_measured: &Vector3<f64>,
+        contact: &mut ContactState,
+    ) -> Result<(), MmError>;
+    /// Forgets all internal state (bias estimate, filter, contact flags).
+    fn reset(&mut self);
+}
+
+/// Turns the force error into an end-effector position offset p_f (thesis §4.3).
+pub trait ForceLaw {
+    /// Advances the law by `dt` (s) with desired and measured force (N, in W) and writes
+    /// the position offset `p_f` (m, in W).
+    fn update(
+        &mut self,
+        dt: f64,
+        f_desired: &Vector3<f64>,
+        f_measured: &Vector3<f64>,
+        p_f: &mut Vector3<f64>,
+    ) -> Result<(), MmError>;
+    /// Resets integrators and filters to zero.
+    fn reset(&mut self);
+}
+
+/// Joins the motion task with the force law's offset (thesis Eq. 4.13-4.15).
+pub trait Composer {
+    /// Applied before the redundancy resolution: may move the end-effector reference by
+    /// `p_f` (m, in W) so that the resolver distributes it (thesis §7.1). The parallel
+    /// composition of the thesis leaves the reference unchanged here.
+    fn before_resolution(
+        &mut self,
+        reference: &Reference,
+        p_f: &Vector3<f64>,
+        out: &mut Reference,
+    ) -> Result<(), MmError>;
+    /// Applied after the redundancy resolution: combines the split with `p_f`.
+    fn after_resolution(
+        &mut self,
+        split: &Split,
+        p_f: &Vector3<f64>,
+        out: &mut Split,
+    ) -> Result<(), MmError>;
+}
+
+/// Turns a split (arm and base references) into actuator commands (thesis §4.2, §6).
+pub trait MotionController {
+    /// Computes the command for the split given the latest measurement; `f_contact` is
+    /// the force (N, in W) used for the `Jᵀ f` feed-forward of Eq. (4.2).
+    fn update(
+        &mut self,
+        t: f64,
+        dt: f64,
+        split: &Split,
+        measurement: &Measurement,
+        f_contact: &Vector3<f64>,
+        command: &mut ActuatorCommand,
+    ) -> Result<(), MmError>;
+    /// Forgets internal state (filters, last command).
+    fn reset(&mut self);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    // The traits must be usable as trait objects.
+    #[allow(dead_code)]
+    struct Objects {
+        k: Box<dyn Kinematics>,
+        d: Box<dyn Dynamics>,
+        r: Box<dyn RedundancyResolver>,
+        o: Box<dyn ContactObserver>,
+        f: Box<dyn ForceLaw>,
+        c: Box<dyn Composer>,
+        m: Box<dyn MotionController>,
+    }
+
+    #[test]
+    fn traits_are_object_safe() {
+        // Compiles only if every trait is dyn-compatible.
+        let size = std::mem::size_of::<Objects>();
+        assert_eq!(size, 7 * 2 * std::mem::size_of::<usize>());
+    }
+}

@@ -1,0 +1,1 @@
+//! `mm-dynamics`: see the crate description.

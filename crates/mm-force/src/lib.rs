@@ -1,0 +1,1 @@
+//! `mm-force`: see the crate description.

@@ -1,0 +1,1 @@
+//! `mm-kinematics`: see the crate description.

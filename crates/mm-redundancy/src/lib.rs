@@ -1,0 +1,1 @@
+//! `mm-redundancy`: see the crate description.

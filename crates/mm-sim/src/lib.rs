@@ -1,0 +1,1 @@
+//! `mm-sim`: see the crate description.
