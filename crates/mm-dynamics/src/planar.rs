@@ -1,0 +1,338 @@
+//! The thesis' closed-form dynamics of the planar 3-DoF mobile manipulator (§3.1.2).
+//!
+//! Coordinates `q = [q1, q2, x_b]` (thesis Eq. 3.11): two revolute arm joints (rad) and the
+//! base position along x_W (m). The robot moves in the vertical x-y plane of W, gravity
+//! acts along −y_W with magnitude `g` (default 9.81 m/s²).
+//!
+//! Lagrange's equations (Eq. 3.7, 3.8) with the potential energy Eq. (3.9) and the kinetic
+//! energy Eq. (3.10) give Eq. (3.11):
+//!
+//! ```text
+//! M(q) q̈ + C(q, q̇) q̇ + G(q) = τ − Jᵀ f
+//! ```
+//!
+//! with, writing `a = m1 c1 + m2 l1`, `b = m2 c2`:
+//!
+//! ```text
+//! M11 = I1 + I2 + m1 c1² + m2 (l1² + c2² + 2 l1 c2 cos q2)
+//! M12 = I2 + m2 (c2² + l1 c2 cos q2)          M22 = I2 + m2 c2²
+//! M13 = −a sin q1 − b sin(q1 + q2)            M23 = −b sin(q1 + q2)       M33 = m0 + m1 + m2
+//! C1 = −m2 l1 c2 sin q2 (2 q̇1 q̇2 + q̇2²)      C2 = m2 l1 c2 sin q2 q̇1²
+//! C3 = −a cos q1 q̇1² − b cos(q1 + q2) (q̇1 + q̇2)²
+//! G1 = g (a cos q1 + b cos(q1 + q2))          G2 = g b cos(q1 + q2)       G3 = 0
+//! ```
+//!
+//! **Errata followed** (THESIS-NOTES "Dynamics"): the thesis labels the entry `M32` as
+//! `M_xq1` a second time (it is `M_xq2 = M23`), and prints the COM velocity
+//! `ẏ_m2 = −(l1 cos q1 + c2 cos(q1+q2)) q̇1 − …` with a sign slip; the correct
+//! `ẏ_m2 = +(l1 cos q1 + c2 cos(q1+q2)) q̇1 + c2 cos(q1+q2) q̇2` is what the printed M, C and
+//! G actually follow, and what this module uses.
+//!
+//! The lateral offset `d` and the height `h` of the arm base do not enter M, C or G (they
+//! shift the COMs by constants); `h` enters only the potential energy.
+//!
+//! Real-time safe: yes — every method works on fixed-size 3-vectors and 3×3 matrices.
+#![allow(non_snake_case)]
+
+use mm_core::validate::{check_len, check_non_negative, check_positive, check_vec};
+use mm_core::{Dynamics, MmError};
+use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
+
+/// Standard gravity used by default, m/s².
+pub const STANDARD_GRAVITY: f64 = 9.81;
+
+/// Mass properties and geometry of the planar model (thesis Fig. 3.4).
+///
+/// The thesis gives no numbers; [`PlanarParameters::default`] documents ours.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlanarParameters {
+    /// Length of link 1, m (thesis: l1 = l2 = 3.5, reach 7).
+    pub l1: f64,
+    /// Length of link 2, m (only the potential-energy reference and validation use it).
+    pub l2: f64,
+    /// Height of the arm base above the floor (y_W), m (thesis: h = 0).
+    pub h: f64,
+    /// Mass of the base, kg.
+    pub m0: f64,
+    /// Mass of link 1, kg.
+    pub m1: f64,
+    /// Mass of link 2, kg.
+    pub m2: f64,
+    /// Distance joint 1 → COM of link 1 along the link, m.
+    pub c1: f64,
+    /// Distance joint 2 → COM of link 2 along the link, m.
+    pub c2: f64,
+    /// Moment of inertia of link 1 about its COM, about z_W, kg·m².
+    pub i1: f64,
+    /// Moment of inertia of link 2 about its COM, about z_W, kg·m².
+    pub i2: f64,
+    /// Gravity magnitude along −y_W, m/s² (≥ 0; 0 switches gravity off).
+    pub g: f64,
+}
+
+impl Default for PlanarParameters {
+    /// l1 = l2 = 3.5 m, h = 0, m0 = 10 kg, m1 = m2 = 5 kg, c_i = l_i / 2, I_i = m_i l_i² / 12
+    /// (uniform rods), g = 9.81 m/s².
+    fn default() -> Self {
+        let (l1, l2, m1, m2) = (3.5, 3.5, 5.0, 5.0);
+        Self {
+            l1,
+            l2,
+            h: 0.0,
+            m0: 10.0,
+            m1,
+            m2,
+            c1: l1 / 2.0,
+            c2: l2 / 2.0,
+            i1: m1 * l1 * l1 / 12.0,
+            i2: m2 * l2 * l2 / 12.0,
+            g: STANDARD_GRAVITY,
+        }
+    }
+}
+
+impl PlanarParameters {
+    /// Errors unless lengths and masses are finite and positive, `h` finite, COM distances
+    /// and inertias finite and ≥ 0, and `g` finite and ≥ 0.
+    pub fn validate(&self) -> Result<(), MmError> {
+        check_positive("l1", self.l1)?;
+        check_positive("l2", self.l2)?;
+        if !self.h.is_finite() {
+            return Err(MmError::InvalidParameter {
+                name: "h",
+                value: self.h,
+                reason: "must be finite",
+            });
+        }
+        check_positive("m0", self.m0)?;
+        check_positive("m1", self.m1)?;
+        check_positive("m2", self.m2)?;
+        check_non_negative("c1", self.c1)?;
+        check_non_negative("c2", self.c2)?;
+        check_non_negative("i1", self.i1)?;
+        check_non_negative("i2", self.i2)?;
+        check_non_negative("g", self.g)
+    }
+}
+
+/// The closed-form planar dynamics, Eq. (3.11) with the errata fixed; implements
+/// [`mm_core::Dynamics`] with `nv = 3`, `q = [q1, q2, x_b]`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlanarDynamics {
+    p: PlanarParameters,
+}
+
+impl Default for PlanarDynamics {
+    /// The model with [`PlanarParameters::default`].
+    fn default() -> Self {
+        Self {
+            p: PlanarParameters::default(),
+        }
+    }
+}
+
+impl PlanarDynamics {
+    /// A model with the given parameters.
+    ///
+    /// # Errors
+    /// [`MmError::InvalidParameter`] if [`PlanarParameters::validate`] fails.
+    pub fn new(parameters: PlanarParameters) -> Result<Self, MmError> {
+        parameters.validate()?;
+        Ok(Self { p: parameters })
+    }
+
+    /// The parameters.
+    pub fn parameters(&self) -> &PlanarParameters {
+        &self.p
+    }
+
+    /// Mass matrix M(q), Eq. (3.11) (M23 as in the errata), kg·m² / kg·m / kg.
+    pub fn mass_matrix3(&self, q: &Vector3<f64>) -> Matrix3<f64> {
+        let p = &self.p;
+        let (s1, s12, c2q) = (q[0].sin(), (q[0] + q[1]).sin(), q[1].cos());
+        let a = p.m1 * p.c1 + p.m2 * p.l1;
+        let b = p.m2 * p.c2;
+        let m11 = p.i1
+            + p.i2
+            + p.m1 * p.c1 * p.c1
+            + p.m2 * (p.l1 * p.l1 + p.c2 * p.c2 + 2.0 * p.l1 * p.c2 * c2q);
+        let m12 = p.i2 + p.m2 * (p.c2 * p.c2 + p.l1 * p.c2 * c2q);
+        let m22 = p.i2 + p.m2 * p.c2 * p.c2;
+        let m13 = -a * s1 - b * s12;
+        let m23 = -b * s12;
+        let m33 = p.m0 + p.m1 + p.m2;
+        Matrix3::new(m11, m12, m13, m12, m22, m23, m13, m23, m33)
+    }
+
+    /// Partial derivatives `∂M/∂q_k` for k = 0, 1 (∂M/∂x_b = 0).
+    fn mass_matrix_partials(&self, q: &Vector3<f64>) -> [Matrix3<f64>; 2] {
+        let p = &self.p;
+        let (c1q, c12, s2q) = (q[0].cos(), (q[0] + q[1]).cos(), q[1].sin());
+        let a = p.m1 * p.c1 + p.m2 * p.l1;
+        let b = p.m2 * p.c2;
+        let k = p.m2 * p.l1 * p.c2 * s2q;
+        let d13_1 = -a * c1q - b * c12;
+        let d23 = -b * c12;
+        let dq1 = Matrix3::new(0.0, 0.0, d13_1, 0.0, 0.0, d23, d13_1, d23, 0.0);
+        let dq2 = Matrix3::new(-2.0 * k, -k, d23, -k, 0.0, d23, d23, d23, 0.0);
+        [dq1, dq2]
+    }
+
+    /// Coriolis and centrifugal vector C(q, q̇) q̇, Eq. (3.11), N·m / N.
+    pub fn coriolis3(&self, q: &Vector3<f64>, qd: &Vector3<f64>) -> Vector3<f64> {
+        let p = &self.p;
+        let (c1q, c12, s2q) = (q[0].cos(), (q[0] + q[1]).cos(), q[1].sin());
+        let a = p.m1 * p.c1 + p.m2 * p.l1;
+        let b = p.m2 * p.c2;
+        let k = p.m2 * p.l1 * p.c2 * s2q;
+        let (w1, w2) = (qd[0], qd[1]);
+        Vector3::new(
+            -k * (2.0 * w1 * w2 + w2 * w2),
+            k * w1 * w1,
+            -a * c1q * w1 * w1 - b * c12 * (w1 + w2) * (w1 + w2),
+        )
+    }
+
+    /// Coriolis matrix C(q, q̇) from the Christoffel symbols of M,
+    /// `C_ij = Σ_k ½ (∂M_ij/∂q_k + ∂M_ik/∂q_j − ∂M_jk/∂q_i) q̇_k`;
+    /// `C(q, q̇) q̇ =` [`coriolis3`](Self::coriolis3) and `Ṁ − 2C` is skew-symmetric.
+    pub fn coriolis_matrix3(&self, q: &Vector3<f64>, qd: &Vector3<f64>) -> Matrix3<f64> {
+        let dm = self.mass_matrix_partials(q);
+        // ∂M/∂q_k for k = 0..3 (the third is zero).
+        let d = |k: usize, i: usize, j: usize| if k < 2 { dm[k][(i, j)] } else { 0.0 };
+        Matrix3::from_fn(|i, j| {
+            (0..3)
+                .map(|k| 0.5 * (d(k, i, j) + d(j, i, k) - d(i, j, k)) * qd[k])
+                .sum()
+        })
+    }
+
+    /// Gravity vector G(q) = ∂E_pot/∂q, Eq. (3.11), N·m / N.
+    pub fn gravity3(&self, q: &Vector3<f64>) -> Vector3<f64> {
+        let p = &self.p;
+        let (c1q, c12) = (q[0].cos(), (q[0] + q[1]).cos());
+        let a = p.m1 * p.c1 + p.m2 * p.l1;
+        let b = p.m2 * p.c2;
+        Vector3::new(p.g * (a * c1q + b * c12), p.g * b * c12, 0.0)
+    }
+
+    /// Kinetic energy ½ q̇ᵀ M(q) q̇, Eq. (3.10), J.
+    pub fn kinetic_energy3(&self, q: &Vector3<f64>, qd: &Vector3<f64>) -> f64 {
+        0.5 * qd.dot(&(self.mass_matrix3(q) * qd))
+    }
+
+    /// Potential energy `g (m1 y_m1 + m2 y_m2)`, Eq. (3.9), with the heights measured from
+    /// the floor (`y_m1 = h + c1 sin q1`, `y_m2 = h + l1 sin q1 + c2 sin(q1 + q2)`); the
+    /// base does not contribute (it moves horizontally), J.
+    pub fn potential_energy3(&self, q: &Vector3<f64>) -> f64 {
+        let p = &self.p;
+        let y1 = p.h + p.c1 * q[0].sin();
+        let y2 = p.h + p.l1 * q[0].sin() + p.c2 * (q[0] + q[1]).sin();
+        p.g * (p.m1 * y1 + p.m2 * y2)
+    }
+
+    /// Inverse dynamics `τ = M q̈ + C q̇ + G`, Eq. (3.11) without contact.
+    pub fn inverse_dynamics3(
+        &self,
+        q: &Vector3<f64>,
+        qd: &Vector3<f64>,
+        qdd: &Vector3<f64>,
+    ) -> Vector3<f64> {
+        self.mass_matrix3(q) * qdd + self.coriolis3(q, qd) + self.gravity3(q)
+    }
+
+    /// Forward dynamics `q̈ = M⁻¹ (τ − C q̇ − G)`.
+    ///
+    /// # Errors
+    /// [`MmError::Singular`] if M is not positive definite (only possible with zero
+    /// inertias, e.g. `I_i = c_i = 0`).
+    pub fn forward_dynamics3(
+        &self,
+        q: &Vector3<f64>,
+        qd: &Vector3<f64>,
+        tau: &Vector3<f64>,
+    ) -> Result<Vector3<f64>, MmError> {
+        let m = self.mass_matrix3(q);
+        let rhs = tau - self.coriolis3(q, qd) - self.gravity3(q);
+        let chol = m.cholesky().ok_or(MmError::Singular {
+            what: "planar forward dynamics",
+            measure: m.determinant(),
+        })?;
+        let x = chol.solve(&rhs);
+        if x.iter().all(|v| v.is_finite()) {
+            Ok(x)
+        } else {
+            Err(MmError::Singular {
+                what: "planar forward dynamics",
+                measure: m.determinant(),
+            })
+        }
+    }
+}
+
+/// Copies a checked slice of length 3 into a `Vector3`.
+fn vec3(what: &'static str, x: &[f64]) -> Result<Vector3<f64>, MmError> {
+    check_vec(what, x, 3)?;
+    Ok(Vector3::new(x[0], x[1], x[2]))
+}
+
+impl Dynamics for PlanarDynamics {
+    fn nv(&self) -> usize {
+        3
+    }
+
+    /// `m` must be 3 × 3 (else [`MmError::DimensionMismatch`]; it is never resized).
+    fn mass_matrix(&mut self, q: &[f64], m: &mut DMatrix<f64>) -> Result<(), MmError> {
+        let q = vec3("q", q)?;
+        check_len("m.rows", m.nrows(), 3)?;
+        check_len("m.cols", m.ncols(), 3)?;
+        m.copy_from(&self.mass_matrix3(&q));
+        Ok(())
+    }
+
+    fn coriolis(&mut self, q: &[f64], v: &[f64], c: &mut DVector<f64>) -> Result<(), MmError> {
+        let q = vec3("q", q)?;
+        let v = vec3("v", v)?;
+        check_len("c", c.len(), 3)?;
+        c.copy_from(&self.coriolis3(&q, &v));
+        Ok(())
+    }
+
+    fn gravity(&mut self, q: &[f64], g: &mut DVector<f64>) -> Result<(), MmError> {
+        let q = vec3("q", q)?;
+        check_len("g", g.len(), 3)?;
+        g.copy_from(&self.gravity3(&q));
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn default_parameters_are_the_documented_ones() {
+        let p = PlanarParameters::default();
+        assert_eq!((p.l1, p.l2, p.m0, p.m1, p.m2), (3.5, 3.5, 10.0, 5.0, 5.0));
+        assert_eq!((p.c1, p.c2), (1.75, 1.75));
+        assert!((p.i1 - 5.0 * 3.5 * 3.5 / 12.0).abs() < 1e-15);
+        assert_eq!(p.g, 9.81);
+    }
+
+    #[test]
+    fn invalid_parameters_are_rejected() {
+        let p = PlanarParameters {
+            m1: -1.0,
+            ..Default::default()
+        };
+        assert!(matches!(
+            PlanarDynamics::new(p),
+            Err(MmError::InvalidParameter { name: "m1", .. })
+        ));
+        let p = PlanarParameters {
+            g: f64::NAN,
+            ..Default::default()
+        };
+        assert!(PlanarDynamics::new(p).is_err());
+    }
+}
