@@ -26,8 +26,12 @@
 //! `M q̈ + C + G = τ − Jᵀ f` (thesis Eq. 2.17).
 
 pub mod error;
+pub mod linalg;
+pub mod motion;
 pub mod notation;
+pub mod pipeline;
 pub mod state;
+pub mod task;
 pub mod traits;
 pub mod validate;
 
@@ -36,10 +40,12 @@ pub mod testing;
 
 pub use error::MmError;
 pub use nalgebra as na;
+pub use pipeline::{Controller, ControllerInput, ControllerOutput, NoForceControl};
 pub use state::{
     ActuatorCommand, CommandKind, ContactState, JointState, Measurement, Reference, Rho, Split,
     SplitFlags, TaskReference,
 };
+pub use task::{ArmTask, ArmTaskKind, BaseCoordinates, SplitKinematics};
 pub use traits::{
     Composer, ContactObserver, Dynamics, ForceLaw, Kinematics, MotionController, RedundancyResolver,
 };

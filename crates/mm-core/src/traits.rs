@@ -122,6 +122,123 @@ pub trait MotionController {
     fn reset(&mut self);
 }
 
+// `Box<dyn Trait>` blocks: every trait is implemented for boxes of itself, so the generic
+// pipeline accepts both concrete and boxed blocks.
+impl<T: Kinematics + ?Sized> Kinematics for Box<T> {
+    fn nq(&self) -> usize {
+        (**self).nq()
+    }
+    fn nv(&self) -> usize {
+        (**self).nv()
+    }
+    fn ee_pose(&mut self, q: &[f64], x_we: &mut Isometry3<f64>) -> Result<(), MmError> {
+        (**self).ee_pose(q, x_we)
+    }
+    fn ee_jacobian(&mut self, q: &[f64], j_we: &mut DMatrix<f64>) -> Result<(), MmError> {
+        (**self).ee_jacobian(q, j_we)
+    }
+    fn ee_jdot_v(&mut self, q: &[f64], v: &[f64], dj_v: &mut Vector6<f64>) -> Result<(), MmError> {
+        (**self).ee_jdot_v(q, v, dj_v)
+    }
+}
+
+impl<T: Dynamics + ?Sized> Dynamics for Box<T> {
+    fn nv(&self) -> usize {
+        (**self).nv()
+    }
+    fn mass_matrix(&mut self, q: &[f64], m: &mut DMatrix<f64>) -> Result<(), MmError> {
+        (**self).mass_matrix(q, m)
+    }
+    fn coriolis(&mut self, q: &[f64], v: &[f64], c: &mut DVector<f64>) -> Result<(), MmError> {
+        (**self).coriolis(q, v, c)
+    }
+    fn gravity(&mut self, q: &[f64], g: &mut DVector<f64>) -> Result<(), MmError> {
+        (**self).gravity(q, g)
+    }
+}
+
+impl<T: RedundancyResolver + ?Sized> RedundancyResolver for Box<T> {
+    fn resolve(
+        &mut self,
+        t: f64,
+        dt: f64,
+        reference: &Reference,
+        measurement: &Measurement,
+        split: &mut Split,
+    ) -> Result<(), MmError> {
+        (**self).resolve(t, dt, reference, measurement, split)
+    }
+    fn reset(&mut self) {
+        (**self).reset()
+    }
+}
+
+impl<T: ContactObserver + ?Sized> ContactObserver for Box<T> {
+    fn observe(
+        &mut self,
+        t: f64,
+        dt: f64,
+        f_measured: &Vector3<f64>,
+        contact: &mut ContactState,
+    ) -> Result<(), MmError> {
+        (**self).observe(t, dt, f_measured, contact)
+    }
+    fn reset(&mut self) {
+        (**self).reset()
+    }
+}
+
+impl<T: ForceLaw + ?Sized> ForceLaw for Box<T> {
+    fn update(
+        &mut self,
+        dt: f64,
+        f_desired: &Vector3<f64>,
+        f_measured: &Vector3<f64>,
+        p_f: &mut Vector3<f64>,
+    ) -> Result<(), MmError> {
+        (**self).update(dt, f_desired, f_measured, p_f)
+    }
+    fn reset(&mut self) {
+        (**self).reset()
+    }
+}
+
+impl<T: Composer + ?Sized> Composer for Box<T> {
+    fn before_resolution(
+        &mut self,
+        reference: &Reference,
+        p_f: &Vector3<f64>,
+        out: &mut Reference,
+    ) -> Result<(), MmError> {
+        (**self).before_resolution(reference, p_f, out)
+    }
+    fn after_resolution(
+        &mut self,
+        split: &Split,
+        p_f: &Vector3<f64>,
+        out: &mut Split,
+    ) -> Result<(), MmError> {
+        (**self).after_resolution(split, p_f, out)
+    }
+}
+
+impl<T: MotionController + ?Sized> MotionController for Box<T> {
+    fn update(
+        &mut self,
+        t: f64,
+        dt: f64,
+        split: &Split,
+        measurement: &Measurement,
+        f_contact: &Vector3<f64>,
+        command: &mut ActuatorCommand,
+    ) -> Result<(), MmError> {
+        (**self).update(t, dt, split, measurement, f_contact, command)
+    }
+    fn reset(&mut self) {
+        (**self).reset()
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -1,0 +1,221 @@
+//! Small dense linear algebra on preallocated buffers, allocation-free.
+//!
+//! The controller blocks solve systems of at most a few dozen unknowns per step. nalgebra's
+//! `DMatrix` products and decompositions allocate (see the project's DEPS notes), so the
+//! few operations the loop needs are written here as plain loops on caller buffers.
+
+use crate::MmError;
+use nalgebra::{DMatrix, DVector};
+
+/// Solves `A x = b` in place by Gaussian elimination with partial pivoting.
+///
+/// `a` (n × n) is overwritten by its LU factors and `b` (n) by the solution `x`.
+/// Returns the smallest absolute pivot met, a cheap measure of how close `A` is to
+/// singular (relative to the scale of `A`).
+///
+/// # Errors
+/// [`MmError::DimensionMismatch`] if `a` is not square or `b` has the wrong length;
+/// [`MmError::Singular`] if a pivot is exactly zero or not finite.
+pub fn lu_solve_in_place(a: &mut DMatrix<f64>, b: &mut DVector<f64>) -> Result<f64, MmError> {
+    let n = a.nrows();
+    if a.ncols() != n {
+        return Err(MmError::DimensionMismatch {
+            what: "matrix (square)",
+            expected: n,
+            got: a.ncols(),
+        });
+    }
+    if b.len() != n {
+        return Err(MmError::DimensionMismatch {
+            what: "right-hand side",
+            expected: n,
+            got: b.len(),
+        });
+    }
+    let mut min_pivot = f64::INFINITY;
+    for k in 0..n {
+        let mut p = k;
+        let mut best = a[(k, k)].abs();
+        for i in (k + 1)..n {
+            let v = a[(i, k)].abs();
+            if v > best {
+                best = v;
+                p = i;
+            }
+        }
+        if !(best > 0.0 && best.is_finite()) {
+            return Err(MmError::Singular {
+                what: "LU solve",
+                measure: best,
+            });
+        }
+        min_pivot = min_pivot.min(best);
+        if p != k {
+            a.swap_rows(p, k);
+            b.swap_rows(p, k);
+        }
+        let pivot = a[(k, k)];
+        for i in (k + 1)..n {
+            let f = a[(i, k)] / pivot;
+            if f != 0.0 {
+                for j in (k + 1)..n {
+                    a[(i, j)] -= f * a[(k, j)];
+                }
+                b[i] -= f * b[k];
+            }
+            a[(i, k)] = f;
+        }
+    }
+    for k in (0..n).rev() {
+        let mut s = b[k];
+        for j in (k + 1)..n {
+            s -= a[(k, j)] * b[j];
+        }
+        b[k] = s / a[(k, k)];
+    }
+    Ok(min_pivot)
+}
+
+/// Cholesky factorisation `A = L Lᵀ` in place (lower triangle of `a` becomes L; the
+/// strict upper triangle is left untouched).
+///
+/// # Errors
+/// [`MmError::Singular`] if `A` is not (numerically) positive definite.
+pub fn cholesky_in_place(a: &mut DMatrix<f64>) -> Result<(), MmError> {
+    let n = a.nrows();
+    for j in 0..n {
+        let mut d = a[(j, j)];
+        for k in 0..j {
+            d -= a[(j, k)] * a[(j, k)];
+        }
+        if !(d > 0.0 && d.is_finite()) {
+            return Err(MmError::Singular {
+                what: "Cholesky factorisation",
+                measure: d,
+            });
+        }
+        let d = d.sqrt();
+        a[(j, j)] = d;
+        for i in (j + 1)..n {
+            let mut s = a[(i, j)];
+            for k in 0..j {
+                s -= a[(i, k)] * a[(j, k)];
+            }
+            a[(i, j)] = s / d;
+        }
+    }
+    Ok(())
+}
+
+/// Solves `L Lᵀ x = b` in place with the factor from [`cholesky_in_place`].
+pub fn cholesky_solve_in_place(l: &DMatrix<f64>, b: &mut DVector<f64>) {
+    let n = l.nrows();
+    for i in 0..n {
+        let mut s = b[i];
+        for k in 0..i {
+            s -= l[(i, k)] * b[k];
+        }
+        b[i] = s / l[(i, i)];
+    }
+    for i in (0..n).rev() {
+        let mut s = b[i];
+        for k in (i + 1)..n {
+            s -= l[(k, i)] * b[k];
+        }
+        b[i] = s / l[(i, i)];
+    }
+}
+
+/// `y = A x` for a dense `A` (m × n), written as loops (no allocation).
+pub fn mat_vec(a: &DMatrix<f64>, x: &[f64], y: &mut [f64]) {
+    let (m, n) = a.shape();
+    debug_assert!(x.len() == n && y.len() == m);
+    y.iter_mut().for_each(|v| *v = 0.0);
+    for j in 0..n {
+        let xj = x[j];
+        if xj != 0.0 {
+            let col = a.column(j);
+            for i in 0..m {
+                y[i] += col[i] * xj;
+            }
+        }
+    }
+}
+
+/// `y += Aᵀ x` for a dense `A` (m × n), `x` (m), `y` (n), written as loops.
+pub fn mat_t_vec_add(a: &DMatrix<f64>, x: &[f64], y: &mut [f64]) {
+    let (m, n) = a.shape();
+    debug_assert!(x.len() == m && y.len() == n);
+    for j in 0..n {
+        let col = a.column(j);
+        let mut s = 0.0;
+        for i in 0..m {
+            s += col[i] * x[i];
+        }
+        y[j] += s;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn random_matrix(n: usize, vals: &[f64]) -> DMatrix<f64> {
+        DMatrix::from_fn(n, n, |i, j| {
+            vals[i * n + j] + if i == j { 3.0 } else { 0.0 }
+        })
+    }
+
+    proptest! {
+        #[test]
+        fn lu_solution_satisfies_the_system(vals in proptest::collection::vec(-1.0..1.0f64, 36),
+                                            rhs in proptest::collection::vec(-5.0..5.0f64, 6)) {
+            let a0 = random_matrix(6, &vals);
+            let mut a = a0.clone();
+            let mut b = DVector::from_vec(rhs.clone());
+            lu_solve_in_place(&mut a, &mut b).unwrap();
+            let r = &a0 * &b - DVector::from_vec(rhs);
+            prop_assert!(r.amax() < 1e-12);
+        }
+
+        #[test]
+        fn cholesky_solution_satisfies_spd_system(vals in proptest::collection::vec(-1.0..1.0f64, 25),
+                                                  rhs in proptest::collection::vec(-5.0..5.0f64, 5)) {
+            let b0 = DMatrix::from_fn(5, 5, |i, j| vals[i * 5 + j]);
+            let a0 = &b0 * b0.transpose() + DMatrix::identity(5, 5) * 0.5;
+            let mut l = a0.clone();
+            cholesky_in_place(&mut l).unwrap();
+            let mut x = DVector::from_vec(rhs.clone());
+            cholesky_solve_in_place(&l, &mut x);
+            let r = &a0 * &x - DVector::from_vec(rhs);
+            prop_assert!(r.amax() < 1e-11);
+        }
+    }
+
+    #[test]
+    fn singular_matrix_is_an_error_not_nan() {
+        let mut a = DMatrix::from_row_slice(2, 2, &[1.0, 2.0, 2.0, 4.0]);
+        let mut b = DVector::from_vec(vec![1.0, 1.0]);
+        assert!(matches!(
+            lu_solve_in_place(&mut a, &mut b),
+            Err(MmError::Singular { .. })
+        ));
+        let mut c = DMatrix::from_row_slice(2, 2, &[1.0, 2.0, 2.0, 1.0]);
+        assert!(cholesky_in_place(&mut c).is_err());
+    }
+
+    #[test]
+    fn mat_vec_and_transpose_match_nalgebra() {
+        let a = DMatrix::from_fn(3, 4, |i, j| (i * 4 + j) as f64 - 5.0);
+        let x = [1.0, -2.0, 0.5, 3.0];
+        let mut y = [0.0; 3];
+        mat_vec(&a, &x, &mut y);
+        let yr = &a * DVector::from_row_slice(&x);
+        assert_eq!(y.as_slice(), yr.as_slice());
+        let mut z = [1.0; 4];
+        mat_t_vec_add(&a, &y, &mut z);
+        let zr = a.transpose() * yr + DVector::from_element(4, 1.0);
+        assert_eq!(z.as_slice(), zr.as_slice());
+    }
+}

@@ -1,0 +1,139 @@
+//! Assembly and solution of the square split-task system shared by the motion controllers.
+#![allow(non_snake_case)]
+
+use crate::linalg::{cholesky_in_place, cholesky_solve_in_place, lu_solve_in_place};
+use crate::task::{ArmTask, ArmTaskKind, BaseCoordinates};
+use crate::MmError;
+use nalgebra::{DMatrix, DVector};
+
+/// How the last task system was solved.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct SolveStatus {
+    /// The arm Jacobian was (near) singular and damped least squares was used.
+    pub singular: bool,
+    /// Smallest relative LU pivot of the task Jacobian (1 = well conditioned, 0 = singular).
+    pub min_relative_pivot: f64,
+}
+
+/// Arm-task rows of the 6-row `J_AE` used by each task kind.
+pub(crate) fn arm_rows(kind: ArmTaskKind) -> &'static [usize] {
+    match kind {
+        ArmTaskKind::PlanarPosition => &[0, 1],
+        ArmTaskKind::Position => &[0, 1, 2],
+        ArmTaskKind::Pose => &[0, 1, 2, 3, 4, 5],
+    }
+}
+
+/// Preallocated buffers for `J_task x = b`.
+#[derive(Debug, Clone)]
+pub(crate) struct TaskSystem {
+    pub kind: ArmTaskKind,
+    pub base: BaseCoordinates,
+    pub jac: DMatrix<f64>,
+    lu: DMatrix<f64>,
+    normal: DMatrix<f64>,
+    pub rhs: DVector<f64>,
+    pub sol: DVector<f64>,
+    pub damping: f64,
+    pub pivot_threshold: f64,
+}
+
+impl TaskSystem {
+    /// Checks that the task is square for a model with `nv` coordinates.
+    pub fn new(
+        kind: ArmTaskKind,
+        base: BaseCoordinates,
+        nv: usize,
+        damping: f64,
+    ) -> Result<Self, MmError> {
+        let nbase = base.as_array().iter().filter(|b| b.is_some()).count();
+        let n = kind.dim() + nbase;
+        if n != nv {
+            return Err(MmError::DimensionMismatch {
+                what: "split task rows (arm task + base coordinates) vs nv",
+                expected: nv,
+                got: n,
+            });
+        }
+        for idx in base.as_array().into_iter().flatten() {
+            if idx >= nv {
+                return Err(MmError::DimensionMismatch {
+                    what: "base coordinate index",
+                    expected: nv,
+                    got: idx,
+                });
+            }
+        }
+        crate::validate::check_positive("damping", damping)?;
+        Ok(Self {
+            kind,
+            base,
+            jac: DMatrix::zeros(nv, nv),
+            lu: DMatrix::zeros(nv, nv),
+            normal: DMatrix::zeros(nv, nv),
+            rhs: DVector::zeros(nv),
+            sol: DVector::zeros(nv),
+            damping,
+            pivot_threshold: 1e-6,
+        })
+    }
+
+    /// Fills `jac` from the arm task and the base rows.
+    pub fn assemble(&mut self, task: &ArmTask) {
+        let rows = arm_rows(self.kind);
+        let nv = self.jac.ncols();
+        for (r, &src) in rows.iter().enumerate() {
+            for j in 0..nv {
+                self.jac[(r, j)] = task.J_AE[(src, j)];
+            }
+        }
+        for (r, idx) in (rows.len()..).zip(self.base.as_array().into_iter().flatten()) {
+            for j in 0..nv {
+                self.jac[(r, j)] = 0.0;
+            }
+            self.jac[(r, idx)] = 1.0;
+        }
+    }
+
+    /// Solves `jac · sol = rhs`; near-singular systems are solved by damped least squares
+    /// `(JᵀJ + λ² I) sol = Jᵀ rhs`.
+    pub fn solve(&mut self) -> Result<SolveStatus, MmError> {
+        let n = self.jac.nrows();
+        let scale = self.jac.amax().max(f64::MIN_POSITIVE);
+        self.lu.copy_from(&self.jac);
+        self.sol.copy_from(&self.rhs);
+        let pivot = match lu_solve_in_place(&mut self.lu, &mut self.sol) {
+            Ok(p) => p / scale,
+            Err(MmError::Singular { .. }) => 0.0,
+            Err(e) => return Err(e),
+        };
+        if pivot >= self.pivot_threshold {
+            return Ok(SolveStatus {
+                singular: false,
+                min_relative_pivot: pivot,
+            });
+        }
+        // Damped least squares.
+        let lambda2 = self.damping * self.damping;
+        for i in 0..n {
+            for j in 0..n {
+                let mut s = 0.0;
+                for k in 0..n {
+                    s += self.jac[(k, i)] * self.jac[(k, j)];
+                }
+                self.normal[(i, j)] = s + if i == j { lambda2 } else { 0.0 };
+            }
+            let mut s = 0.0;
+            for k in 0..n {
+                s += self.jac[(k, i)] * self.rhs[k];
+            }
+            self.sol[i] = s;
+        }
+        cholesky_in_place(&mut self.normal)?;
+        cholesky_solve_in_place(&self.normal, &mut self.sol);
+        Ok(SolveStatus {
+            singular: true,
+            min_relative_pivot: pivot,
+        })
+    }
+}
