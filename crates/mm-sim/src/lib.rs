@@ -1,1 +1,45 @@
 //! `mm-sim`: see the crate description.
+
+pub mod environment;
+pub mod integrator;
+pub mod rng;
+pub mod sensor;
+pub mod trajectory;
+
+#[cfg(test)]
+pub(crate) mod test_util {
+    //! Closeness assertions for scalars and vectors (nalgebra uses another `approx`).
+    use mm_core::na::Vector3;
+
+    /// Distance between two values of the same kind.
+    pub trait Dist {
+        /// Largest absolute difference.
+        fn dist(&self, other: &Self) -> f64;
+    }
+    impl Dist for f64 {
+        fn dist(&self, other: &Self) -> f64 {
+            (self - other).abs()
+        }
+    }
+    impl Dist for Vector3<f64> {
+        fn dist(&self, other: &Self) -> f64 {
+            (self - other).amax()
+        }
+    }
+
+    /// Asserts `|a − b| ≤ tol` (max norm for vectors).
+    macro_rules! assert_close {
+        ($a:expr, $b:expr, epsilon = $tol:expr) => {{
+            let (a, b) = ($a, $b);
+            let d = $crate::test_util::Dist::dist(&a, &b);
+            assert!(
+                d <= $tol,
+                "{:?} != {:?} (distance {d:e} > {:e})",
+                a,
+                b,
+                $tol
+            );
+        }};
+    }
+    pub(crate) use assert_close;
+}
