@@ -1,1 +1,40 @@
-//! `mm-force`: see the crate description.
+//! # mm-force
+//!
+//! Position-based force control of the thesis (§2.3, §4.3): the force the end-effector
+//! exerts on the environment is regulated by shifting its position target.
+//!
+//! ```text
+//!  measured f ─► ContactObserver ─► f_d ─► ForceLaw ─► p_f ─► Composer ─► Split
+//!                (threshold.rs,           (pi_decay.rs,       (parallel.rs,
+//!                 robust.rs)               admittance.rs,      pre_resolution.rs)
+//!                                          impedance.rs,
+//!                                          hybrid.rs)
+//! ```
+//!
+//! Conventions (THESIS-NOTES): `f` = f_WE, the force the end-effector exerts **on the
+//! environment**, in W, N (positive along the penetration direction); `p_f` is an
+//! end-effector position offset in W, m; `Δf = f_d − f` (Eq. 4.9). A positive force error
+//! (too little force) moves the end-effector further into the surface.
+//!
+//! Every block has a validated `new`, a `reset` and an allocation-free update
+//! (real-time safe: yes, proven by `tests/allocations.rs`). Bad input (NaN/inf, wrong
+//! parameters, non-positive `dt`) is an [`MmError`](mm_core::MmError), never a panic and
+//! never a silent NaN.
+
+pub mod admittance;
+pub mod hybrid;
+pub mod impedance;
+pub mod pi_decay;
+pub mod pre_resolution;
+pub mod robust;
+mod second_order;
+pub mod threshold;
+mod util;
+
+pub use admittance::{Admittance, AdmittanceParams};
+pub use hybrid::Hybrid;
+pub use impedance::{Impedance, ImpedanceParams};
+pub use pi_decay::{PiDecay, PiDecayParams};
+pub use pre_resolution::PreResolutionComposer;
+pub use robust::{BiasEstimation, ContactDirection, LowPass, RobustObserver, RobustObserverParams};
+pub use threshold::{ThresholdObserver, ThresholdObserverParams};
