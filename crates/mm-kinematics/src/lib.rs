@@ -1,1 +1,16 @@
 //! `mm-kinematics`: see the crate description.
+//!
+//! * [`planar`]: the thesis' planar 3-DoF model (§3.1.1), `q = [q1, q2, x_b]`.
+//! * [`spatial`]: the thesis' spatial 6-DoF model (§3.2.1), `q = [q1, q2, q3, x_b, y_b, θ]`.
+//! * [`analytic_ik`]: closed-form IK of the thesis' arms (elbow branches, workspace errors).
+//! * [`rho`]: redundancy-parameter maps, bounds and the manipulability band (errata fixed).
+
+pub mod analytic_ik;
+pub mod planar;
+pub mod rho;
+pub mod spatial;
+
+pub use analytic_ik::Elbow;
+pub use planar::{PlanarInertials, PlanarModel};
+pub use rho::{PlanarRhoMap, RhoLimits, SpatialRhoMap};
+pub use spatial::SpatialModel;

@@ -1,0 +1,398 @@
+//! The thesis' spatial 6-DoF mobile manipulator (§3.2.1): the first three joints of a UR10
+//! on an omnidirectional base.
+//!
+//! # Coordinates and frames
+//! * `q = [q1, q2, q3, x_b, y_b, θ]` (arm first, then base, as the thesis' `q = [q_a, q_b]`):
+//!   shoulder pan q1 (rad, about z, from the base heading), shoulder lift q2 (rad, elevation
+//!   of the upper arm above the horizontal), elbow q3 (rad, of the forearm relative to the
+//!   upper arm, positive = further up), base position `(x_b, y_b)` (m) and heading θ (rad)
+//!   in W. z_W is up, the ground plane is z_W = 0; gravity along −z_W.
+//! * The base frame B is at `(x_b, y_b, 0)`, rotated by θ about z_W.
+//! * The arm base frame A has the axes of B and its origin on the ground plane below the
+//!   arm's mounting point, `p_WA = (x_b + d cos θ, y_b + d sin θ, 0)` (Eq. 3.15's x_a, y_a).
+//!   With this choice the arm FK is Eq. (3.13) verbatim: the shoulder is at height `l1`
+//!   above A.
+//! * E is the end of link 3 (the wrist centre of the UR10; the wrist joints are fixed and
+//!   not modelled, as in the thesis). Its x axis points along the forearm, its y axis is
+//!   horizontal: `R_WE = R_z(θ + q1) · R_{−y}(q2 + q3)` (the joint axes of q2 and q3 are the
+//!   −y axis of the shoulder frame, so that positive angles lift the arm).
+//!
+//! # q = 0 pose
+//! The arm stretched horizontally forward along the base heading at the shoulder height:
+//! `p_AE = (l2 + l3, 0, l1)`, `R_WE = R_z(θ)`.
+//!
+//! # Parameters (defaults: UR10 on a Clearpath Ridgeback, design notes ROBOT.md)
+//! * `l1 = 0.1273 + 0.653 = 0.7803` m: the UR10's shoulder height above its base flange
+//!   (DH d1) plus the height of the arm mount on the Ridgeback; i.e. the shoulder height above
+//!   the ground.
+//! * `l2 = 0.612` m (upper arm, DH |a2|), `l3 = 0.5723` m (forearm, DH |a3|).
+//! * `d = 0.27` m: the mount offset along the base x axis (the thesis writes it along the
+//!   heading, the same direction). The mount's lateral offset (0.01 m) and the UR10's lateral
+//!   shoulder/elbow offsets (0.220941 − 0.1719 m) are ignored, as in the thesis.
+//!
+//! Relation to the UR10's own joint angles in the common URDF form (ROBOT.md: at zero the
+//! arm points along +x of its base, shoulder-lift and elbow axes along +y):
+//! `q1 = shoulder_pan`, `q2 = −shoulder_lift`, `q3 = −elbow` (up to the ignored offsets).
+//!
+//! # Equations
+//! * Eq. (3.13): `p_AE = (r cos q1, r sin q1, l1 + l2 sin q2 + l3 sin(q2+q3))` with the
+//!   horizontal reach `r = l2 cos q2 + l3 cos(q2+q3)`.
+//! * Eq. (3.14): the 3 × 3 arm Jacobian ∂p_AE/∂(q1, q2, q3).
+//! * Eq. (3.15): `p_WE = p_WA + R_z(θ) p_AE`.
+//!
+//! Real-time safe: yes — fixed-size vectors and matrices only.
+#![allow(non_snake_case)]
+
+use mm_core::validate::{check_finite, check_len, check_positive, check_vec};
+use mm_core::{Kinematics, MmError};
+use nalgebra::{
+    DMatrix, Isometry3, Matrix3, Matrix6, Translation3, UnitQuaternion, Vector3, Vector6,
+};
+
+/// UR10 shoulder height above its base flange (standard DH d1), m.
+pub const UR10_D1: f64 = 0.1273;
+/// UR10 upper-arm length (standard DH |a2|), m.
+pub const UR10_A2: f64 = 0.612;
+/// UR10 forearm length (standard DH |a3|), m.
+pub const UR10_A3: f64 = 0.5723;
+/// Height of the arm mount above the ground on the Ridgeback, m (ROBOT.md).
+pub const RIDGEBACK_MOUNT_HEIGHT: f64 = 0.653;
+/// Offset of the arm mount along the Ridgeback's x axis, m (ROBOT.md).
+pub const RIDGEBACK_MOUNT_X: f64 = 0.27;
+
+/// Geometry of the spatial 6-DoF mobile manipulator (thesis §3.2.1, Fig. 3.6-3.7,
+/// Table A.2). Immutable and validated; see the [module docs](self) for frames, defaults
+/// and the q = 0 pose.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SpatialModel {
+    l1: f64,
+    l2: f64,
+    l3: f64,
+    d: f64,
+}
+
+impl Default for SpatialModel {
+    /// The UR10 on the Ridgeback: l1 = 0.1273 + 0.653 m, l2 = 0.612 m, l3 = 0.5723 m,
+    /// d = 0.27 m.
+    fn default() -> Self {
+        Self {
+            l1: UR10_D1 + RIDGEBACK_MOUNT_HEIGHT,
+            l2: UR10_A2,
+            l3: UR10_A3,
+            d: RIDGEBACK_MOUNT_X,
+        }
+    }
+}
+
+fn check_finite_param(name: &'static str, value: f64) -> Result<(), MmError> {
+    if value.is_finite() {
+        Ok(())
+    } else {
+        Err(MmError::InvalidParameter {
+            name,
+            value,
+            reason: "must be finite",
+        })
+    }
+}
+
+impl SpatialModel {
+    /// Number of coordinates (`nq = nv = 6`).
+    pub const N: usize = 6;
+
+    /// A spatial model with shoulder height `l1` above the ground (m), upper arm `l2` (m),
+    /// forearm `l3` (m) and mount offset `d` along the base x axis (m).
+    ///
+    /// # Errors
+    /// [`MmError::InvalidParameter`] unless `l1` is finite, `l2`, `l3` finite and > 0 and `d`
+    /// finite (`l1` may be ≤ 0: a shoulder at or below the ground plane is geometry, not an
+    /// error).
+    pub fn new(l1: f64, l2: f64, l3: f64, d: f64) -> Result<Self, MmError> {
+        check_finite_param("l1", l1)?;
+        check_positive("l2", l2)?;
+        check_positive("l3", l3)?;
+        check_finite_param("d", d)?;
+        Ok(Self { l1, l2, l3, d })
+    }
+
+    /// Shoulder height above the ground plane (and above A), m.
+    pub fn l1(&self) -> f64 {
+        self.l1
+    }
+    /// Upper-arm length, m.
+    pub fn l2(&self) -> f64 {
+        self.l2
+    }
+    /// Forearm length, m.
+    pub fn l3(&self) -> f64 {
+        self.l3
+    }
+    /// Mount offset along the base x axis, m.
+    pub fn d(&self) -> f64 {
+        self.d
+    }
+    /// Outer reach around the shoulder, `l2 + l3` (m).
+    pub fn reach(&self) -> f64 {
+        self.l2 + self.l3
+    }
+    /// Inner reach around the shoulder, `|l2 − l3|` (m).
+    pub fn inner_reach(&self) -> f64 {
+        (self.l2 - self.l3).abs()
+    }
+    /// Manipulability-optimal distance shoulder → EE, `sqrt(l2² + l3²)` (m): the elbow at
+    /// ±90° (Eq. 4.5 applied to the vertical-plane 2-link arm).
+    pub fn d_opt(&self) -> f64 {
+        self.l2.hypot(self.l3)
+    }
+
+    /// Eq. (3.13): EE position in the arm frame A, m.
+    ///
+    /// # Errors
+    /// [`MmError::NonFinite`] for a NaN/inf angle.
+    pub fn arm_fk(&self, q1: f64, q2: f64, q3: f64) -> Result<Vector3<f64>, MmError> {
+        check_finite("q_arm", &[q1, q2, q3])?;
+        Ok(self.arm_fk_unchecked(q1, q2, q3))
+    }
+
+    /// Eq. (3.14): the 3 × 3 arm Jacobian `∂p_AE/∂(q1, q2, q3)` (m/rad).
+    ///
+    /// # Errors
+    /// [`MmError::NonFinite`] for a NaN/inf angle.
+    pub fn arm_jacobian(&self, q1: f64, q2: f64, q3: f64) -> Result<Matrix3<f64>, MmError> {
+        check_finite("q_arm", &[q1, q2, q3])?;
+        let (s1, c1) = q1.sin_cos();
+        let (s2, c2) = q2.sin_cos();
+        let (s23, c23) = (q2 + q3).sin_cos();
+        let r = self.l2 * c2 + self.l3 * c23;
+        let zr = self.l2 * s2 + self.l3 * s23;
+        Ok(Matrix3::new(
+            -r * s1,
+            -zr * c1,
+            -self.l3 * s23 * c1,
+            r * c1,
+            -zr * s1,
+            -self.l3 * s23 * s1,
+            0.0,
+            r,
+            self.l3 * c23,
+        ))
+    }
+
+    /// Manipulability of the arm, `|det J_arm| = l2 l3 |sin q3| |l2 cos q2 + l3 cos(q2+q3)|`
+    /// (m³): zero at the elbow singularities (stretched/folded) and on the shoulder axis.
+    ///
+    /// # Errors
+    /// [`MmError::NonFinite`] for a NaN/inf angle.
+    pub fn arm_manipulability(&self, q2: f64, q3: f64) -> Result<f64, MmError> {
+        check_finite("q_arm", &[q2, q3])?;
+        let r = self.l2 * q2.cos() + self.l3 * (q2 + q3).cos();
+        Ok(self.l2 * self.l3 * q3.sin().abs() * r.abs())
+    }
+
+    /// Position of the arm base A in W, `(x_b + d cos θ, y_b + d sin θ, 0)` (m; Eq. 3.15).
+    ///
+    /// # Errors
+    /// [`MmError::NonFinite`] for a NaN/inf input.
+    pub fn arm_base_W(&self, x_b: f64, y_b: f64, theta: f64) -> Result<Vector3<f64>, MmError> {
+        check_finite("base_pose", &[x_b, y_b, theta])?;
+        let (s, c) = theta.sin_cos();
+        Ok(Vector3::new(x_b + self.d * c, y_b + self.d * s, 0.0))
+    }
+
+    /// Eq. (3.15): EE position in W (m).
+    ///
+    /// # Errors
+    /// [`MmError::NonFinite`] if any entry of `q` is NaN/inf.
+    pub fn fk(&self, q: &[f64; 6]) -> Result<Vector3<f64>, MmError> {
+        check_finite("q", q)?;
+        Ok(self.fk_unchecked(q))
+    }
+
+    /// `J_WE` (6 × 6): rows 0-2 `∂p_WE/∂q`, rows 3-5 the angular velocity map, both in W.
+    /// Columns in the order of `q`.
+    ///
+    /// # Errors
+    /// [`MmError::NonFinite`] if any entry of `q` is NaN/inf.
+    pub fn jacobian_W(&self, q: &[f64; 6]) -> Result<Matrix6<f64>, MmError> {
+        check_finite("q", q)?;
+        Ok(self.jacobian_unchecked(q))
+    }
+
+    /// `J̇_WE(q, v) v` (6): the EE's classical linear (m/s²) and angular (rad/s²)
+    /// acceleration in W when q̈ = 0.
+    ///
+    /// # Errors
+    /// [`MmError::NonFinite`] if any entry of `q` or `v` is NaN/inf.
+    pub fn jdot_v_W(&self, q: &[f64; 6], v: &[f64; 6]) -> Result<Vector6<f64>, MmError> {
+        check_finite("q", q)?;
+        check_finite("v", v)?;
+        Ok(self.jdot_v_unchecked(q, v))
+    }
+
+    /// Orientation `R_WE = R_z(θ + q1) R_{−y}(q2 + q3)`.
+    ///
+    /// # Errors
+    /// [`MmError::NonFinite`] if any entry of `q` is NaN/inf.
+    pub fn ee_rotation(&self, q: &[f64; 6]) -> Result<UnitQuaternion<f64>, MmError> {
+        check_finite("q", q)?;
+        Ok(Self::rotation_unchecked(q))
+    }
+
+    pub(crate) fn arm_fk_unchecked(&self, q1: f64, q2: f64, q3: f64) -> Vector3<f64> {
+        let (s1, c1) = q1.sin_cos();
+        let (s2, c2) = q2.sin_cos();
+        let (s23, c23) = (q2 + q3).sin_cos();
+        let r = self.l2 * c2 + self.l3 * c23;
+        Vector3::new(r * c1, r * s1, self.l1 + self.l2 * s2 + self.l3 * s23)
+    }
+
+    pub(crate) fn fk_unchecked(&self, q: &[f64; 6]) -> Vector3<f64> {
+        let (st, ct) = q[5].sin_cos();
+        let (sp, cp) = (q[5] + q[0]).sin_cos();
+        let (s2, c2) = q[1].sin_cos();
+        let (s23, c23) = (q[1] + q[2]).sin_cos();
+        let r = self.l2 * c2 + self.l3 * c23;
+        Vector3::new(
+            q[3] + self.d * ct + r * cp,
+            q[4] + self.d * st + r * sp,
+            self.l1 + self.l2 * s2 + self.l3 * s23,
+        )
+    }
+
+    fn rotation_unchecked(q: &[f64; 6]) -> UnitQuaternion<f64> {
+        UnitQuaternion::from_axis_angle(&Vector3::z_axis(), q[5] + q[0])
+            * UnitQuaternion::from_axis_angle(&-Vector3::y_axis(), q[1] + q[2])
+    }
+
+    fn jacobian_unchecked(&self, q: &[f64; 6]) -> Matrix6<f64> {
+        let (st, ct) = q[5].sin_cos();
+        let (sp, cp) = (q[5] + q[0]).sin_cos();
+        let (s2, c2) = q[1].sin_cos();
+        let (s23, c23) = (q[1] + q[2]).sin_cos();
+        let r = self.l2 * c2 + self.l3 * c23;
+        let zr = self.l2 * s2 + self.l3 * s23;
+        let mut j = Matrix6::zeros();
+        // q1: rotation of the horizontal reach about z.
+        j[(0, 0)] = -r * sp;
+        j[(1, 0)] = r * cp;
+        j[(5, 0)] = 1.0;
+        // q2: dr/dq2 = −zr, dz/dq2 = r; axis −y' = (sin ψ, −cos ψ, 0).
+        j[(0, 1)] = -zr * cp;
+        j[(1, 1)] = -zr * sp;
+        j[(2, 1)] = r;
+        j[(3, 1)] = sp;
+        j[(4, 1)] = -cp;
+        // q3.
+        j[(0, 2)] = -self.l3 * s23 * cp;
+        j[(1, 2)] = -self.l3 * s23 * sp;
+        j[(2, 2)] = self.l3 * c23;
+        j[(3, 2)] = sp;
+        j[(4, 2)] = -cp;
+        // x_b, y_b.
+        j[(0, 3)] = 1.0;
+        j[(1, 4)] = 1.0;
+        // θ: rotates the mount offset and the reach about z.
+        j[(0, 5)] = -self.d * st - r * sp;
+        j[(1, 5)] = self.d * ct + r * cp;
+        j[(5, 5)] = 1.0;
+        j
+    }
+
+    fn jdot_v_unchecked(&self, q: &[f64; 6], v: &[f64; 6]) -> Vector6<f64> {
+        let (st, ct) = q[5].sin_cos();
+        let (sp, cp) = (q[5] + q[0]).sin_cos();
+        let (s2, c2) = q[1].sin_cos();
+        let (s23, c23) = (q[1] + q[2]).sin_cos();
+        let r = self.l2 * c2 + self.l3 * c23;
+        let w2 = v[1];
+        let w23 = v[1] + v[2];
+        let wpsi = v[5] + v[0];
+        let wt = v[5];
+        // Horizontal reach r and height z of the vertical-plane 2-link arm.
+        let r_dot = -self.l2 * s2 * w2 - self.l3 * s23 * w23;
+        let r_ddot = -self.l2 * c2 * w2 * w2 - self.l3 * c23 * w23 * w23;
+        let z_ddot = -self.l2 * s2 * w2 * w2 - self.l3 * s23 * w23 * w23;
+        // p = p_b + d u(θ) + r u(ψ) + z e_z, u(α) = (cos α, sin α, 0), u⊥ = (−sin α, cos α, 0):
+        // p̈|_{q̈=0} = −d θ̇² u(θ) + (r̈ − r ψ̇²) u(ψ) + 2 ṙ ψ̇ u⊥(ψ) + z̈ e_z.
+        let a_u = r_ddot - r * wpsi * wpsi;
+        let a_perp = 2.0 * r_dot * wpsi;
+        let ax = -self.d * wt * wt * ct + a_u * cp - a_perp * sp;
+        let ay = -self.d * wt * wt * st + a_u * sp + a_perp * cp;
+        // ω = ψ̇ e_z + (q̇2 + q̇3) n(ψ), n = (sin ψ, −cos ψ, 0): ω̇|_{q̈=0} = (q̇2+q̇3) ψ̇ u(ψ).
+        let k = w23 * wpsi;
+        Vector6::new(ax, ay, z_ddot, k * cp, k * sp, 0.0)
+    }
+}
+
+fn as_array6<'a>(what: &'static str, x: &'a [f64]) -> Result<&'a [f64; 6], MmError> {
+    check_vec(what, x, 6)?;
+    x.try_into().map_err(|_| MmError::DimensionMismatch {
+        what,
+        expected: 6,
+        got: x.len(),
+    })
+}
+
+impl Kinematics for SpatialModel {
+    fn nq(&self) -> usize {
+        Self::N
+    }
+
+    fn nv(&self) -> usize {
+        Self::N
+    }
+
+    /// `X_WE`: position Eq. (3.15), orientation `R_z(θ + q1) R_{−y}(q2 + q3)`.
+    fn ee_pose(&mut self, q: &[f64], x_we: &mut Isometry3<f64>) -> Result<(), MmError> {
+        let q = as_array6("q", q)?;
+        let p = self.fk_unchecked(q);
+        *x_we = Isometry3::from_parts(
+            Translation3::new(p.x, p.y, p.z),
+            Self::rotation_unchecked(q),
+        );
+        Ok(())
+    }
+
+    /// `J_WE` (6 × 6), see [`SpatialModel::jacobian_W`].
+    fn ee_jacobian(&mut self, q: &[f64], j_we: &mut DMatrix<f64>) -> Result<(), MmError> {
+        let q = as_array6("q", q)?;
+        check_len("j_we.nrows", j_we.nrows(), 6)?;
+        check_len("j_we.ncols", j_we.ncols(), 6)?;
+        j_we.copy_from(&self.jacobian_unchecked(q));
+        Ok(())
+    }
+
+    /// `J̇_WE v`, see [`SpatialModel::jdot_v_W`].
+    fn ee_jdot_v(&mut self, q: &[f64], v: &[f64], dj_v: &mut Vector6<f64>) -> Result<(), MmError> {
+        let q = as_array6("q", q)?;
+        let v = as_array6("v", v)?;
+        *dj_v = self.jdot_v_unchecked(q, v);
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn default_is_the_ur10_on_the_ridgeback() {
+        let m = SpatialModel::default();
+        assert!((m.l1() - 0.7803).abs() < 1e-15);
+        assert_eq!((m.l2(), m.l3(), m.d()), (0.612, 0.5723, 0.27));
+    }
+
+    #[test]
+    fn zero_pose_is_stretched_forward_at_shoulder_height() {
+        let m = SpatialModel::default();
+        let p = m.fk(&[0.0; 6]).unwrap();
+        assert!((p - Vector3::new(0.27 + 0.612 + 0.5723, 0.0, 0.7803)).norm() < 1e-15);
+    }
+
+    #[test]
+    fn constructor_rejects_bad_parameters() {
+        assert!(SpatialModel::new(0.7, 0.0, 0.5, 0.2).is_err());
+        assert!(SpatialModel::new(f64::NAN, 0.6, 0.5, 0.2).is_err());
+        assert!(SpatialModel::new(0.7, 0.6, 0.5, f64::INFINITY).is_err());
+    }
+}
