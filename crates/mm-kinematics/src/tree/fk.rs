@@ -1,0 +1,96 @@
+//! Forward kinematics: the world placement of every body, then of any frame.
+//!
+//! `X_WB[i] = X_WB[parent(i)] · X_PJ[i] · X_J(q[idx_q(i)])` (root parent: identity).
+//! Real-time safe: yes (no allocation after [`Data::new`]).
+#![allow(non_snake_case)]
+
+use crate::algebra::Transform;
+use crate::tree::data::Data;
+use crate::tree::model::{joint_placement, FrameId, Model};
+use mm_core::validate::check_vec;
+use mm_core::MmError;
+
+/// Computes the world placement of every body for configuration `q` (len `nq`) and
+/// stores it in `data` (see [`Data::body_placements`]).
+///
+/// # Errors
+/// `MmError::DimensionMismatch` if `q.len() != nq`; `MmError::NonFinite` on NaN/inf.
+pub fn fk<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> Result<&'d [Transform], MmError> {
+    check_vec("q", q, model.nq)?;
+    check_data(model, data)?;
+    fk_unchecked(model, data, q);
+    Ok(&data.X_WB)
+}
+
+/// [`fk`] without the input checks (`q` must have length `nq`).
+#[inline]
+pub(crate) fn fk_unchecked(model: &Model, data: &mut Data, q: &[f64]) {
+    fk_placements(model, &mut data.X_WB, q);
+}
+
+/// The FK loop, writing the body placements into `X_WB` (len `nbodies`).
+#[inline]
+pub(crate) fn fk_placements(model: &Model, X_WB: &mut [Transform], q: &[f64]) {
+    let n = model.bodies.len();
+    let X_WB = &mut X_WB[..n];
+    for (i, body) in model.bodies.iter().enumerate() {
+        let X_PB = joint_placement(&body.X_PJ, &body.joint, body.axis_kind, q[body.idx_q]);
+        X_WB[i] = match body.parent {
+            None => X_PB,
+            Some(p) => X_WB[p].compose(&X_PB),
+        };
+    }
+}
+
+/// World pose `X_WF` of frame `frame`, from the body placements of the last [`fk`] call.
+///
+/// # Errors
+/// `MmError::InvalidParameter` if `frame` is not a frame of `model`.
+#[inline]
+pub fn frame_pose(model: &Model, data: &Data, frame: FrameId) -> Result<Transform, MmError> {
+    let f = model.frames.get(frame.0).ok_or(MmError::InvalidParameter {
+        name: "frame",
+        value: frame.0 as f64,
+        reason: "not a frame of this model",
+    })?;
+    Ok(match f.body {
+        None => f.X_BF,
+        Some(b) => data.X_WB[b].compose(&f.X_BF),
+    })
+}
+
+/// [`fk`] followed by [`frame_pose`]: the world pose `X_WF` of `frame` at `q`.
+///
+/// # Errors
+/// As [`fk`] and [`frame_pose`].
+pub fn fk_frame(
+    model: &Model,
+    data: &mut Data,
+    q: &[f64],
+    frame: FrameId,
+) -> Result<Transform, MmError> {
+    check_frame(model, frame)?;
+    fk(model, data, q)?;
+    frame_pose(model, data, frame)
+}
+
+/// Errors unless `frame` belongs to `model`.
+#[inline]
+pub(crate) fn check_frame(model: &Model, frame: FrameId) -> Result<(), MmError> {
+    if frame.0 < model.frames.len() {
+        Ok(())
+    } else {
+        Err(MmError::InvalidParameter {
+            name: "frame",
+            value: frame.0 as f64,
+            reason: "not a frame of this model",
+        })
+    }
+}
+
+/// Errors unless `data` was made for a model of `model`'s size.
+#[inline]
+pub(crate) fn check_data(model: &Model, data: &Data) -> Result<(), MmError> {
+    mm_core::validate::check_len("data (bodies)", data.X_WB.len(), model.bodies.len())?;
+    mm_core::validate::check_len("data (nv)", data.J.ncols(), model.nv)
+}

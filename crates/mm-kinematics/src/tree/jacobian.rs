@@ -1,0 +1,98 @@
+//! The frame Jacobian `J_WF` (6 × nv), world-aligned, at the frame origin.
+//!
+//! Rows 0-2: linear velocity ṗ_WF of the frame origin; rows 3-5: angular velocity ω_WF;
+//! both in world coordinates (exactly `J_WE` of `mm-sim inspect`). Column `idx_v(k)` of an
+//! ancestor body k with world axis `a = R_WB[k] · axis`:
+//! revolute `[a × (p_WF − p_WB[k]); a]`, prismatic `[a; 0]`; other columns are zero.
+//! Real-time safe: yes (no allocation after [`Data::new`]).
+#![allow(non_snake_case)]
+
+use crate::tree::data::Data;
+use crate::tree::fk::{check_data, check_frame, fk_unchecked, frame_pose};
+use crate::tree::model::{AxisKind, FrameId, Joint, Model};
+use mm_core::validate::check_vec;
+use mm_core::MmError;
+use nalgebra::{DMatrix, Vector3};
+
+/// Runs FK at `q` (len `nq`) and computes the Jacobian of `frame` into `data`
+/// (see [`Data::jacobian`]). Also leaves the FK results in `data`.
+///
+/// # Errors
+/// `MmError::DimensionMismatch`/`NonFinite` for a bad `q`; `InvalidParameter` for a frame
+/// of another model.
+pub fn frame_jacobian<'d>(
+    model: &Model,
+    data: &'d mut Data,
+    q: &[f64],
+    frame: FrameId,
+) -> Result<&'d DMatrix<f64>, MmError> {
+    check_vec("q", q, model.nq)?;
+    check_data(model, data)?;
+    check_frame(model, frame)?;
+    fk_unchecked(model, data, q);
+    jacobian_from_placements(model, data, frame);
+    Ok(&data.J)
+}
+
+/// The Jacobian of `frame` from the body placements of the last FK call (no new FK).
+///
+/// # Errors
+/// `InvalidParameter` for a frame of another model; `DimensionMismatch` for a `data` of
+/// another model.
+pub fn frame_jacobian_at_last_fk<'d>(
+    model: &Model,
+    data: &'d mut Data,
+    frame: FrameId,
+) -> Result<&'d DMatrix<f64>, MmError> {
+    check_data(model, data)?;
+    check_frame(model, frame)?;
+    jacobian_from_placements(model, data, frame);
+    Ok(&data.J)
+}
+
+/// World axis of body `i`'s joint, from its placement.
+#[inline(always)]
+pub(crate) fn world_axis(
+    r: &nalgebra::Matrix3<f64>,
+    kind: AxisKind,
+    axis: &Vector3<f64>,
+) -> Vector3<f64> {
+    match kind {
+        AxisKind::X(s) => r.column(0) * s as f64,
+        AxisKind::Y(s) => r.column(1) * s as f64,
+        AxisKind::Z(s) => r.column(2) * s as f64,
+        AxisKind::General => r * axis,
+    }
+}
+
+pub(crate) fn jacobian_from_placements(model: &Model, data: &mut Data, frame: FrameId) {
+    let p_WF = frame_pose(model, data, frame)
+        .expect("frame checked by the caller")
+        .translation;
+    let J = &mut data.J;
+    J.fill(0.0);
+    let mut k = model.frames[frame.0].body;
+    while let Some(i) = k {
+        let body = &model.bodies[i];
+        let X = &data.X_WB[i];
+        let a = world_axis(&X.rotation, body.axis_kind, body.joint.axis());
+        let mut col = J.column_mut(body.idx_v);
+        match body.joint {
+            Joint::Revolute { .. } => {
+                let lin = a.cross(&(p_WF - X.translation));
+                col[0] = lin.x;
+                col[1] = lin.y;
+                col[2] = lin.z;
+                col[3] = a.x;
+                col[4] = a.y;
+                col[5] = a.z;
+            }
+            Joint::Prismatic { .. } => {
+                col[0] = a.x;
+                col[1] = a.y;
+                col[2] = a.z;
+            }
+        }
+        k = body.parent;
+    }
+}

@@ -1,0 +1,70 @@
+//! `J̇_WF(q, v) v`: the classical acceleration of a frame origin when q̈ = 0.
+//!
+//! Recursion in world-aligned spatial coordinates (Featherstone's [angular; linear], linear
+//! part at the world origin): with the world motion subspace `S_k` of body k (revolute:
+//! `(a, p_WB × a)`, prismatic: `(0, a)`, `a` the world axis),
+//! `v_k = v_parent + S_k v_k`, `a_k = a_parent + (v_k × S_k) v_k` (Ṡ_k = v_k × S_k).
+//! At the frame origin p = p_WF, with ω, α the angular parts and `v_O`, `a_O` the linear parts:
+//! `ṗ = v_O + ω × p`, and the **classical** (not spatial) acceleration is
+//! `p̈ = a_O + α × p + ω × ṗ` (the spatial linear acceleration at p plus `ω × ṗ`).
+//! Output `[p̈; α]` (rows as in `J_WF`: [linear; angular], in W).
+//! Real-time safe: yes (no allocation after [`Data::new`]).
+#![allow(non_snake_case)]
+
+use crate::algebra::Motion;
+use crate::tree::data::Data;
+use crate::tree::fk::{check_data, check_frame, fk_unchecked, frame_pose};
+use crate::tree::jacobian::world_axis;
+use crate::tree::model::{FrameId, Joint, Model};
+use mm_core::validate::check_vec;
+use mm_core::MmError;
+use nalgebra::{Vector3, Vector6};
+
+/// Runs FK at `q` and returns `J̇_WF(q, v) v` of `frame` (6: [linear; angular], world
+/// coordinates, m/s² and rad/s²). `q` has length `nq`, `v` length `nv`.
+///
+/// # Errors
+/// `MmError::DimensionMismatch`/`NonFinite` for bad `q` or `v`; `InvalidParameter` for a
+/// frame of another model.
+pub fn frame_jdot_v<'d>(
+    model: &Model,
+    data: &'d mut Data,
+    q: &[f64],
+    v: &[f64],
+    frame: FrameId,
+) -> Result<&'d Vector6<f64>, MmError> {
+    check_vec("q", q, model.nq)?;
+    check_vec("v", v, model.nv)?;
+    check_data(model, data)?;
+    check_frame(model, frame)?;
+    fk_unchecked(model, data, q);
+    let Some(b) = model.frames[frame.0].body else {
+        data.dJ_v = Vector6::zeros();
+        return Ok(&data.dJ_v);
+    };
+    for i in 0..=b {
+        let body = &model.bodies[i];
+        let X = &data.X_WB[i];
+        let a = world_axis(&X.rotation, body.axis_kind, body.joint.axis());
+        let S = match body.joint {
+            Joint::Revolute { .. } => Motion::new(a, X.translation.cross(&a)),
+            Joint::Prismatic { .. } => Motion::new(Vector3::zeros(), a),
+        };
+        let qd = v[body.idx_v];
+        let (vp, ap) = match body.parent {
+            None => (Motion::zero(), Motion::zero()),
+            Some(p) => (data.v_W[p], data.a_W[p]),
+        };
+        let vi = vp + S * qd;
+        data.a_W[i] = ap + vi.cross_motion(&S) * qd;
+        data.v_W[i] = vi;
+    }
+    let p = frame_pose(model, data, frame)?.translation;
+    let (vb, ab) = (&data.v_W[b], &data.a_W[b]);
+    let w = vb.angular;
+    let pd = vb.linear + w.cross(&p);
+    let alpha = ab.angular;
+    let pdd = ab.linear + alpha.cross(&p) + w.cross(&pd);
+    data.dJ_v = Vector6::new(pdd.x, pdd.y, pdd.z, alpha.x, alpha.y, alpha.z);
+    Ok(&data.dJ_v)
+}

@@ -1,0 +1,357 @@
+//! The immutable, validated kinematic tree [`Model`].
+//!
+//! # Data layout
+//! * The **root link** of the URDF is fixed to the world W: its frame *is* W. It is not a
+//!   body; everything attached to it through fixed joints stays world-fixed.
+//! * **Bodies** = the movable joints with the links they move. Body `i` has exactly one
+//!   joint (one position coordinate `q[idx_q]`, one velocity coordinate `v[idx_v]`),
+//!   a parent body index `parent` (`None` = the root/world) with `parent < i`, and a
+//!   fixed placement `X_PJ` of its joint frame J in the parent body frame P (for the root:
+//!   in W). The body frame B is the joint frame moved by the joint: `X_PB(q) = X_PJ · X_J(q)`.
+//!   It coincides with the URDF child link's frame.
+//! * **Order**: bodies (and so `q`, `v` coordinates: `idx_q = idx_v = i` today, but the
+//!   two are kept apart) are numbered depth-first from the root, children in file order
+//!   (the contract of `mm-sim inspect` field `joints`).
+//! * Links attached through **fixed joints** are merged into the body that carries them:
+//!   their inertials are transformed into the body frame and added to its [`Inertia`].
+//! * **Frames**: every URDF link is a named [`Frame`] (parent body or root + fixed
+//!   placement `X_BF`), so the pose/Jacobian of any link is available, including merged
+//!   ones. Frames are numbered in the same depth-first order (the root link is frame 0).
+//! * Gravity is not part of the kinematic model.
+#![allow(non_snake_case)]
+
+use crate::algebra::{rotation_from_sin_cos, Inertia, Motion, Transform};
+use nalgebra::{Matrix3, Vector3};
+
+/// Which coordinate axis a unit joint axis is, if any (a fast path for FK).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum AxisKind {
+    /// ±x (sign in the payload: +1 or −1).
+    X(i8),
+    /// ±y.
+    Y(i8),
+    /// ±z.
+    Z(i8),
+    /// Any other direction.
+    General,
+}
+
+impl AxisKind {
+    pub(crate) fn of(axis: &Vector3<f64>) -> Self {
+        let s = |v: f64| if v > 0.0 { 1 } else { -1 };
+        if axis.y == 0.0 && axis.z == 0.0 {
+            AxisKind::X(s(axis.x))
+        } else if axis.x == 0.0 && axis.z == 0.0 {
+            AxisKind::Y(s(axis.y))
+        } else if axis.x == 0.0 && axis.y == 0.0 {
+            AxisKind::Z(s(axis.z))
+        } else {
+            AxisKind::General
+        }
+    }
+}
+
+/// A movable joint, with its unit axis in the joint frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Joint {
+    /// Rotation by `q` (rad) about `axis` (URDF `revolute` and `continuous`).
+    Revolute {
+        /// Unit axis in the joint frame.
+        axis: Vector3<f64>,
+    },
+    /// Translation by `q` (m) along `axis` (URDF `prismatic`).
+    Prismatic {
+        /// Unit axis in the joint frame.
+        axis: Vector3<f64>,
+    },
+}
+
+impl Joint {
+    /// The unit axis in the joint frame.
+    #[inline]
+    pub fn axis(&self) -> &Vector3<f64> {
+        match self {
+            Joint::Revolute { axis } | Joint::Prismatic { axis } => axis,
+        }
+    }
+
+    /// Number of position coordinates (1).
+    #[inline]
+    pub fn nq(&self) -> usize {
+        1
+    }
+
+    /// Number of velocity coordinates (1).
+    #[inline]
+    pub fn nv(&self) -> usize {
+        1
+    }
+
+    /// The joint transform `X_J(q)` = placement of the body frame in the joint frame.
+    #[inline]
+    pub fn transform(&self, q: f64) -> Transform {
+        match self {
+            Joint::Revolute { axis } => {
+                let (s, c) = q.sin_cos();
+                Transform::from_rotation(rotation_from_sin_cos(axis, s, c))
+            }
+            Joint::Prismatic { axis } => Transform::from_translation(axis * q),
+        }
+    }
+
+    /// The motion subspace `S` in the body (= joint) frame, [angular; linear]: the body's
+    /// spatial velocity relative to its parent is `S q̇`. Revolute: `(axis, 0)`;
+    /// prismatic: `(0, axis)`. It is constant in the body frame (`Ṡ = 0` there).
+    #[inline]
+    pub fn motion_subspace(&self) -> Motion {
+        match self {
+            Joint::Revolute { axis } => Motion::new(*axis, Vector3::zeros()),
+            Joint::Prismatic { axis } => Motion::new(Vector3::zeros(), *axis),
+        }
+    }
+}
+
+/// Limits of a joint from the URDF `<limit>` element (each optional).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct JointLimits {
+    /// Lower position limit (rad or m); `None` for continuous joints or when absent.
+    pub lower: Option<f64>,
+    /// Upper position limit (rad or m).
+    pub upper: Option<f64>,
+    /// Velocity limit (rad/s or m/s), ≥ 0.
+    pub velocity: Option<f64>,
+    /// Effort limit (N·m or N), ≥ 0.
+    pub effort: Option<f64>,
+}
+
+/// A movable body: one joint and the links it moves (merged through fixed joints).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Body {
+    pub(crate) name: String,
+    pub(crate) joint_name: String,
+    pub(crate) parent: Option<usize>,
+    pub(crate) X_PJ: Transform,
+    pub(crate) joint: Joint,
+    pub(crate) axis_kind: AxisKind,
+    pub(crate) idx_q: usize,
+    pub(crate) idx_v: usize,
+    pub(crate) inertia: Inertia,
+    pub(crate) limits: JointLimits,
+}
+
+impl Body {
+    /// Name of the URDF link that is this body's frame (the joint's child link).
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+    /// Name of the movable URDF joint.
+    pub fn joint_name(&self) -> &str {
+        &self.joint_name
+    }
+    /// Parent body index (`< self` index), or `None` if the parent is the root link (world).
+    pub fn parent(&self) -> Option<usize> {
+        self.parent
+    }
+    /// `X_PJ`: the fixed placement of the joint frame in the parent body frame (or in W for
+    /// the root), from the URDF joint `<origin>` (composed with any fixed joints between).
+    pub fn placement(&self) -> &Transform {
+        &self.X_PJ
+    }
+    /// The joint.
+    pub fn joint(&self) -> &Joint {
+        &self.joint
+    }
+    /// Index of the joint's position coordinate in `q`.
+    pub fn idx_q(&self) -> usize {
+        self.idx_q
+    }
+    /// Index of the joint's velocity coordinate in `v`.
+    pub fn idx_v(&self) -> usize {
+        self.idx_v
+    }
+    /// Spatial inertia in the body frame, including every link merged by fixed joints.
+    pub fn inertia(&self) -> &Inertia {
+        &self.inertia
+    }
+    /// Joint limits (whatever the URDF gave).
+    pub fn limits(&self) -> &JointLimits {
+        &self.limits
+    }
+    /// `X_PB(q) = X_PJ · X_J(q)`: placement of this body in its parent for joint
+    /// position `q` (rad or m).
+    #[inline]
+    pub fn parent_placement(&self, q: f64) -> Transform {
+        joint_placement(&self.X_PJ, &self.joint, self.axis_kind, q)
+    }
+}
+
+/// `X_PJ · X_J(q)` with fast paths for axis-aligned joints.
+#[inline(always)]
+pub(crate) fn joint_placement(
+    X_PJ: &Transform,
+    joint: &Joint,
+    kind: AxisKind,
+    q: f64,
+) -> Transform {
+    match joint {
+        Joint::Revolute { axis } => {
+            let (s, c) = q.sin_cos();
+            let r = &X_PJ.rotation;
+            let rot = match kind {
+                AxisKind::Z(sign) => {
+                    let s = s * sign as f64;
+                    let c0 = r.column(0);
+                    let c1 = r.column(1);
+                    let n0 = c0 * c + c1 * s;
+                    let n1 = c1 * c - c0 * s;
+                    Matrix3::from_columns(&[n0, n1, r.column(2).into_owned()])
+                }
+                AxisKind::Y(sign) => {
+                    // Ry: x' = c x − s z, z' = s x + c z (columns)
+                    let s = s * sign as f64;
+                    let c0 = r.column(0);
+                    let c2 = r.column(2);
+                    let n0 = c0 * c - c2 * s;
+                    let n2 = c0 * s + c2 * c;
+                    Matrix3::from_columns(&[n0, r.column(1).into_owned(), n2])
+                }
+                AxisKind::X(sign) => {
+                    let s = s * sign as f64;
+                    let c1 = r.column(1);
+                    let c2 = r.column(2);
+                    let n1 = c1 * c + c2 * s;
+                    let n2 = c2 * c - c1 * s;
+                    Matrix3::from_columns(&[r.column(0).into_owned(), n1, n2])
+                }
+                AxisKind::General => r * rotation_from_sin_cos(axis, s, c),
+            };
+            Transform::new(rot, X_PJ.translation)
+        }
+        Joint::Prismatic { axis } => {
+            Transform::new(X_PJ.rotation, X_PJ.translation + X_PJ.rotation * (axis * q))
+        }
+    }
+}
+
+/// Identifier of a [`Frame`] of a [`Model`] (an index into [`Model::frames`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct FrameId(pub usize);
+
+/// A named frame rigidly attached to a body (or to the root link = world).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Frame {
+    pub(crate) name: String,
+    pub(crate) body: Option<usize>,
+    pub(crate) X_BF: Transform,
+}
+
+impl Frame {
+    /// The URDF link name.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+    /// The body the frame is attached to, or `None` for the root link (world-fixed).
+    pub fn body(&self) -> Option<usize> {
+        self.body
+    }
+    /// `X_BF`: the fixed placement of the frame in its body frame (or in W).
+    pub fn placement(&self) -> &Transform {
+        &self.X_BF
+    }
+}
+
+/// An immutable, validated kinematic tree; see the [module docs](self) for the layout.
+///
+/// Build it with [`Model::from_urdf_str`] / [`Model::from_urdf_file`] or take a built-in
+/// robot from [`crate::robots`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Model {
+    pub(crate) name: String,
+    pub(crate) root_name: String,
+    pub(crate) root_inertia: Inertia,
+    pub(crate) bodies: Vec<Body>,
+    pub(crate) frames: Vec<Frame>,
+    pub(crate) nq: usize,
+    pub(crate) nv: usize,
+    pub(crate) default_ee: Option<FrameId>,
+    pub(crate) max_depth: usize,
+}
+
+impl Model {
+    /// The robot name (URDF `<robot name>`).
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+    /// Number of position coordinates.
+    pub fn nq(&self) -> usize {
+        self.nq
+    }
+    /// Number of velocity coordinates.
+    pub fn nv(&self) -> usize {
+        self.nv
+    }
+    /// Number of movable bodies (= movable joints).
+    pub fn nbodies(&self) -> usize {
+        self.bodies.len()
+    }
+    /// The bodies, in coordinate order (parents before children).
+    pub fn bodies(&self) -> &[Body] {
+        &self.bodies
+    }
+    /// Body `i`. Panics if `i >= nbodies()` (an index from this model is always valid).
+    pub fn body(&self, i: usize) -> &Body {
+        &self.bodies[i]
+    }
+    /// Name of the root link (fixed to the world; its frame is W).
+    pub fn root_name(&self) -> &str {
+        &self.root_name
+    }
+    /// Inertia of everything fixed to the root link, in W (irrelevant for dynamics).
+    pub fn root_inertia(&self) -> &Inertia {
+        &self.root_inertia
+    }
+    /// All frames (one per URDF link), depth-first; frame 0 is the root link.
+    pub fn frames(&self) -> &[Frame] {
+        &self.frames
+    }
+    /// Frame `id`. Panics if `id` does not come from this model.
+    pub fn frame(&self, id: FrameId) -> &Frame {
+        &self.frames[id.0]
+    }
+    /// The frame of the link called `name`, if any.
+    pub fn frame_id(&self, name: &str) -> Option<FrameId> {
+        self.frames.iter().position(|f| f.name == name).map(FrameId)
+    }
+    /// The default end-effector frame: the unique leaf link of the URDF (a link that is no
+    /// joint's parent), if there is exactly one; otherwise `None` and the caller must name
+    /// the frame.
+    pub fn default_ee(&self) -> Option<FrameId> {
+        self.default_ee
+    }
+    /// Names of the movable joints in coordinate order.
+    pub fn joint_names(&self) -> impl Iterator<Item = &str> {
+        self.bodies.iter().map(|b| b.joint_name.as_str())
+    }
+    /// Largest number of bodies on a root-to-leaf path (≤ `nbodies`).
+    pub fn max_depth(&self) -> usize {
+        self.max_depth
+    }
+    /// Total mass of all bodies plus the root, kg.
+    pub fn total_mass(&self) -> f64 {
+        self.root_inertia.mass + self.bodies.iter().map(|b| b.inertia.mass).sum::<f64>()
+    }
+    /// Whether body `ancestor` is `body` or on its path to the root.
+    pub fn is_ancestor(&self, ancestor: usize, body: usize) -> bool {
+        let mut k = Some(body);
+        while let Some(i) = k {
+            if i == ancestor {
+                return true;
+            }
+            if i < ancestor {
+                return false;
+            }
+            k = self.bodies[i].parent;
+        }
+        false
+    }
+}
