@@ -32,6 +32,11 @@ use nalgebra::{
     DMatrix, Isometry3, Matrix2, Matrix2x3, Translation3, UnitQuaternion, Vector2, Vector3, Vector6,
 };
 
+/// The same robot as a URDF tree (`models/planar3.urdf`): base-first coordinates
+/// `q_tree = [x_b, q1, q2]`, EE link `ee_link`, the masses of [`PlanarInertials::default`];
+/// its dynamics need gravity `(0, −9.81, 0)` (the model moves in the vertical x-y plane).
+pub const PLANAR3_URDF: &str = include_str!("../models/planar3.urdf");
+
 /// Default link length l1 of the thesis simulation, m (Listing 5.1: reach `l = 7`, `l1 = l2`).
 pub const DEFAULT_L1: f64 = 3.5;
 /// Default link length l2 of the thesis simulation, m.

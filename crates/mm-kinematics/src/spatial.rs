@@ -49,6 +49,11 @@ use nalgebra::{
     DMatrix, Isometry3, Matrix3, Matrix6, Translation3, UnitQuaternion, Vector3, Vector6,
 };
 
+/// The same robot as a URDF tree (`models/spatial6.urdf`): base-first coordinates
+/// `q_tree = [x_b, y_b, θ, q1, q2, q3]`, EE link `ee_link`, published UR10 and Ridgeback
+/// inertials (see the file's header comment).
+pub const SPATIAL6_URDF: &str = include_str!("../models/spatial6.urdf");
+
 /// UR10 shoulder height above its base flange (standard DH d1), m.
 pub const UR10_D1: f64 = 0.1273;
 /// UR10 upper-arm length (standard DH |a2|), m.
