@@ -22,8 +22,10 @@
 //! never a silent NaN.
 
 pub mod admittance;
+pub mod geometry;
 pub mod hybrid;
 pub mod impedance;
+pub mod parallel;
 pub mod pi_decay;
 pub mod pre_resolution;
 pub mod robust;
@@ -32,8 +34,10 @@ pub mod threshold;
 mod util;
 
 pub use admittance::{Admittance, AdmittanceParams};
+pub use geometry::ArmGeometry;
 pub use hybrid::Hybrid;
 pub use impedance::{Impedance, ImpedanceParams};
+pub use parallel::ParallelComposition;
 pub use pi_decay::{PiDecay, PiDecayParams};
 pub use pre_resolution::PreResolutionComposer;
 pub use robust::{BiasEstimation, ContactDirection, LowPass, RobustObserver, RobustObserverParams};

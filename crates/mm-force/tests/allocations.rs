@@ -100,6 +100,34 @@ fn contact_observers_allocate_nothing_per_sample() {
 }
 
 #[test]
+fn parallel_composition_allocates_nothing() {
+    use mm_kinematics::{PlanarModel, PlanarRhoMap, RhoLimits, SpatialModel, SpatialRhoMap};
+    let planar = PlanarRhoMap::new(PlanarModel::default(), RhoLimits::thesis_planar()).unwrap();
+    let spatial =
+        SpatialRhoMap::new(SpatialModel::default(), RhoLimits::spatial_default()).unwrap();
+    let mut split = Split::default();
+    split.arm.p = Vector3::new(0.5, 0.1, 0.9);
+    split.base.p = Vector3::new(1.0, 2.0, 0.3);
+    for geometry in [ArmGeometry::Planar(planar), ArmGeometry::Spatial(spatial)] {
+        let mut c = ParallelComposition::new(geometry).unwrap();
+        let mut out = split;
+        let r = Reference::EndEffector(TaskReference::at_rest(Vector3::new(1.0, 2.0, 0.5)));
+        let mut r_out = r;
+        c.after_resolution(&split, &Vector3::new(0.01, 0.0, 0.0), &mut out)
+            .unwrap();
+        let n = count_allocations(|| {
+            for k in 0..100 {
+                // offsets inside and outside the limits (both saturation branches)
+                let p_f = Vector3::new((k as f64 - 50.0) * 0.02, 0.01, -0.01);
+                c.after_resolution(&split, &p_f, &mut out).unwrap();
+                c.before_resolution(&r, &p_f, &mut r_out).unwrap();
+            }
+        });
+        assert_eq!(n, 0);
+    }
+}
+
+#[test]
 fn pre_resolution_composer_allocates_nothing() {
     let mut c = PreResolutionComposer::new().unwrap();
     let r = Reference::EndEffector(TaskReference::at_rest(Vector3::new(1.0, 2.0, 0.5)));
