@@ -38,6 +38,10 @@ fn leaky_integrator_steady_state_error_matches_closed_form() {
         let predicted =
             PiDecay::steady_state_force_error(K_S, k_p, k_i, k_d, DT, f_d, delta).unwrap();
         let measured = f_d - f;
+        eprintln!(
+            "K_P={k_p} K_I={k_i} K_d={k_d} δ={delta} f_d={f_d}: Δf_ss measured {measured:.12} predicted {predicted:.12} (rel {:.1e})",
+            rel(measured, predicted)
+        );
         assert!(
             rel(measured, predicted) < 1e-6,
             "case {:?}: measured Δf_ss = {measured}, predicted {predicted}",
