@@ -34,129 +34,85 @@
 //! Real-time safe: yes — every method works on fixed-size 3-vectors and 3×3 matrices.
 #![allow(non_snake_case)]
 
-use mm_core::validate::{check_len, check_non_negative, check_positive, check_vec};
+use mm_core::validate::{check_len, check_non_negative, check_vec};
 use mm_core::{Dynamics, MmError};
+use mm_kinematics::{PlanarInertials, PlanarModel};
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 
 /// Standard gravity used by default, m/s².
 pub const STANDARD_GRAVITY: f64 = 9.81;
 
-/// Mass properties and geometry of the planar model (thesis Fig. 3.4).
+/// The closed-form planar dynamics, Eq. (3.11) with the errata fixed; implements
+/// [`mm_core::Dynamics`] with `nv = 3`, `q = [q1, q2, x_b]`.
 ///
-/// The thesis gives no numbers; [`PlanarParameters::default`] documents ours.
+/// Geometry from [`PlanarModel`] (l1; h only for the potential energy), mass properties from
+/// [`PlanarInertials`] (the thesis gives none: defaults m0 = 10 kg, m1 = m2 = 5 kg,
+/// c_i = l_i / 2, I_i = m_i l_i² / 12), gravity `g` (m/s², along −y_W; default 9.81).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct PlanarParameters {
-    /// Length of link 1, m (thesis: l1 = l2 = 3.5, reach 7).
-    pub l1: f64,
-    /// Length of link 2, m (only the potential-energy reference and validation use it).
-    pub l2: f64,
-    /// Height of the arm base above the floor (y_W), m (thesis: h = 0).
-    pub h: f64,
-    /// Mass of the base, kg.
-    pub m0: f64,
-    /// Mass of link 1, kg.
-    pub m1: f64,
-    /// Mass of link 2, kg.
-    pub m2: f64,
-    /// Distance joint 1 → COM of link 1 along the link, m.
-    pub c1: f64,
-    /// Distance joint 2 → COM of link 2 along the link, m.
-    pub c2: f64,
-    /// Moment of inertia of link 1 about its COM, about z_W, kg·m².
-    pub i1: f64,
-    /// Moment of inertia of link 2 about its COM, about z_W, kg·m².
-    pub i2: f64,
-    /// Gravity magnitude along −y_W, m/s² (≥ 0; 0 switches gravity off).
-    pub g: f64,
+pub struct PlanarDynamics {
+    model: PlanarModel,
+    p: PlanarInertials,
+    g: f64,
 }
 
-impl Default for PlanarParameters {
-    /// l1 = l2 = 3.5 m, h = 0, m0 = 10 kg, m1 = m2 = 5 kg, c_i = l_i / 2, I_i = m_i l_i² / 12
-    /// (uniform rods), g = 9.81 m/s².
+impl Default for PlanarDynamics {
+    /// [`PlanarModel::default`] (l1 = l2 = 3.5 m, d = h = 0), [`PlanarInertials::default`],
+    /// g = [`STANDARD_GRAVITY`].
     fn default() -> Self {
-        let (l1, l2, m1, m2) = (3.5, 3.5, 5.0, 5.0);
         Self {
-            l1,
-            l2,
-            h: 0.0,
-            m0: 10.0,
-            m1,
-            m2,
-            c1: l1 / 2.0,
-            c2: l2 / 2.0,
-            i1: m1 * l1 * l1 / 12.0,
-            i2: m2 * l2 * l2 / 12.0,
+            model: PlanarModel::default(),
+            p: PlanarInertials::default(),
             g: STANDARD_GRAVITY,
         }
     }
 }
 
-impl PlanarParameters {
-    /// Errors unless lengths and masses are finite and positive, `h` finite, COM distances
-    /// and inertias finite and ≥ 0, and `g` finite and ≥ 0.
-    pub fn validate(&self) -> Result<(), MmError> {
-        check_positive("l1", self.l1)?;
-        check_positive("l2", self.l2)?;
-        if !self.h.is_finite() {
-            return Err(MmError::InvalidParameter {
-                name: "h",
-                value: self.h,
-                reason: "must be finite",
-            });
-        }
-        check_positive("m0", self.m0)?;
-        check_positive("m1", self.m1)?;
-        check_positive("m2", self.m2)?;
-        check_non_negative("c1", self.c1)?;
-        check_non_negative("c2", self.c2)?;
-        check_non_negative("i1", self.i1)?;
-        check_non_negative("i2", self.i2)?;
-        check_non_negative("g", self.g)
-    }
-}
-
-/// The closed-form planar dynamics, Eq. (3.11) with the errata fixed; implements
-/// [`mm_core::Dynamics`] with `nv = 3`, `q = [q1, q2, x_b]`.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct PlanarDynamics {
-    p: PlanarParameters,
-}
-
-impl Default for PlanarDynamics {
-    /// The model with [`PlanarParameters::default`].
-    fn default() -> Self {
-        Self {
-            p: PlanarParameters::default(),
-        }
-    }
-}
-
 impl PlanarDynamics {
-    /// A model with the given parameters.
+    /// The dynamics of `model` with mass properties `inertials` and gravity `g` (m/s²,
+    /// along −y_W; 0 switches gravity off).
     ///
     /// # Errors
-    /// [`MmError::InvalidParameter`] if [`PlanarParameters::validate`] fails.
-    pub fn new(parameters: PlanarParameters) -> Result<Self, MmError> {
-        parameters.validate()?;
-        Ok(Self { p: parameters })
+    /// [`MmError::InvalidParameter`] if [`PlanarInertials::validate`] fails or `g` is not
+    /// finite and ≥ 0.
+    pub fn new(model: PlanarModel, inertials: PlanarInertials, g: f64) -> Result<Self, MmError> {
+        inertials.validate()?;
+        check_non_negative("g", g)?;
+        Ok(Self {
+            model,
+            p: inertials,
+            g,
+        })
     }
 
-    /// The parameters.
-    pub fn parameters(&self) -> &PlanarParameters {
+    /// The geometry.
+    pub fn model(&self) -> &PlanarModel {
+        &self.model
+    }
+
+    /// The mass properties.
+    pub fn inertials(&self) -> &PlanarInertials {
         &self.p
+    }
+
+    /// Gravity magnitude along −y_W, m/s².
+    pub fn g(&self) -> f64 {
+        self.g
     }
 
     /// Mass matrix M(q), Eq. (3.11) (M23 as in the errata), kg·m² / kg·m / kg.
     pub fn mass_matrix3(&self, q: &Vector3<f64>) -> Matrix3<f64> {
         let p = &self.p;
         let (s1, s12, c2q) = (q[0].sin(), (q[0] + q[1]).sin(), q[1].cos());
-        let a = p.m1 * p.c1 + p.m2 * p.l1;
+        let a = p.m1 * p.c1 + p.m2 * self.model.l1();
         let b = p.m2 * p.c2;
         let m11 = p.i1
             + p.i2
             + p.m1 * p.c1 * p.c1
-            + p.m2 * (p.l1 * p.l1 + p.c2 * p.c2 + 2.0 * p.l1 * p.c2 * c2q);
-        let m12 = p.i2 + p.m2 * (p.c2 * p.c2 + p.l1 * p.c2 * c2q);
+            + p.m2
+                * (self.model.l1() * self.model.l1()
+                    + p.c2 * p.c2
+                    + 2.0 * self.model.l1() * p.c2 * c2q);
+        let m12 = p.i2 + p.m2 * (p.c2 * p.c2 + self.model.l1() * p.c2 * c2q);
         let m22 = p.i2 + p.m2 * p.c2 * p.c2;
         let m13 = -a * s1 - b * s12;
         let m23 = -b * s12;
@@ -168,9 +124,9 @@ impl PlanarDynamics {
     fn mass_matrix_partials(&self, q: &Vector3<f64>) -> [Matrix3<f64>; 2] {
         let p = &self.p;
         let (c1q, c12, s2q) = (q[0].cos(), (q[0] + q[1]).cos(), q[1].sin());
-        let a = p.m1 * p.c1 + p.m2 * p.l1;
+        let a = p.m1 * p.c1 + p.m2 * self.model.l1();
         let b = p.m2 * p.c2;
-        let k = p.m2 * p.l1 * p.c2 * s2q;
+        let k = p.m2 * self.model.l1() * p.c2 * s2q;
         let d13_1 = -a * c1q - b * c12;
         let d23 = -b * c12;
         let dq1 = Matrix3::new(0.0, 0.0, d13_1, 0.0, 0.0, d23, d13_1, d23, 0.0);
@@ -182,9 +138,9 @@ impl PlanarDynamics {
     pub fn coriolis3(&self, q: &Vector3<f64>, qd: &Vector3<f64>) -> Vector3<f64> {
         let p = &self.p;
         let (c1q, c12, s2q) = (q[0].cos(), (q[0] + q[1]).cos(), q[1].sin());
-        let a = p.m1 * p.c1 + p.m2 * p.l1;
+        let a = p.m1 * p.c1 + p.m2 * self.model.l1();
         let b = p.m2 * p.c2;
-        let k = p.m2 * p.l1 * p.c2 * s2q;
+        let k = p.m2 * self.model.l1() * p.c2 * s2q;
         let (w1, w2) = (qd[0], qd[1]);
         Vector3::new(
             -k * (2.0 * w1 * w2 + w2 * w2),
@@ -211,9 +167,9 @@ impl PlanarDynamics {
     pub fn gravity3(&self, q: &Vector3<f64>) -> Vector3<f64> {
         let p = &self.p;
         let (c1q, c12) = (q[0].cos(), (q[0] + q[1]).cos());
-        let a = p.m1 * p.c1 + p.m2 * p.l1;
+        let a = p.m1 * p.c1 + p.m2 * self.model.l1();
         let b = p.m2 * p.c2;
-        Vector3::new(p.g * (a * c1q + b * c12), p.g * b * c12, 0.0)
+        Vector3::new(self.g * (a * c1q + b * c12), self.g * b * c12, 0.0)
     }
 
     /// Kinetic energy ½ q̇ᵀ M(q) q̇, Eq. (3.10), J.
@@ -226,9 +182,9 @@ impl PlanarDynamics {
     /// base does not contribute (it moves horizontally), J.
     pub fn potential_energy3(&self, q: &Vector3<f64>) -> f64 {
         let p = &self.p;
-        let y1 = p.h + p.c1 * q[0].sin();
-        let y2 = p.h + p.l1 * q[0].sin() + p.c2 * (q[0] + q[1]).sin();
-        p.g * (p.m1 * y1 + p.m2 * y2)
+        let y1 = self.model.h() + p.c1 * q[0].sin();
+        let y2 = self.model.h() + self.model.l1() * q[0].sin() + p.c2 * (q[0] + q[1]).sin();
+        self.g * (p.m1 * y1 + p.m2 * y2)
     }
 
     /// Inverse dynamics `τ = M q̈ + C q̇ + G`, Eq. (3.11) without contact.
@@ -311,28 +267,32 @@ mod tests {
     use super::*;
 
     #[test]
-    fn default_parameters_are_the_documented_ones() {
-        let p = PlanarParameters::default();
-        assert_eq!((p.l1, p.l2, p.m0, p.m1, p.m2), (3.5, 3.5, 10.0, 5.0, 5.0));
+    fn defaults_are_the_documented_ones() {
+        let d = PlanarDynamics::default();
+        let p = d.inertials();
+        assert_eq!((d.model().l1(), d.model().l2()), (3.5, 3.5));
+        assert_eq!((p.m0, p.m1, p.m2), (10.0, 5.0, 5.0));
         assert_eq!((p.c1, p.c2), (1.75, 1.75));
         assert!((p.i1 - 5.0 * 3.5 * 3.5 / 12.0).abs() < 1e-15);
-        assert_eq!(p.g, 9.81);
+        assert_eq!(d.g(), 9.81);
     }
 
     #[test]
     fn invalid_parameters_are_rejected() {
-        let p = PlanarParameters {
+        let p = PlanarInertials {
             m1: -1.0,
             ..Default::default()
         };
         assert!(matches!(
-            PlanarDynamics::new(p),
+            PlanarDynamics::new(PlanarModel::default(), p, 9.81),
             Err(MmError::InvalidParameter { name: "m1", .. })
         ));
-        let p = PlanarParameters {
-            g: f64::NAN,
-            ..Default::default()
-        };
-        assert!(PlanarDynamics::new(p).is_err());
+        assert!(
+            PlanarDynamics::new(PlanarModel::default(), PlanarInertials::default(), f64::NAN)
+                .is_err()
+        );
+        assert!(
+            PlanarDynamics::new(PlanarModel::default(), PlanarInertials::default(), -1.0).is_err()
+        );
     }
 }

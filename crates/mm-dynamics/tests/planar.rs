@@ -2,7 +2,8 @@
 #![allow(non_snake_case)]
 
 use mm_core::{Dynamics, MmError};
-use mm_dynamics::{PlanarDynamics, PlanarParameters};
+use mm_dynamics::PlanarDynamics;
+use mm_kinematics::{PlanarInertials, PlanarModel};
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 use proptest::prelude::*;
 
@@ -16,7 +17,7 @@ fn v3(x: &[f64]) -> Vector3<f64> {
 
 /// Kinetic energy from the COM velocities of Eq. (3.10), with the corrected ẏ_m2.
 fn kinetic_energy_from_com_velocities(
-    p: &PlanarParameters,
+    m: &PlanarDynamics,
     q: &Vector3<f64>,
     qd: &Vector3<f64>,
 ) -> f64 {
@@ -26,11 +27,12 @@ fn kinetic_energy_from_com_velocities(
         (q[0] + q[1]).sin(),
         (q[0] + q[1]).cos(),
     );
+    let (p, l1) = (m.inertials(), m.model().l1());
     let (w1, w2, xb) = (qd[0], qd[1], qd[2]);
     let x1 = xb - p.c1 * s1 * w1;
     let y1 = p.c1 * c1 * w1;
-    let x2 = xb - p.l1 * s1 * w1 - p.c2 * s12 * (w1 + w2);
-    let y2 = p.l1 * c1 * w1 + p.c2 * c12 * (w1 + w2);
+    let x2 = xb - l1 * s1 * w1 - p.c2 * s12 * (w1 + w2);
+    let y2 = l1 * c1 * w1 + p.c2 * c12 * (w1 + w2);
     0.5 * p.m0 * xb * xb
         + 0.5 * p.m1 * (x1 * x1 + y1 * y1)
         + 0.5 * p.i1 * w1 * w1
@@ -61,7 +63,7 @@ proptest! {
         let m = model();
         let (q, qd) = (v3(&q), v3(&qd));
         let t = m.kinetic_energy3(&q, &qd);
-        let t_ref = kinetic_energy_from_com_velocities(m.parameters(), &q, &qd);
+        let t_ref = kinetic_energy_from_com_velocities(&m, &q, &qd);
         prop_assert!((t - t_ref).abs() <= 1e-12 * (1.0 + t_ref.abs()), "{t} vs {t_ref}");
     }
 
@@ -95,15 +97,14 @@ proptest! {
     ) {
         // C q̇ = Ṁ q̇ − ∂T/∂q, with T from the COM velocities (independent of M).
         let m = model();
-        let p = *m.parameters();
         let (q, qd) = (v3(&q), v3(&qd));
         let h = 1e-6;
         let mut dT_dq = Vector3::zeros();
         for k in 0..3 {
             let mut e = Vector3::zeros();
             e[k] = h;
-            dT_dq[k] = (kinetic_energy_from_com_velocities(&p, &(q + e), &qd)
-                - kinetic_energy_from_com_velocities(&p, &(q - e), &qd)) / (2.0 * h);
+            dT_dq[k] = (kinetic_energy_from_com_velocities(&m, &(q + e), &qd)
+                - kinetic_energy_from_com_velocities(&m, &(q - e), &qd)) / (2.0 * h);
         }
         let c_ref = mdot_fd(&m, &q, &qd) * qd - dT_dq;
         let c = m.coriolis3(&q, &qd);
@@ -227,12 +228,12 @@ fn bad_input_is_an_error_not_a_panic() {
 #[test]
 fn singular_mass_matrix_is_reported() {
     // Link 2 a point mass on the joint-2 axis (c2 = 0, I2 = 0): nothing resists q̈2, M22 = 0.
-    let p = PlanarParameters {
+    let p = PlanarInertials {
         c2: 0.0,
         i2: 0.0,
         ..Default::default()
     };
-    let m = PlanarDynamics::new(p).unwrap();
+    let m = PlanarDynamics::new(PlanarModel::default(), p, 9.81).unwrap();
     let r = m.forward_dynamics3(&Vector3::zeros(), &Vector3::zeros(), &Vector3::zeros());
     assert!(matches!(r, Err(MmError::Singular { .. })), "{r:?}");
 }

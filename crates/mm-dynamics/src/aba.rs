@@ -1,0 +1,167 @@
+//! Articulated-body algorithm: forward dynamics `q̈ = M⁻¹ (τ − C v − G − Σ J_kᵀ f_k)`
+//! in O(n) (Featherstone 2008, Table 7.1), body frames.
+//!
+//! Articulated inertias are 6×6 matrices in [angular; linear] order; moving one to the
+//! parent frame uses 3×3 blocks instead of two 6×6 products.
+//!
+//! Real-time safe: yes.
+#![allow(non_snake_case)]
+
+use crate::data::DynamicsData;
+use crate::rnea::{check_qva, load_wrenches, FrameWrench};
+use mm_core::validate::check_vec;
+use mm_core::MmError;
+use mm_kinematics::algebra::{skew, Force, Motion, Transform};
+use mm_kinematics::tree::Model;
+use nalgebra::{DVector, Matrix3, Matrix6, Vector3, Vector6};
+
+/// Forward dynamics `q̈` of the plant `M q̈ + C v + G = τ` (thesis Eq. 2.17 without
+/// contact) with gravity `data.gravity()`. Returns `data.qdd()` (len nv; rad/s², m/s²).
+///
+/// # Errors
+/// [`MmError::DimensionMismatch`] / [`MmError::NonFinite`] on bad inputs;
+/// [`MmError::Singular`] if a joint has (numerically) no articulated inertia
+/// (e.g. a massless, inertia-free leaf), never a NaN.
+pub fn aba<'d>(
+    model: &Model,
+    data: &'d mut DynamicsData,
+    q: &[f64],
+    v: &[f64],
+    tau: &[f64],
+) -> Result<&'d DVector<f64>, MmError> {
+    check_qva(model, data, q, v, None)?;
+    check_vec("tau", tau, data.nv)?;
+    sweeps(model, data, q, v, tau, false)?;
+    Ok(&data.qdd)
+}
+
+/// Forward dynamics with contact: `M q̈ + C v + G = τ − Σ_k J_kᵀ [f_k; n_k]`
+/// (thesis Eq. 2.17 / 5.1), the `wrenches` being what the robot exerts on the environment.
+///
+/// # Errors
+/// As [`aba()`], plus bad wrenches as in [`crate::rnea_with_wrenches()`].
+pub fn aba_with_wrenches<'d>(
+    model: &Model,
+    data: &'d mut DynamicsData,
+    q: &[f64],
+    v: &[f64],
+    tau: &[f64],
+    wrenches: &[FrameWrench],
+) -> Result<&'d DVector<f64>, MmError> {
+    check_qva(model, data, q, v, None)?;
+    check_vec("tau", tau, data.nv)?;
+    load_wrenches(model, data, q, wrenches)?;
+    sweeps(model, data, q, v, tau, true)?;
+    Ok(&data.qdd)
+}
+
+/// `X* Ia X⁻¹` for `X = X_PB`: an articulated inertia in B, expressed in P.
+///
+/// With `Ia = [[A, B], [Bᵀ, C]]` and `R, P = [p]×` of `X`: rotate each block
+/// (`A' = R A Rᵀ`, …), then shift: `A'' = A' + P B'ᵀ − B' P − P C' P`, `B'' = B' + P C'`,
+/// `C'' = C'`.
+#[inline]
+pub(crate) fn act_articulated(X: &Transform, ia: &Matrix6<f64>) -> Matrix6<f64> {
+    let R = &X.rotation;
+    let A: Matrix3<f64> = ia.fixed_view::<3, 3>(0, 0).into_owned();
+    let B: Matrix3<f64> = ia.fixed_view::<3, 3>(0, 3).into_owned();
+    let C: Matrix3<f64> = ia.fixed_view::<3, 3>(3, 3).into_owned();
+    let Rt = R.transpose();
+    let A1 = R * A * Rt;
+    let B1 = R * B * Rt;
+    let C1 = R * C * Rt;
+    let P = skew(&X.translation);
+    let PC = P * C1;
+    let B2 = B1 + PC;
+    let PBt = P * B1.transpose();
+    let A2 = A1 + PBt + PBt.transpose() - PC * P;
+    let mut out = Matrix6::zeros();
+    out.fixed_view_mut::<3, 3>(0, 0).copy_from(&A2);
+    out.fixed_view_mut::<3, 3>(0, 3).copy_from(&B2);
+    out.fixed_view_mut::<3, 3>(3, 0).copy_from(&B2.transpose());
+    out.fixed_view_mut::<3, 3>(3, 3).copy_from(&C1);
+    out
+}
+
+#[inline(always)]
+fn motion6(m: &Motion) -> Vector6<f64> {
+    m.to_vector6()
+}
+
+/// The three ABA sweeps (inputs checked; `external`: include `data.f_ext`).
+fn sweeps(
+    model: &Model,
+    data: &mut DynamicsData,
+    q: &[f64],
+    v: &[f64],
+    tau: &[f64],
+    external: bool,
+) -> Result<(), MmError> {
+    let bodies = model.bodies();
+    let n = bodies.len();
+    // 1: velocities, velocity-product accelerations, bias forces (root → leaves).
+    for (i, b) in bodies.iter().enumerate() {
+        let X = b.parent_placement(q[b.idx_q()]);
+        data.X_PB[i] = X;
+        let S = data.S[i];
+        let qd = v[b.idx_v()];
+        let p = data.parent[i];
+        let mut vi = if p == usize::MAX {
+            Motion::zero()
+        } else {
+            X.inv_act_motion(&data.vel[p])
+        };
+        S.add_to(&mut vi, qd);
+        data.vel[i] = vi;
+        data.c[i] = S.cross_from(&vi, qd);
+        let inertia = b.inertia();
+        data.inertia6[i] = inertia.to_matrix();
+        let h = inertia.act_motion(&vi);
+        let mut pa = vi.cross_force(&h);
+        if external {
+            pa -= data.f_ext[i];
+        }
+        data.force[i] = pa;
+    }
+    // 2: articulated inertias and bias forces (leaves → root).
+    for i in (0..n).rev() {
+        let S = data.S[i];
+        let ia = data.inertia6[i];
+        let U = S.mat_mul(&ia);
+        let D = S.dot6(&U);
+        let scale: f64 = (0..6).map(|k| ia[(k, k)].abs()).sum();
+        if D.is_nan() || D <= 1e-12 * scale {
+            return Err(MmError::Singular {
+                what: "aba: joint without articulated inertia",
+                measure: D,
+            });
+        }
+        let u = tau[bodies[i].idx_v()] - S.dot_force(&data.force[i]);
+        data.U[i] = U;
+        data.D[i] = D;
+        data.u[i] = u;
+        let p = data.parent[i];
+        if p != usize::MAX {
+            let Dinv = 1.0 / D;
+            let Ia = ia - U * U.transpose() * Dinv;
+            let pa6 = data.force[i].to_vector6() + Ia * motion6(&data.c[i]) + U * (u * Dinv);
+            let X = data.X_PB[i];
+            let moved = act_articulated(&X, &Ia);
+            data.inertia6[p] += moved;
+            let fp = X.act_force(&Force::from_vector6(&pa6));
+            data.force[p] += fp;
+        }
+    }
+    // 3: accelerations (root → leaves), starting from −g at the root.
+    let a0 = Motion::new(Vector3::zeros(), -data.gravity_W);
+    for (i, b) in bodies.iter().enumerate() {
+        let p = data.parent[i];
+        let a_p = if p == usize::MAX { a0 } else { data.acc[p] };
+        let mut ai = data.X_PB[i].inv_act_motion(&a_p) + data.c[i];
+        let qdd = (data.u[i] - data.U[i].dot(&motion6(&ai))) / data.D[i];
+        data.S[i].add_to(&mut ai, qdd);
+        data.acc[i] = ai;
+        data.qdd[b.idx_v()] = qdd;
+    }
+    Ok(())
+}

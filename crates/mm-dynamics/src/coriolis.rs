@@ -1,0 +1,137 @@
+//! The Coriolis and centrifugal terms: the vector `C(q, v) v` and a Coriolis matrix
+//! `C(q, v)` with `Ṁ − 2C` skew-symmetric.
+//!
+//! **Derivation of the matrix** (the factorisation Pinocchio's `computeCoriolisMatrix`
+//! uses). In world coordinates `M = Σ_i J_iᵀ I_i J_i`, with `J_i` the 6 × nv body Jacobian of
+//! body i (columns `S_k` of its ancestors k, world frame), `J̇_i` its columns
+//! `Ṡ_k = v_k × S_k`, and `İ_i = v_i ×* I_i − I_i v_i ×`. Pick for each body
+//! `B_i = ½ (v_i ×* I_i − I_i v_i × + (I_i v_i)×̄)`, where `h×̄` is the skew matrix with
+//! `h×̄ w = w ×* h`. Then `B_i v_i = v_i ×* I_i v_i` and `B_i + B_iᵀ = İ_i`, so
+//! `C = Σ_i J_iᵀ (I_i J̇_i + B_i J_i)` satisfies `C v = ` the velocity terms of RNEA and
+//! `C + Cᵀ = Ṁ`, i.e. `Ṁ − 2C` is skew. Entrywise, with composite (subtree) sums
+//! `Ic_j = Σ I_i`, `Bc_j = Σ B_i` over the subtree of j, for k an ancestor of (or equal to) j:
+//! `C_kj = S_kᵀ (Ic_j Ṡ_j + Bc_j S_j)` and `C_jk = S_jᵀ (Ic_j Ṡ_k + Bc_j S_k)`; all
+//! other entries are 0.
+//!
+//! Real-time safe: yes.
+#![allow(non_snake_case)]
+
+use crate::data::DynamicsData;
+use crate::rnea::{check_qva, pass};
+use mm_core::MmError;
+use mm_kinematics::algebra::{skew, Force, Motion};
+use mm_kinematics::tree::Model;
+use nalgebra::{DMatrix, DVector, Matrix3, Matrix6, Vector3, Vector6};
+
+/// Coriolis and centrifugal vector `C(q, v) v = RNEA(q, v, 0) − G(q)` (thesis Eq. 2.17; the
+/// `C(q, q̇)` of the thesis is this vector). Returns `data.tau()` (len nv).
+///
+/// # Errors
+/// [`MmError::DimensionMismatch`] / [`MmError::NonFinite`] on bad `q` or `v`.
+pub fn coriolis_vector<'d>(
+    model: &Model,
+    data: &'d mut DynamicsData,
+    q: &[f64],
+    v: &[f64],
+) -> Result<&'d DVector<f64>, MmError> {
+    check_qva(model, data, q, v, None)?;
+    pass(model, data, q, Some(v), None, &Vector3::zeros(), false);
+    Ok(&data.tau)
+}
+
+/// The 6×6 matrix of `w ↦ w × m` (motion cross product) for `m = (ω, u)`.
+#[inline]
+fn crm(m: &Motion) -> Matrix6<f64> {
+    let w = skew(&m.angular);
+    let u = skew(&m.linear);
+    let mut x = Matrix6::zeros();
+    x.fixed_view_mut::<3, 3>(0, 0).copy_from(&w);
+    x.fixed_view_mut::<3, 3>(3, 3).copy_from(&w);
+    x.fixed_view_mut::<3, 3>(3, 0).copy_from(&u);
+    x
+}
+
+/// The 6×6 matrix of `f ↦ m ×* f` for `m = (ω, u)`: `−crm(m)ᵀ`.
+#[inline]
+fn crf(m: &Motion) -> Matrix6<f64> {
+    -crm(m).transpose()
+}
+
+/// The skew 6×6 matrix `h×̄` with `h×̄ w = w ×* h` for `h = (n, f)`:
+/// `[[−[n]×, −[f]×], [−[f]×, 0]]`.
+#[inline]
+fn crf_bar(h: &Force) -> Matrix6<f64> {
+    let n = skew(&h.angular);
+    let f = skew(&h.linear);
+    let mut x = Matrix6::zeros();
+    x.fixed_view_mut::<3, 3>(0, 0).copy_from(&(-n));
+    x.fixed_view_mut::<3, 3>(0, 3).copy_from(&(-f));
+    x.fixed_view_mut::<3, 3>(3, 0).copy_from(&(-f));
+    x.fixed_view_mut::<3, 3>(3, 3).copy_from(&Matrix3::zeros());
+    x
+}
+
+/// Coriolis matrix `C(q, v)` (nv × nv) with `C(q, v) v = ` [`coriolis_vector()`] and
+/// `Ṁ(q, v) − 2 C(q, v)` skew-symmetric; see the [module docs](self) for the derivation.
+/// Returns `data.coriolis_matrix()`.
+///
+/// Cost: O(n d) 6×6 operations (n bodies, depth d).
+///
+/// # Errors
+/// [`MmError::DimensionMismatch`] / [`MmError::NonFinite`] on bad `q` or `v`.
+pub fn coriolis_matrix<'d>(
+    model: &Model,
+    data: &'d mut DynamicsData,
+    q: &[f64],
+    v: &[f64],
+) -> Result<&'d DMatrix<f64>, MmError> {
+    check_qva(model, data, q, v, None)?;
+    data.placements(model, q);
+    data.world_placements();
+    let bodies = model.bodies();
+    let n = bodies.len();
+    // World-frame S, body velocities, Ṡ, inertias and B (root → leaves).
+    for (i, b) in bodies.iter().enumerate() {
+        let X = data.X_WB[i];
+        let S_W = X.act_motion(&data.S[i].motion(1.0));
+        let p = data.parent[i];
+        let v_p = if p == usize::MAX {
+            Motion::zero()
+        } else {
+            data.vel[p]
+        };
+        let v_i = v_p + S_W * v[b.idx_v()];
+        data.vel[i] = v_i;
+        data.U[i] = S_W.to_vector6();
+        data.dS[i] = v_i.cross_motion(&S_W).to_vector6();
+        let I_W = X.act_inertia(b.inertia());
+        let I6 = I_W.to_matrix();
+        let h = I_W.act_motion(&v_i);
+        data.B[i] = (crf(&v_i) * I6 - I6 * crm(&v_i) + crf_bar(&h)) * 0.5;
+        data.inertia6[i] = I6;
+    }
+    data.C.fill(0.0);
+    for j in (0..n).rev() {
+        let jv = bodies[j].idx_v();
+        let Ic = data.inertia6[j];
+        let Bc = data.B[j];
+        let Sj = data.U[j];
+        let col: Vector6<f64> = Ic * data.dS[j] + Bc * Sj;
+        let IcSj: Vector6<f64> = Ic * Sj;
+        let BtSj: Vector6<f64> = Bc.tr_mul(&Sj);
+        data.C[(jv, jv)] = Sj.dot(&col);
+        let mut k = data.parent[j];
+        while k != usize::MAX {
+            let kv = bodies[k].idx_v();
+            data.C[(kv, jv)] = data.U[k].dot(&col);
+            data.C[(jv, kv)] = IcSj.dot(&data.dS[k]) + BtSj.dot(&data.U[k]);
+            k = data.parent[k];
+        }
+        let p = data.parent[j];
+        if p != usize::MAX {
+            data.inertia6[p] += Ic;
+            data.B[p] += Bc;
+        }
+    }
+    Ok(&data.C)
+}

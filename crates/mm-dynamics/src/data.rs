@@ -1,0 +1,280 @@
+//! [`DynamicsData`]: every buffer the tree algorithms need, made once from a [`Model`].
+//!
+//! The Model/Data split (ARCHITECTURE.md): the kinematic tree
+//! [`mm_kinematics::tree::Model`] is immutable; a `DynamicsData` made by
+//! [`DynamicsData::new`] holds the per-body spatial quantities, the joint-space results
+//! (τ, M, q̈, C) and the gravity vector. The algorithms ([`crate::rnea()`], [`crate::crba()`],
+//! [`crate::aba()`], …) write into it and return references to their results; after
+//! construction they never allocate.
+//!
+//! **Gravity** is given at construction ([`DynamicsData::with_gravity`]; default
+//! [`DEFAULT_GRAVITY_W`] = (0, 0, −9.81) m/s², URDF convention z up) and can be changed with
+//! [`DynamicsData::set_gravity`]. It is the acceleration of free fall `g_W` in the world
+//! frame W; the planar model uses (0, −9.81, 0).
+#![allow(non_snake_case)]
+
+use mm_core::validate::{check_finite, check_len, check_vec};
+use mm_core::MmError;
+use mm_kinematics::algebra::{Force, Inertia, Motion, Transform};
+use mm_kinematics::tree::{Joint, Model};
+use nalgebra::{DMatrix, DVector, Matrix6, Vector3, Vector6};
+
+/// Default gravity of URDF models: free-fall acceleration in W, m/s² (z up).
+pub const DEFAULT_GRAVITY_W: Vector3<f64> = Vector3::new(0.0, 0.0, -9.81);
+
+/// The motion subspace of a 1-DoF joint in its body frame, with a fast path when the axis
+/// is a coordinate axis (the common case in URDF files).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum Subspace {
+    /// Revolute about `sign · e_k` (`k` ∈ {0, 1, 2}).
+    RevoluteAxis(usize, f64),
+    /// Prismatic along `sign · e_k`.
+    PrismaticAxis(usize, f64),
+    /// Any other joint: the 6-vector `S = [angular; linear]`.
+    General(Motion),
+}
+
+impl Subspace {
+    pub(crate) fn of(joint: &Joint) -> Self {
+        let axis = joint.axis();
+        let aligned =
+            (0..3).find(|&k| (0..3).all(|j| j == k || axis[j] == 0.0) && axis[k].abs() == 1.0);
+        match (joint, aligned) {
+            (Joint::Revolute { .. }, Some(k)) => Subspace::RevoluteAxis(k, axis[k]),
+            (Joint::Prismatic { .. }, Some(k)) => Subspace::PrismaticAxis(k, axis[k]),
+            _ => Subspace::General(joint.motion_subspace()),
+        }
+    }
+
+    /// `S · f` (the joint component of a force).
+    #[inline(always)]
+    pub(crate) fn dot_force(&self, f: &Force) -> f64 {
+        match *self {
+            Subspace::RevoluteAxis(k, s) => s * f.angular[k],
+            Subspace::PrismaticAxis(k, s) => s * f.linear[k],
+            Subspace::General(m) => m.dot(f),
+        }
+    }
+
+    /// `S · x` for a 6-vector in [angular; linear] order.
+    #[inline(always)]
+    pub(crate) fn dot6(&self, x: &Vector6<f64>) -> f64 {
+        match *self {
+            Subspace::RevoluteAxis(k, s) => s * x[k],
+            Subspace::PrismaticAxis(k, s) => s * x[3 + k],
+            Subspace::General(m) => m.to_vector6().dot(x),
+        }
+    }
+
+    /// `S · qd` as a motion.
+    #[inline(always)]
+    pub(crate) fn motion(&self, qd: f64) -> Motion {
+        let mut m = Motion::zero();
+        self.add_to(&mut m, qd);
+        m
+    }
+
+    /// `m += S · qd`.
+    #[inline(always)]
+    pub(crate) fn add_to(&self, m: &mut Motion, qd: f64) {
+        match *self {
+            Subspace::RevoluteAxis(k, s) => m.angular[k] += s * qd,
+            Subspace::PrismaticAxis(k, s) => m.linear[k] += s * qd,
+            Subspace::General(s) => {
+                m.angular += s.angular * qd;
+                m.linear += s.linear * qd;
+            }
+        }
+    }
+
+    /// `v × (S · qd)`, the velocity-product acceleration of the joint.
+    #[inline(always)]
+    pub(crate) fn cross_from(&self, v: &Motion, qd: f64) -> Motion {
+        v.cross_motion(&self.motion(qd))
+    }
+
+    /// `A S` for a 6×6 matrix `A` (a column pick for axis-aligned joints).
+    #[inline(always)]
+    pub(crate) fn mat_mul(&self, a: &Matrix6<f64>) -> Vector6<f64> {
+        match *self {
+            Subspace::RevoluteAxis(k, s) => a.column(k) * s,
+            Subspace::PrismaticAxis(k, s) => a.column(3 + k) * s,
+            Subspace::General(m) => a * m.to_vector6(),
+        }
+    }
+}
+
+/// Buffers of the tree dynamics algorithms for one [`Model`]; see the [module docs](self).
+///
+/// Per body `i` (arrays of length `model.nbodies()`, body frame B_i unless said otherwise):
+/// placements `X_PB(q)`, spatial velocities and accelerations, body forces, composite and
+/// articulated inertias. Joint space: τ (nv), M (nv × nv), q̈ (nv), C (nv × nv).
+#[derive(Debug, Clone)]
+pub struct DynamicsData {
+    pub(crate) nq: usize,
+    pub(crate) nv: usize,
+    pub(crate) gravity_W: Vector3<f64>,
+    /// Motion subspace per body (constant, from the model).
+    pub(crate) S: Vec<Subspace>,
+    /// Parent of each body (`usize::MAX` = world), copied for tight loops.
+    pub(crate) parent: Vec<usize>,
+    /// `X_PB(q)`: body placement in its parent (or in W).
+    pub(crate) X_PB: Vec<Transform>,
+    /// `X_WB(q)`: body placement in W (only algorithms that need it fill it).
+    pub(crate) X_WB: Vec<Transform>,
+    /// Spatial velocity of each body.
+    pub(crate) vel: Vec<Motion>,
+    /// Spatial acceleration of each body (including −g at the root in RNEA/ABA).
+    pub(crate) acc: Vec<Motion>,
+    /// Body forces (RNEA), articulated bias forces (ABA).
+    pub(crate) force: Vec<Force>,
+    /// External wrenches on each body, in its frame (robot on environment).
+    pub(crate) f_ext: Vec<Force>,
+    /// Composite rigid-body inertias (CRBA), in body frames.
+    pub(crate) Ic: Vec<Inertia>,
+    /// 6×6 articulated inertias (ABA), world-frame composite inertias (Coriolis matrix).
+    pub(crate) inertia6: Vec<Matrix6<f64>>,
+    /// Velocity-product accelerations `c_i` (ABA).
+    pub(crate) c: Vec<Motion>,
+    /// `U_i = IA_i S_i` (ABA); world-frame `S_i` (Coriolis matrix).
+    pub(crate) U: Vec<Vector6<f64>>,
+    /// `D_i = S_iᵀ U_i` (ABA).
+    pub(crate) D: Vec<f64>,
+    /// `u_i = τ_i − S_iᵀ p_i` (ABA).
+    pub(crate) u: Vec<f64>,
+    /// World-frame `Ṡ_i` (Coriolis matrix).
+    pub(crate) dS: Vec<Vector6<f64>>,
+    /// World-frame composite Coriolis matrices `B_i` (Coriolis matrix).
+    pub(crate) B: Vec<Matrix6<f64>>,
+    /// Joint-space result of RNEA / gravity / C v.
+    pub(crate) tau: DVector<f64>,
+    /// Joint-space mass matrix (CRBA), overwritten by its LTDL factor in forward dynamics.
+    pub(crate) M: DMatrix<f64>,
+    /// Joint accelerations (ABA, forward dynamics).
+    pub(crate) qdd: DVector<f64>,
+    /// Coriolis matrix C(q, v).
+    pub(crate) C: DMatrix<f64>,
+}
+
+impl DynamicsData {
+    /// Buffers for `model` with gravity [`DEFAULT_GRAVITY_W`].
+    pub fn new(model: &Model) -> Self {
+        let n = model.nbodies();
+        let nv = model.nv();
+        Self {
+            nq: model.nq(),
+            nv,
+            gravity_W: DEFAULT_GRAVITY_W,
+            S: model
+                .bodies()
+                .iter()
+                .map(|b| Subspace::of(b.joint()))
+                .collect(),
+            parent: model
+                .bodies()
+                .iter()
+                .map(|b| b.parent().unwrap_or(usize::MAX))
+                .collect(),
+            X_PB: vec![Transform::identity(); n],
+            X_WB: vec![Transform::identity(); n],
+            vel: vec![Motion::zero(); n],
+            acc: vec![Motion::zero(); n],
+            force: vec![Force::zero(); n],
+            f_ext: vec![Force::zero(); n],
+            Ic: vec![Inertia::zero(); n],
+            inertia6: vec![Matrix6::zeros(); n],
+            c: vec![Motion::zero(); n],
+            U: vec![Vector6::zeros(); n],
+            D: vec![0.0; n],
+            u: vec![0.0; n],
+            dS: vec![Vector6::zeros(); n],
+            B: vec![Matrix6::zeros(); n],
+            tau: DVector::zeros(nv),
+            M: DMatrix::zeros(nv, nv),
+            qdd: DVector::zeros(nv),
+            C: DMatrix::zeros(nv, nv),
+        }
+    }
+
+    /// Buffers for `model` with free-fall acceleration `gravity_W` (m/s², in W).
+    ///
+    /// # Errors
+    /// [`MmError::NonFinite`] if an entry of `gravity_W` is NaN/inf.
+    pub fn with_gravity(model: &Model, gravity_W: Vector3<f64>) -> Result<Self, MmError> {
+        let mut d = Self::new(model);
+        d.set_gravity(gravity_W)?;
+        Ok(d)
+    }
+
+    /// Sets the free-fall acceleration `g_W` (m/s², in W).
+    ///
+    /// # Errors
+    /// [`MmError::NonFinite`] if an entry is NaN/inf (the old value is kept).
+    pub fn set_gravity(&mut self, gravity_W: Vector3<f64>) -> Result<(), MmError> {
+        check_finite("gravity", gravity_W.as_slice())?;
+        self.gravity_W = gravity_W;
+        Ok(())
+    }
+
+    /// The free-fall acceleration `g_W` in W, m/s².
+    pub fn gravity(&self) -> &Vector3<f64> {
+        &self.gravity_W
+    }
+
+    /// The last joint-space force result (of [`crate::rnea()`], [`crate::gravity()`] or
+    /// [`crate::coriolis_vector()`]), len nv.
+    pub fn tau(&self) -> &DVector<f64> {
+        &self.tau
+    }
+
+    /// The last joint accelerations (of [`crate::aba()`] or
+    /// [`crate::forward_dynamics_crba()`]), len nv.
+    pub fn qdd(&self) -> &DVector<f64> {
+        &self.qdd
+    }
+
+    /// The last mass matrix of [`crate::crba()`] (nv × nv). After
+    /// [`crate::forward_dynamics_crba()`] it holds the LTDL factor instead.
+    pub fn mass_matrix(&self) -> &DMatrix<f64> {
+        &self.M
+    }
+
+    /// The last Coriolis matrix of [`crate::coriolis_matrix()`] (nv × nv).
+    pub fn coriolis_matrix(&self) -> &DMatrix<f64> {
+        &self.C
+    }
+
+    /// Errors unless `data` was made for a model of this size.
+    pub(crate) fn check_model(&self, model: &Model) -> Result<(), MmError> {
+        check_len("data.nbodies", self.S.len(), model.nbodies())?;
+        check_len("data.nv", self.nv, model.nv())?;
+        check_len("data.nq", self.nq, model.nq())
+    }
+
+    /// Checks `q` (len nq) and the data/model sizes.
+    pub(crate) fn check_q(&self, model: &Model, q: &[f64]) -> Result<(), MmError> {
+        self.check_model(model)?;
+        check_vec("q", q, self.nq)
+    }
+
+    /// Computes `X_PB(q)` for every body.
+    #[inline]
+    pub(crate) fn placements(&mut self, model: &Model, q: &[f64]) {
+        for (x, b) in self.X_PB.iter_mut().zip(model.bodies()) {
+            *x = b.parent_placement(q[b.idx_q()]);
+        }
+    }
+
+    /// Computes `X_WB(q)` from `X_PB` (call [`placements`](Self::placements) first).
+    #[inline]
+    pub(crate) fn world_placements(&mut self) {
+        for i in 0..self.X_PB.len() {
+            let p = self.parent[i];
+            self.X_WB[i] = if p == usize::MAX {
+                self.X_PB[i]
+            } else {
+                self.X_WB[p].compose(&self.X_PB[i])
+            };
+        }
+    }
+}

@@ -1,0 +1,102 @@
+//! Every tree algorithm and the planar model allocate nothing per call after construction.
+use mm_core::testing::{count_allocations, CountingAlloc};
+use mm_core::Dynamics;
+use mm_dynamics::*;
+use mm_kinematics::tree::FrameId;
+use nalgebra::{DMatrix, DVector, Vector3};
+
+#[global_allocator]
+static ALLOC: CountingAlloc = CountingAlloc;
+
+fn check(name: &str, mut f: impl FnMut()) {
+    f(); // warm-up
+    let n = count_allocations(&mut f);
+    assert_eq!(n, 0, "{name} allocated {n} times");
+}
+
+#[test]
+fn tree_algorithms_allocate_nothing() {
+    for model in [
+        mm_kinematics::robots::ur10(),
+        mm_kinematics::robots::ridgeback_ur10(),
+    ] {
+        let n = model.nv();
+        let mut d = DynamicsData::new(&model);
+        let q: Vec<f64> = (0..n).map(|i| 0.3 * i as f64 - 0.5).collect();
+        let v: Vec<f64> = (0..n).map(|i| 0.1 * i as f64 + 0.2).collect();
+        let a: Vec<f64> = (0..n).map(|i| -0.2 * i as f64).collect();
+        let w = [FrameWrench::force(
+            FrameId(model.frames().len() - 1),
+            Vector3::new(1.0, 2.0, 3.0),
+        )];
+        check("rnea", || {
+            rnea(&model, &mut d, &q, &v, &a).unwrap();
+        });
+        check("rnea_with_wrenches", || {
+            rnea_with_wrenches(&model, &mut d, &q, &v, &a, &w).unwrap();
+        });
+        check("gravity", || {
+            gravity(&model, &mut d, &q).unwrap();
+        });
+        check("coriolis_vector", || {
+            coriolis_vector(&model, &mut d, &q, &v).unwrap();
+        });
+        check("coriolis_matrix", || {
+            coriolis_matrix(&model, &mut d, &q, &v).unwrap();
+        });
+        check("crba", || {
+            crba(&model, &mut d, &q).unwrap();
+        });
+        check("aba", || {
+            aba(&model, &mut d, &q, &v, &a).unwrap();
+        });
+        check("aba_with_wrenches", || {
+            aba_with_wrenches(&model, &mut d, &q, &v, &a, &w).unwrap();
+        });
+        check("forward_dynamics_crba", || {
+            forward_dynamics_crba(&model, &mut d, &q, &v, &a).unwrap();
+        });
+        check("energies", || {
+            kinetic_energy(&model, &mut d, &q, &v).unwrap();
+            potential_energy(&model, &mut d, &q).unwrap();
+        });
+        check("errors", || {
+            assert!(rnea(&model, &mut d, &q[1..], &v, &a).is_err());
+        });
+    }
+}
+
+#[test]
+fn tree_dynamics_and_planar_model_allocate_nothing() {
+    let model = mm_kinematics::robots::ridgeback_ur10();
+    let n = model.nv();
+    let perm: Vec<usize> = (0..n).rev().collect();
+    let mut td = TreeDynamics::new(model, DEFAULT_GRAVITY_W)
+        .unwrap()
+        .with_permutation(&perm)
+        .unwrap();
+    let q = vec![0.3; n];
+    let v = vec![-0.2; n];
+    let mut m = DMatrix::zeros(n, n);
+    let mut c = DVector::zeros(n);
+    let mut g = DVector::zeros(n);
+    let mut out = DVector::zeros(n);
+    check("TreeDynamics", || {
+        td.mass_matrix(&q, &mut m).unwrap();
+        td.coriolis(&q, &v, &mut c).unwrap();
+        td.gravity(&q, &mut g).unwrap();
+        td.inverse_dynamics(&q, &v, &v, &mut out).unwrap();
+        td.forward_dynamics(&q, &v, &v, &mut out).unwrap();
+    });
+    let mut p = PlanarDynamics::default();
+    let (mut m3, mut c3, mut g3) = (DMatrix::zeros(3, 3), DVector::zeros(3), DVector::zeros(3));
+    check("PlanarDynamics", || {
+        p.mass_matrix(&[0.1, 0.2, 0.3], &mut m3).unwrap();
+        p.coriolis(&[0.1, 0.2, 0.3], &[1.0, 2.0, 3.0], &mut c3)
+            .unwrap();
+        p.gravity(&[0.1, 0.2, 0.3], &mut g3).unwrap();
+        let q = Vector3::new(0.1, 0.2, 0.3);
+        std::hint::black_box(p.coriolis_matrix3(&q, &q));
+        std::hint::black_box(p.forward_dynamics3(&q, &q, &q).unwrap());
+    });
+}
