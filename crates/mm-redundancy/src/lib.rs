@@ -9,27 +9,42 @@
 //!   range and obstacle clearance, [`ReducedGradient`] (Eq. 2.10),
 //!   [`ProjectedAcceleration`] (Eq. 2.11-2.13) and [`VelocityQp`] (weighted QP with joint
 //!   velocity/acceleration limits, clarabel).
+//! * Position-level resolvers on the redundancy parameters ρ (thesis §4.1), implementing
+//!   [`mm_core::RedundancyResolver`]: [`PlanarAnalyticResolver`] / [`SpatialAnalyticResolver`]
+//!   (Eq. 4.5-4.7 in closed form, errata fixed), [`PlanarQpResolver`] /
+//!   [`SpatialQpResolver`] (Listing 5.1 as a clarabel QP with composable objectives),
+//!   [`SmoothHandover`] (C¹ base/arm handover, beyond the thesis) and [`Bypass`] (§4.4).
 //! * Small dense QP machinery on clarabel: [`qp::DenseQp`].
 //!
 //! Real-time safety: every resolver except the QP-based ones allocates nothing per call
 //! after construction (`tests/allocations.rs` proves it).
 
 pub mod acceleration;
+pub mod analytic;
+pub mod bypass;
 pub mod linalg;
 pub mod objectives;
 pub mod projected_gradient;
 pub mod pseudo_inverse;
 pub mod qp;
+pub mod qp_resolver;
 pub mod reduced_gradient;
+pub mod smooth;
 pub mod task;
 pub mod velocity;
 pub mod velocity_qp;
 
 pub use acceleration::ProjectedAcceleration;
+pub use analytic::{
+    Band, BaseReference, HeadingPolicy, PlanarAnalyticResolver, SpatialAnalyticResolver,
+};
+pub use bypass::Bypass;
 pub use objectives::{JointRange, Manipulability, Objective, ObjectiveSet, ObstacleClearance};
 pub use projected_gradient::ProjectedGradient;
 pub use pseudo_inverse::WeightedPseudoInverse;
+pub use qp_resolver::{PlanarQpResolver, RhoConstraint, RhoObjective, SpatialQpResolver};
 pub use reduced_gradient::ReducedGradient;
+pub use smooth::SmoothHandover;
 pub use task::{PinvWorkspace, TaskRows};
 pub use velocity::{AccelerationResolver, VelocityResolver};
 pub use velocity_qp::VelocityQp;
