@@ -27,7 +27,7 @@
 #![allow(non_snake_case)]
 
 use mm_core::validate::{check_finite, check_len, check_positive, check_vec};
-use mm_core::{Kinematics, MmError};
+use mm_core::{ArmTask, ArmTaskKind, BaseCoordinates, Kinematics, MmError, SplitKinematics};
 use nalgebra::{
     DMatrix, Isometry3, Matrix2, Matrix2x3, Translation3, UnitQuaternion, Vector2, Vector3, Vector6,
 };
@@ -376,6 +376,64 @@ impl Kinematics for PlanarModel {
         let v = as_array3("v", v)?;
         let a = self.jdot_v_unchecked(q, v);
         *dj_v = Vector6::new(a.x, a.y, 0.0, 0.0, 0.0, 0.0);
+        Ok(())
+    }
+}
+
+/// The split task of the planar model (thesis §4.2): `p_AE = (Eq. 3.1, 0)` in the arm frame
+/// (axes of W, origin at the arm base), the base coordinate `x_b` at index 2.
+///
+/// Filled per call: `p_AE`; `R_AE = R_z(q1 + q2)`; `J_AE` (6 × 3) with Eq. (3.2) in rows
+/// 0-1, `[1, 1, 0]` in row 5 and a zero base column; `dJ_v_AE` (the arm's J̇q̇; the base only
+/// translates, so it equals the world one); `J_WE_lin` rows 0-2 of [`Kinematics::ee_jacobian`].
+/// Real-time safe: yes.
+impl SplitKinematics for PlanarModel {
+    fn nq(&self) -> usize {
+        Self::N
+    }
+
+    fn nv(&self) -> usize {
+        Self::N
+    }
+
+    fn base_coordinates(&self) -> BaseCoordinates {
+        BaseCoordinates {
+            x: Some(2),
+            y: None,
+            theta: None,
+        }
+    }
+
+    fn arm_task_kind(&self) -> ArmTaskKind {
+        ArmTaskKind::PlanarPosition
+    }
+
+    fn arm_task(&mut self, q: &[f64], v: &[f64], out: &mut ArmTask) -> Result<(), MmError> {
+        let q = as_array3("q", q)?;
+        let v = as_array3("v", v)?;
+        check_len("out.J_AE.nrows", out.J_AE.nrows(), 6)?;
+        check_len("out.J_AE.ncols", out.J_AE.ncols(), 3)?;
+        check_len("out.J_WE_lin.nrows", out.J_WE_lin.nrows(), 3)?;
+        check_len("out.J_WE_lin.ncols", out.J_WE_lin.ncols(), 3)?;
+        let p = self.arm_fk_unchecked(q[0], q[1]);
+        let ja = self.arm_jacobian_unchecked(q[0], q[1]);
+        let a = self.jdot_v_unchecked(q, v);
+        out.p_AE = Vector3::new(p.x, p.y, 0.0);
+        out.R_AE = *UnitQuaternion::from_axis_angle(&Vector3::z_axis(), q[0] + q[1])
+            .to_rotation_matrix()
+            .matrix();
+        out.J_AE.fill(0.0);
+        out.J_WE_lin.fill(0.0);
+        for r in 0..2 {
+            for c in 0..2 {
+                out.J_AE[(r, c)] = ja[(r, c)];
+                out.J_WE_lin[(r, c)] = ja[(r, c)];
+            }
+        }
+        out.J_AE[(5, 0)] = 1.0;
+        out.J_AE[(5, 1)] = 1.0;
+        out.J_WE_lin[(0, 2)] = 1.0;
+        out.dJ_v_AE = Vector6::new(a.x, a.y, 0.0, 0.0, 0.0, 0.0);
         Ok(())
     }
 }

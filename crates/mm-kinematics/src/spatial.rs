@@ -44,7 +44,7 @@
 #![allow(non_snake_case)]
 
 use mm_core::validate::{check_finite, check_len, check_positive, check_vec};
-use mm_core::{Kinematics, MmError};
+use mm_core::{ArmTask, ArmTaskKind, BaseCoordinates, Kinematics, MmError, SplitKinematics};
 use nalgebra::{
     DMatrix, Isometry3, Matrix3, Matrix6, Translation3, UnitQuaternion, Vector3, Vector6,
 };
@@ -372,6 +372,68 @@ impl Kinematics for SpatialModel {
         let q = as_array6("q", q)?;
         let v = as_array6("v", v)?;
         *dj_v = self.jdot_v_unchecked(q, v);
+        Ok(())
+    }
+}
+
+/// The split task of the spatial model (thesis §4.2): `p_AE` = Eq. (3.13) in the arm frame A
+/// (axes of the base, origin on the ground below the mount), base coordinates `(x_b, y_b, θ)`
+/// at indices 3, 4, 5.
+///
+/// Filled per call: `p_AE`; `R_AE = R_z(q1) R_{−y}(q2 + q3)`; `J_AE` (6 × 6): Eq. (3.14) in
+/// rows 0-2 and the angular velocity of E relative to A in rows 3-5, both in A, base columns
+/// zero; `dJ_v_AE`: E's acceleration relative to A, in A, when q̈ = 0; `J_WE_lin`: rows 0-2
+/// of [`SpatialModel::jacobian_W`]. Real-time safe: yes.
+impl SplitKinematics for SpatialModel {
+    fn nq(&self) -> usize {
+        Self::N
+    }
+
+    fn nv(&self) -> usize {
+        Self::N
+    }
+
+    fn base_coordinates(&self) -> BaseCoordinates {
+        BaseCoordinates {
+            x: Some(3),
+            y: Some(4),
+            theta: Some(5),
+        }
+    }
+
+    fn arm_task_kind(&self) -> ArmTaskKind {
+        ArmTaskKind::Position
+    }
+
+    fn arm_task(&mut self, q: &[f64], v: &[f64], out: &mut ArmTask) -> Result<(), MmError> {
+        let q = as_array6("q", q)?;
+        let v = as_array6("v", v)?;
+        check_len("out.J_AE.nrows", out.J_AE.nrows(), 6)?;
+        check_len("out.J_AE.ncols", out.J_AE.ncols(), 6)?;
+        check_len("out.J_WE_lin.nrows", out.J_WE_lin.nrows(), 3)?;
+        check_len("out.J_WE_lin.ncols", out.J_WE_lin.ncols(), 6)?;
+        // The arm alone: the base at the origin of W with θ = 0 and at rest, seen from A
+        // (W and A then differ by the constant offset (d, 0, 0)).
+        let q_arm = [q[0], q[1], q[2], -self.d, 0.0, 0.0];
+        let v_arm = [v[0], v[1], v[2], 0.0, 0.0, 0.0];
+        out.p_AE = self.fk_unchecked(&q_arm);
+        out.R_AE = *Self::rotation_unchecked(&q_arm)
+            .to_rotation_matrix()
+            .matrix();
+        let ja = self.jacobian_unchecked(&q_arm);
+        out.J_AE.fill(0.0);
+        for r in 0..6 {
+            for c in 0..3 {
+                out.J_AE[(r, c)] = ja[(r, c)];
+            }
+        }
+        out.dJ_v_AE = self.jdot_v_unchecked(&q_arm, &v_arm);
+        let jw = self.jacobian_unchecked(q);
+        for r in 0..3 {
+            for c in 0..6 {
+                out.J_WE_lin[(r, c)] = jw[(r, c)];
+            }
+        }
         Ok(())
     }
 }

@@ -3,7 +3,7 @@
 //! and input validation.
 #![allow(non_snake_case)]
 
-use mm_core::{Kinematics, MmError};
+use mm_core::{ArmTask, ArmTaskKind, Kinematics, MmError, SplitKinematics};
 use mm_kinematics::planar::{PlanarInertials, PlanarModel};
 use nalgebra::{DMatrix, Isometry3, Vector3, Vector6};
 use proptest::prelude::*;
@@ -127,6 +127,52 @@ proptest! {
     }
 }
 
+fn arm_task(m: &mut PlanarModel, q: &[f64; 3], v: &[f64; 3]) -> ArmTask {
+    let mut t = ArmTask::zeros(3);
+    m.arm_task(q, v, &mut t).unwrap();
+    t
+}
+
+proptest! {
+    #[test]
+    fn split_task_position_plus_arm_base_is_the_world_fk(
+        mut m in model_strategy(), q in q_strategy(), v in v_strategy()
+    ) {
+        let t = arm_task(&mut m, &q, &v);
+        let p_WA = m.arm_base_W(q[2]).unwrap();
+        let p_WE = m.fk(&q).unwrap();
+        prop_assert!((t.p_AE.xy() + p_WA - p_WE).norm() < 1e-12);
+        prop_assert_eq!(t.p_AE.z, 0.0);
+        let R = pose(&mut m, &q).rotation.to_rotation_matrix();
+        prop_assert!((t.R_AE - R.matrix()).norm() < 1e-12);
+        // J_WE_lin = rows 0-2 of J_WE.
+        let j = jac(&mut m, &q);
+        prop_assert_eq!(t.J_WE_lin.clone(), j.rows(0, 3).into_owned());
+        prop_assert_eq!(m.base_coordinates().x, Some(2));
+        prop_assert_eq!(m.arm_task_kind(), ArmTaskKind::PlanarPosition);
+    }
+
+    #[test]
+    fn split_task_jacobian_and_jdot_v_equal_central_differences(
+        mut m in model_strategy(), q in q_strategy(), v in v_strategy()
+    ) {
+        let h = 1e-6;
+        let t = arm_task(&mut m, &q, &v);
+        let tp = arm_task(&mut m, &step(&q, &v, h), &v);
+        let tm = arm_task(&mut m, &step(&q, &v, -h), &v);
+        let vv = nalgebra::DVector::from_column_slice(&v);
+        // Along the motion: ṗ_AE = J_AE[0..3] v (the base moves, p_AE does not).
+        let dp = (tp.p_AE - tm.p_AE) / (2.0 * h);
+        let jv = &t.J_AE * &vv;
+        prop_assert!((dp - jv.rows(0, 3)).norm() < 1e-6 * (1.0 + m.reach()));
+        let dj = (&tp.J_AE * &vv - &tm.J_AE * &vv) / (2.0 * h);
+        for r in 0..6 {
+            prop_assert!((dj[r] - t.dJ_v_AE[r]).abs() < 1e-6 * (1.0 + m.reach()));
+            prop_assert_eq!(t.J_AE[(r, 2)], 0.0);
+        }
+    }
+}
+
 #[test]
 fn zero_pose_is_both_links_stretched_along_x_at_arm_base_height() {
     let mut m = PlanarModel::new(2.0, 1.5, 0.4, 0.7).unwrap();
@@ -186,5 +232,15 @@ fn kinematics_rejects_wrong_lengths_non_finite_input_and_wrong_output_shape() {
     assert!(m.arm_base_W(f64::NAN).is_err());
     assert!(m.manipulability(f64::NAN).is_err());
     assert!(m.fk(&[0.0, 0.0, f64::NAN]).is_err());
-    assert_eq!((m.nq(), m.nv()), (3, 3));
+    assert_eq!((Kinematics::nq(&m), Kinematics::nv(&m)), (3, 3));
+    let mut t = ArmTask::zeros(6);
+    assert!(matches!(
+        m.arm_task(&[0.0; 3], &[0.0; 3], &mut t),
+        Err(MmError::DimensionMismatch {
+            what: "out.J_AE.ncols",
+            ..
+        })
+    ));
+    let mut t = ArmTask::zeros(3);
+    assert!(m.arm_task(&[0.0; 3], &[f64::NAN; 3], &mut t).is_err());
 }

@@ -3,9 +3,9 @@
 //! Jacobian Eq. (3.14) and input validation.
 #![allow(non_snake_case)]
 
-use mm_core::{Kinematics, MmError};
+use mm_core::{ArmTask, Kinematics, MmError, SplitKinematics};
 use mm_kinematics::spatial::SpatialModel;
-use nalgebra::{DMatrix, Isometry3, Rotation3, Vector3, Vector6};
+use nalgebra::{DMatrix, Isometry3, Rotation3, UnitQuaternion, Vector3, Vector6};
 use proptest::prelude::*;
 use std::f64::consts::PI;
 
@@ -119,6 +119,58 @@ proptest! {
     }
 }
 
+fn arm_task(m: &mut SpatialModel, q: &[f64; 6], v: &[f64; 6]) -> ArmTask {
+    let mut t = ArmTask::zeros(6);
+    m.arm_task(q, v, &mut t).unwrap();
+    t
+}
+
+proptest! {
+    #[test]
+    fn split_task_arm_pose_composed_with_the_arm_base_is_the_world_pose(
+        mut m in model_strategy(), q in q_strategy(), v in v_strategy()
+    ) {
+        let t = arm_task(&mut m, &q, &v);
+        let R_WB = Rotation3::from_axis_angle(&Vector3::z_axis(), q[5]);
+        let p_WA = m.arm_base_W(q[3], q[4], q[5]).unwrap();
+        let x = pose(&mut m, &q);
+        prop_assert!((p_WA + R_WB * t.p_AE - x.translation.vector).norm() < 1e-12);
+        prop_assert!((R_WB.matrix() * t.R_AE - x.rotation.to_rotation_matrix().matrix()).norm() < 1e-12);
+        prop_assert!((t.p_AE - m.arm_fk(q[0], q[1], q[2]).unwrap()).norm() < 1e-12);
+        let j = jac(&mut m, &q);
+        prop_assert_eq!(t.J_WE_lin.clone(), j.rows(0, 3).into_owned());
+        let b = m.base_coordinates();
+        prop_assert_eq!((b.x, b.y, b.theta), (Some(3), Some(4), Some(5)));
+    }
+
+    #[test]
+    fn split_task_jacobian_and_jdot_v_equal_central_differences(
+        mut m in model_strategy(), q in q_strategy(), v in v_strategy()
+    ) {
+        let h = 1e-6;
+        let t = arm_task(&mut m, &q, &v);
+        let tp = arm_task(&mut m, &step(&q, &v, h), &v);
+        let tm = arm_task(&mut m, &step(&q, &v, -h), &v);
+        let vv = nalgebra::DVector::from_column_slice(&v);
+        let jv = &t.J_AE * &vv;
+        let dp = (tp.p_AE - tm.p_AE) / (2.0 * h);
+        prop_assert!((dp - jv.rows(0, 3)).norm() < 1e-6);
+        // Angular velocity of E relative to A, in A: from R_AE(t ± h).
+        // (Through a quaternion: Rotation3::angle uses acos, too inaccurate for tiny angles.)
+        let Rp = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(tp.R_AE));
+        let Rm = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(tm.R_AE));
+        let w = (Rp * Rm.inverse()).scaled_axis() / (2.0 * h);
+        prop_assert!((w - jv.rows(3, 3)).norm() < 1e-6);
+        let dj = (&tp.J_AE * &vv - &tm.J_AE * &vv) / (2.0 * h);
+        for r in 0..6 {
+            prop_assert!((dj[r] - t.dJ_v_AE[r]).abs() < 1e-6, "row {}: {} vs {}", r, t.dJ_v_AE[r], dj[r]);
+            for c in 3..6 {
+                prop_assert_eq!(t.J_AE[(r, c)], 0.0);
+            }
+        }
+    }
+}
+
 #[test]
 fn zero_pose_is_stretched_forward_along_the_heading_at_shoulder_height() {
     let mut m = SpatialModel::default();
@@ -176,5 +228,9 @@ fn kinematics_rejects_wrong_lengths_non_finite_input_and_wrong_output_shape() {
     assert!(m.arm_jacobian(f64::INFINITY, 0.0, 0.0).is_err());
     assert!(m.arm_base_W(0.0, 0.0, f64::NAN).is_err());
     assert!(m.jdot_v_W(&[0.0; 6], &[f64::NAN; 6]).is_err());
-    assert_eq!((m.nq(), m.nv()), (6, 6));
+    assert_eq!((Kinematics::nq(&m), Kinematics::nv(&m)), (6, 6));
+    let mut t = ArmTask::zeros(3);
+    assert!(m.arm_task(&[0.0; 6], &[0.0; 6], &mut t).is_err());
+    let mut t = ArmTask::zeros(6);
+    assert!(m.arm_task(&[f64::NAN; 6], &[0.0; 6], &mut t).is_err());
 }

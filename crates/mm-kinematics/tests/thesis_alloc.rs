@@ -2,7 +2,7 @@
 #![allow(non_snake_case)]
 
 use mm_core::testing::{count_allocations, CountingAlloc};
-use mm_core::Kinematics;
+use mm_core::{ArmTask, Kinematics, SplitKinematics};
 use mm_kinematics::analytic_ik::{planar_ik, spatial_ik, Elbow};
 use mm_kinematics::planar::PlanarModel;
 use mm_kinematics::rho::{PlanarRhoMap, RhoLimits, SpatialRhoMap};
@@ -31,6 +31,8 @@ fn planar_model_fk_jacobian_jdot_ik_and_rho_maps_allocate_nothing() {
     assert_no_alloc("planar ee_pose", || m.ee_pose(&q, &mut x).unwrap());
     assert_no_alloc("planar ee_jacobian", || m.ee_jacobian(&q, &mut j).unwrap());
     assert_no_alloc("planar ee_jdot_v", || m.ee_jdot_v(&q, &v, &mut dj).unwrap());
+    let mut task = ArmTask::zeros(3);
+    assert_no_alloc("planar arm_task", || m.arm_task(&q, &v, &mut task).unwrap());
     assert_no_alloc("planar fk/jacobian_xy", || {
         std::hint::black_box((m.fk(&q).unwrap(), m.jacobian_xy(&q).unwrap()));
     });
@@ -63,6 +65,10 @@ fn spatial_model_fk_jacobian_jdot_ik_and_rho_maps_allocate_nothing() {
     assert_no_alloc("spatial ee_jacobian", || m.ee_jacobian(&q, &mut j).unwrap());
     assert_no_alloc("spatial ee_jdot_v", || {
         m.ee_jdot_v(&q, &v, &mut dj).unwrap()
+    });
+    let mut task = ArmTask::zeros(6);
+    assert_no_alloc("spatial arm_task", || {
+        m.arm_task(&q, &v, &mut task).unwrap()
     });
     assert_no_alloc("spatial ik", || {
         std::hint::black_box(spatial_ik(&m, &p, &base, Elbow::Up).unwrap());
