@@ -422,7 +422,9 @@ impl RedundancyResolver for SpatialQpResolver {
         // SOC: (ρ_hi, r_x, r_y) ∈ K_soc.
         self.qp.set_b(0, band[1]);
         self.qp.set_a(1, 0, -1.0);
+        self.qp.set_b(1, 0.0);
         self.qp.set_a(2, 1, -1.0);
+        self.qp.set_b(2, 0.0);
         // Tangent half-plane of the inner circle: −û·r ≤ −ρ_lo.
         self.qp.set_a(3, 0, -u.x);
         self.qp.set_a(3, 1, -u.y);
