@@ -2,7 +2,9 @@
 
 pub mod environment;
 pub mod integrator;
+pub mod plant;
 pub mod rng;
+pub mod scenario;
 pub mod sensor;
 pub mod trajectory;
 

@@ -1,0 +1,444 @@
+//! Plants: what the controller drives in simulation.
+//!
+//! * [`DynamicPlant`]: the rigid-body model with contact, Eq. (2.17) / (5.1):
+//!   ```text
+//!   M(q) q̈ + C(q, q̇) q̇ + G(q) = τ − J_WE,linᵀ f_WE,     f_WE from the [`Environment`]
+//!   ```
+//!   (`f_WE` is the force the end-effector exerts on the walls, so the walls push back
+//!   with `−f_WE`), integrated with RK4 or semi-implicit Euler at a physics step finer
+//!   than the control period (the torque is held over the substeps; the contact force is
+//!   re-evaluated at every integrator stage).
+//! * [`ServoPlant`]: a kinematic model of position-controlled joints and a
+//!   velocity-commanded base for the inverse-kinematics controller (thesis §6, Fig. 6.2):
+//!   each coordinate follows `v_ref = v_cmd + k_p (q_cmd − q)` through a first-order lag
+//!   of time constant `T`, with velocity and acceleration limits.
+//!
+//! Both implement [`Plant`]; neither allocates in [`Plant::step`] (proven by
+//! `tests/allocations.rs`).
+#![allow(non_snake_case)]
+
+use crate::environment::{ContactSample, Environment};
+use crate::integrator::{Integrator, Method, SecondOrderSystem};
+use mm_core::linalg::{cholesky_in_place, cholesky_solve_in_place};
+use mm_core::na::{DMatrix, DVector, Isometry3, Vector3};
+use mm_core::validate::{check_finite, check_len, check_non_negative, check_positive, check_vec};
+use mm_core::{ActuatorCommand, CommandKind, Dynamics, JointState, Kinematics, MmError};
+
+/// A simulated robot with its environment.
+pub trait Plant {
+    /// Number of position coordinates.
+    fn nq(&self) -> usize;
+    /// Number of velocity coordinates.
+    fn nv(&self) -> usize;
+    /// The true joint state.
+    fn state(&self) -> &JointState;
+    /// Sets the joint state (and re-evaluates the contact).
+    ///
+    /// # Errors
+    /// Wrong lengths or NaN/inf.
+    fn set_state(&mut self, q: &[f64], v: &[f64]) -> Result<(), MmError>;
+    /// Advances the plant from `t` by the control period `dt` (s) under `command`.
+    ///
+    /// # Errors
+    /// A command of the wrong kind or size, NaN/inf, a model error, or a state that
+    /// became non-finite (the state is then left at the last good substep).
+    fn step(&mut self, t: f64, dt: f64, command: &ActuatorCommand) -> Result<(), MmError>;
+    /// End-effector position p_WE (m) and velocity (m/s) in W at the current state.
+    fn ee(&self) -> (Vector3<f64>, Vector3<f64>);
+    /// The contact (true force f_WE, depth) at the current state.
+    fn contact(&self) -> ContactSample;
+}
+
+/// Number of physics substeps for a control period `dt` and a maximal physics step `h`.
+fn substeps(dt: f64, h: f64) -> usize {
+    ((dt / h) - 1e-9).ceil().max(1.0) as usize
+}
+
+/// End-effector position, linear velocity and contact at (q, v); `jac` is 6 × nv scratch.
+fn ee_and_contact<K: Kinematics>(
+    kin: &mut K,
+    env: &Environment,
+    q: &[f64],
+    v: &[f64],
+    x_we: &mut Isometry3<f64>,
+    jac: &mut DMatrix<f64>,
+) -> Result<(Vector3<f64>, Vector3<f64>, ContactSample), MmError> {
+    kin.ee_pose(q, x_we)?;
+    kin.ee_jacobian(q, jac)?;
+    let p = x_we.translation.vector;
+    let mut ve = Vector3::zeros();
+    for r in 0..3 {
+        let mut s = 0.0;
+        for (j, vj) in v.iter().enumerate() {
+            s += jac[(r, j)] * vj;
+        }
+        ve[r] = s;
+    }
+    let c = env.contact(&p, &ve);
+    Ok((p, ve, c))
+}
+
+/// The right-hand side of Eq. (5.1) and its buffers.
+#[derive(Debug)]
+struct RigidBodySystem<K, D> {
+    kin: K,
+    dynamics: D,
+    env: Environment,
+    tau: DVector<f64>,
+    m: DMatrix<f64>,
+    c: DVector<f64>,
+    g: DVector<f64>,
+    rhs: DVector<f64>,
+    jac: DMatrix<f64>,
+    x_we: Isometry3<f64>,
+}
+
+impl<K: Kinematics, D: Dynamics> SecondOrderSystem for RigidBodySystem<K, D> {
+    /// Eq. (5.1): `q̈ = M⁻¹ (τ − J_WE,linᵀ f − C − G)`.
+    fn acceleration(
+        &mut self,
+        _t: f64,
+        q: &[f64],
+        v: &[f64],
+        a: &mut [f64],
+    ) -> Result<(), MmError> {
+        let (_, _, contact) = ee_and_contact(
+            &mut self.kin,
+            &self.env,
+            q,
+            v,
+            &mut self.x_we,
+            &mut self.jac,
+        )?;
+        self.dynamics.mass_matrix(q, &mut self.m)?;
+        self.dynamics.coriolis(q, v, &mut self.c)?;
+        self.dynamics.gravity(q, &mut self.g)?;
+        let n = a.len();
+        for j in 0..n {
+            let mut jt_f = 0.0;
+            for r in 0..3 {
+                jt_f += self.jac[(r, j)] * contact.f_WE[r];
+            }
+            self.rhs[j] = self.tau[j] - self.c[j] - self.g[j] - jt_f;
+        }
+        cholesky_in_place(&mut self.m)?;
+        cholesky_solve_in_place(&self.m, &mut self.rhs);
+        a.copy_from_slice(self.rhs.as_slice());
+        Ok(())
+    }
+}
+
+/// The rigid-body plant of Eq. (5.1); see the module documentation.
+///
+/// Real-time safe: yes (no allocation in `step` after `new`).
+#[derive(Debug)]
+pub struct DynamicPlant<K, D> {
+    sys: RigidBodySystem<K, D>,
+    integ: Integrator,
+    physics_dt: f64,
+    state: JointState,
+    ee: (Vector3<f64>, Vector3<f64>),
+    contact: ContactSample,
+}
+
+impl<K: Kinematics, D: Dynamics> DynamicPlant<K, D> {
+    /// A plant of the model (`kin`, `dynamics`) in `env`, integrated with `method` at a
+    /// physics step of at most `physics_dt` s, starting at rest at `q0`.
+    ///
+    /// # Errors
+    /// `DimensionMismatch` if the models disagree on `nv`, `nq ≠ nv`, or `q0` has the wrong
+    /// length; `InvalidParameter` for `physics_dt ≤ 0`; model errors at `q0`.
+    pub fn new(
+        kin: K,
+        dynamics: D,
+        env: Environment,
+        method: Method,
+        physics_dt: f64,
+        q0: &[f64],
+    ) -> Result<Self, MmError> {
+        let nv = kin.nv();
+        check_len("dynamics.nv", dynamics.nv(), nv)?;
+        check_len("kinematics.nq (the integrators need nq = nv)", kin.nq(), nv)?;
+        check_positive("physics_dt", physics_dt)?;
+        let sys = RigidBodySystem {
+            kin,
+            dynamics,
+            env,
+            tau: DVector::zeros(nv),
+            m: DMatrix::zeros(nv, nv),
+            c: DVector::zeros(nv),
+            g: DVector::zeros(nv),
+            rhs: DVector::zeros(nv),
+            jac: DMatrix::zeros(6, nv),
+            x_we: Isometry3::identity(),
+        };
+        let mut plant = Self {
+            sys,
+            integ: Integrator::new(method, nv),
+            physics_dt,
+            state: JointState::zeros(nv, nv),
+            ee: (Vector3::zeros(), Vector3::zeros()),
+            contact: ContactSample::default(),
+        };
+        plant.set_state(q0, &vec![0.0; nv])?;
+        Ok(plant)
+    }
+
+    /// Kinetic energy `½ vᵀ M(q) v` at the current state, J.
+    ///
+    /// # Errors
+    /// Model errors.
+    pub fn kinetic_energy(&mut self) -> Result<f64, MmError> {
+        let q = self.state.q.as_slice();
+        self.sys.dynamics.mass_matrix(q, &mut self.sys.m)?;
+        let v = &self.state.v;
+        let mut e = 0.0;
+        for i in 0..v.len() {
+            for j in 0..v.len() {
+                e += v[i] * self.sys.m[(i, j)] * v[j];
+            }
+        }
+        Ok(0.5 * e)
+    }
+
+    /// The environment.
+    pub fn environment(&self) -> &Environment {
+        &self.sys.env
+    }
+
+    fn refresh(&mut self) -> Result<(), MmError> {
+        let (p, v, c) = ee_and_contact(
+            &mut self.sys.kin,
+            &self.sys.env,
+            self.state.q.as_slice(),
+            self.state.v.as_slice(),
+            &mut self.sys.x_we,
+            &mut self.sys.jac,
+        )?;
+        self.ee = (p, v);
+        self.contact = c;
+        Ok(())
+    }
+}
+
+impl<K: Kinematics, D: Dynamics> Plant for DynamicPlant<K, D> {
+    fn nq(&self) -> usize {
+        self.state.q.len()
+    }
+    fn nv(&self) -> usize {
+        self.state.v.len()
+    }
+    fn state(&self) -> &JointState {
+        &self.state
+    }
+    fn set_state(&mut self, q: &[f64], v: &[f64]) -> Result<(), MmError> {
+        check_vec("q", q, self.nq())?;
+        check_vec("v", v, self.nv())?;
+        self.state.q.copy_from_slice(q);
+        self.state.v.copy_from_slice(v);
+        self.refresh()
+    }
+    fn step(&mut self, t: f64, dt: f64, command: &ActuatorCommand) -> Result<(), MmError> {
+        if command.kind != CommandKind::Torque {
+            return Err(MmError::Unsupported(
+                "the dynamic plant takes torque commands",
+            ));
+        }
+        check_vec("command.tau", command.tau.as_slice(), self.nv())?;
+        check_positive("dt", dt)?;
+        check_finite("t", &[t])?;
+        self.sys.tau.copy_from(&command.tau);
+        let n = substeps(dt, self.physics_dt);
+        let h = dt / n as f64;
+        for k in 0..n {
+            self.integ.step(
+                &mut self.sys,
+                t + k as f64 * h,
+                h,
+                &mut self.state.q,
+                &mut self.state.v,
+            )?;
+        }
+        self.refresh()
+    }
+    fn ee(&self) -> (Vector3<f64>, Vector3<f64>) {
+        self.ee
+    }
+    fn contact(&self) -> ContactSample {
+        self.contact
+    }
+}
+
+/// Parameters of [`ServoPlant`], per velocity coordinate where a vector.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ServoParams {
+    /// Velocity limits, rad/s or m/s (> 0; inf = none).
+    pub v_max: DVector<f64>,
+    /// Acceleration limits, rad/s² or m/s² (> 0; inf = none).
+    pub a_max: DVector<f64>,
+    /// Time constant T of the first-order velocity lag, s (0: no lag).
+    pub time_constant: f64,
+    /// Position-error gain k_p of the servo, 1/s (≥ 0).
+    pub position_gain: f64,
+}
+
+impl ServoParams {
+    /// No limits, no lag, gain 0 (the plant integrates the commanded velocity exactly).
+    pub fn ideal(nv: usize) -> Self {
+        Self {
+            v_max: DVector::from_element(nv, f64::INFINITY),
+            a_max: DVector::from_element(nv, f64::INFINITY),
+            time_constant: 0.0,
+            position_gain: 0.0,
+        }
+    }
+
+    fn validate(&self, nv: usize) -> Result<(), MmError> {
+        check_len("servo.v_max", self.v_max.len(), nv)?;
+        check_len("servo.a_max", self.a_max.len(), nv)?;
+        for (&vm, &am) in self.v_max.iter().zip(self.a_max.iter()) {
+            for (name, x) in [("servo.v_max", vm), ("servo.a_max", am)] {
+                if x.is_nan() || x <= 0.0 {
+                    return Err(MmError::InvalidParameter {
+                        name,
+                        value: x,
+                        reason: "must be > 0 (inf = unlimited)",
+                    });
+                }
+            }
+        }
+        check_non_negative("servo.time_constant", self.time_constant)?;
+        check_non_negative("servo.position_gain", self.position_gain)
+    }
+}
+
+/// A kinematic plant of servo-controlled coordinates; see the module documentation.
+///
+/// Per physics substep `h`:
+/// ```text
+/// v_ref = clamp(v_cmd + k_p (q_cmd − q), ±v_max)
+/// Δv    = clamp((v_ref − v)(1 − e^{−h/T}), ±a_max h)      (exact lag step; T = 0: Δv = v_ref − v)
+/// v    ← v + Δv,   q ← q + h v
+/// ```
+/// Contact forces do not move a kinematic plant; they are computed for the sensor.
+///
+/// Real-time safe: yes.
+#[derive(Debug)]
+pub struct ServoPlant<K> {
+    kin: K,
+    env: Environment,
+    params: ServoParams,
+    physics_dt: f64,
+    state: JointState,
+    jac: DMatrix<f64>,
+    x_we: Isometry3<f64>,
+    ee: (Vector3<f64>, Vector3<f64>),
+    contact: ContactSample,
+}
+
+impl<K: Kinematics> ServoPlant<K> {
+    /// A servo plant of `kin` in `env`, physics step at most `physics_dt` s, at rest at `q0`.
+    ///
+    /// # Errors
+    /// `nq ≠ nv`, bad parameters, wrong `q0` length.
+    pub fn new(
+        kin: K,
+        env: Environment,
+        params: ServoParams,
+        physics_dt: f64,
+        q0: &[f64],
+    ) -> Result<Self, MmError> {
+        let nv = kin.nv();
+        check_len(
+            "kinematics.nq (the servo plant needs nq = nv)",
+            kin.nq(),
+            nv,
+        )?;
+        params.validate(nv)?;
+        check_positive("physics_dt", physics_dt)?;
+        let mut p = Self {
+            kin,
+            env,
+            params,
+            physics_dt,
+            state: JointState::zeros(nv, nv),
+            jac: DMatrix::zeros(6, nv),
+            x_we: Isometry3::identity(),
+            ee: (Vector3::zeros(), Vector3::zeros()),
+            contact: ContactSample::default(),
+        };
+        p.set_state(q0, &vec![0.0; nv])?;
+        Ok(p)
+    }
+
+    fn refresh(&mut self) -> Result<(), MmError> {
+        let (p, v, c) = ee_and_contact(
+            &mut self.kin,
+            &self.env,
+            self.state.q.as_slice(),
+            self.state.v.as_slice(),
+            &mut self.x_we,
+            &mut self.jac,
+        )?;
+        self.ee = (p, v);
+        self.contact = c;
+        Ok(())
+    }
+}
+
+impl<K: Kinematics> Plant for ServoPlant<K> {
+    fn nq(&self) -> usize {
+        self.state.q.len()
+    }
+    fn nv(&self) -> usize {
+        self.state.v.len()
+    }
+    fn state(&self) -> &JointState {
+        &self.state
+    }
+    fn set_state(&mut self, q: &[f64], v: &[f64]) -> Result<(), MmError> {
+        check_vec("q", q, self.nq())?;
+        check_vec("v", v, self.nv())?;
+        self.state.q.copy_from_slice(q);
+        self.state.v.copy_from_slice(v);
+        self.refresh()
+    }
+    fn step(&mut self, t: f64, dt: f64, command: &ActuatorCommand) -> Result<(), MmError> {
+        if command.kind != CommandKind::Position {
+            return Err(MmError::Unsupported(
+                "the servo plant takes position/velocity commands",
+            ));
+        }
+        let n = self.nv();
+        check_vec("command.q", command.q.as_slice(), n)?;
+        check_vec("command.v", command.v.as_slice(), n)?;
+        check_positive("dt", dt)?;
+        check_finite("t", &[t])?;
+        let steps = substeps(dt, self.physics_dt);
+        let h = dt / steps as f64;
+        let lag = if self.params.time_constant > 0.0 {
+            1.0 - (-h / self.params.time_constant).exp()
+        } else {
+            1.0
+        };
+        let kp = self.params.position_gain;
+        for _ in 0..steps {
+            for i in 0..n {
+                let vm = self.params.v_max[i];
+                let dmax = self.params.a_max[i] * h;
+                let v_ref = (command.v[i] + kp * (command.q[i] - self.state.q[i])).clamp(-vm, vm);
+                let dv = ((v_ref - self.state.v[i]) * lag).clamp(-dmax, dmax);
+                self.state.v[i] = (self.state.v[i] + dv).clamp(-vm, vm);
+                self.state.q[i] += h * self.state.v[i];
+            }
+        }
+        check_finite("q (servo)", self.state.q.as_slice())?;
+        self.refresh()
+    }
+    fn ee(&self) -> (Vector3<f64>, Vector3<f64>) {
+        self.ee
+    }
+    fn contact(&self) -> ContactSample {
+        self.contact
+    }
+}

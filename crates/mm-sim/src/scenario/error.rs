@@ -1,0 +1,126 @@
+//! Errors of loading, validating and running a scenario: one line each, naming the file,
+//! and the line:column or key where known.
+
+use std::fmt;
+
+/// A scenario error.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ScenarioError {
+    /// The file could not be read.
+    Io {
+        /// File name.
+        file: String,
+        /// The OS error message.
+        message: String,
+    },
+    /// TOML syntax or schema error (unknown key, wrong type, missing key).
+    Parse {
+        /// File name.
+        file: String,
+        /// 1-based line.
+        line: usize,
+        /// 1-based column.
+        column: usize,
+        /// What is wrong.
+        message: String,
+    },
+    /// A value is out of range or inconsistent with the model.
+    Invalid {
+        /// File name.
+        file: String,
+        /// Dotted key (e.g. `controller.force_law.k_i`).
+        key: String,
+        /// What is wrong.
+        message: String,
+    },
+    /// A block rejected its parameters or failed while running.
+    Model {
+        /// File name.
+        file: String,
+        /// The block's error.
+        error: mm_core::MmError,
+    },
+}
+
+impl fmt::Display for ScenarioError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            ScenarioError::Io { file, message } => write!(f, "{file}: {message}"),
+            ScenarioError::Parse {
+                file,
+                line,
+                column,
+                message,
+            } => write!(f, "{file}:{line}:{column}: {message}"),
+            ScenarioError::Invalid { file, key, message } => write!(f, "{file}: {key}: {message}"),
+            ScenarioError::Model { file, error } => write!(f, "{file}: {error}"),
+        }
+    }
+}
+
+impl std::error::Error for ScenarioError {}
+
+/// 1-based (line, column) of byte `offset` in `text`.
+pub fn line_column(text: &str, offset: usize) -> (usize, usize) {
+    let offset = offset.min(text.len());
+    let before = &text[..offset];
+    let line = before.matches('\n').count() + 1;
+    let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+    (line, column)
+}
+
+/// Converts a TOML error into a one-line [`ScenarioError::Parse`].
+///
+/// For an unknown key inside a table the toml crate reports the table's span; the position
+/// is then moved to the first line at or after it that defines that key.
+pub fn from_toml(file: &str, text: &str, e: &toml::de::Error) -> ScenarioError {
+    let mut offset = e.span().map_or(0, |s| s.start);
+    if let Some(key) = unknown_key(e.message()) {
+        if let Some(found) = find_key(text, offset, key) {
+            offset = found;
+        }
+    }
+    let (line, column) = line_column(text, offset);
+    ScenarioError::Parse {
+        file: file.to_string(),
+        line,
+        column,
+        message: e.message().trim().replace('\n', " "),
+    }
+}
+
+/// The key named by a serde "unknown field `key`" message.
+fn unknown_key(message: &str) -> Option<&str> {
+    let rest = message.split("unknown field `").nth(1)?;
+    rest.split('`').next()
+}
+
+/// Byte offset of the first line at or after `from` that starts with `key =`.
+fn find_key(text: &str, from: usize, key: &str) -> Option<usize> {
+    let from = from.min(text.len());
+    let line_start = text[..from].rfind('\n').map_or(0, |i| i + 1);
+    let mut pos = line_start;
+    for line in text[line_start..].split_inclusive('\n') {
+        let trimmed = line.trim_start();
+        if let Some(after) = trimmed.strip_prefix(key) {
+            if after.trim_start().starts_with('=') {
+                return Some(pos + (line.len() - trimmed.len()));
+            }
+        }
+        pos += line.len();
+    }
+    None
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn line_column_counts_from_one() {
+        let t = "a = 1\nbb = 2\n";
+        assert_eq!(line_column(t, 0), (1, 1));
+        assert_eq!(line_column(t, 6), (2, 1));
+        assert_eq!(line_column(t, 8), (2, 3));
+    }
+}

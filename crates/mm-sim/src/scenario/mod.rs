@@ -1,0 +1,850 @@
+//! Scenario files (TOML): the typed schema, loading with precise errors, and validation.
+//!
+//! Every table rejects unknown keys (`#[serde(deny_unknown_fields)]`); errors name the file
+//! and the line:column (syntax, schema) or the dotted key (ranges, consistency). The keys,
+//! units and defaults are documented in `crates/mm-sim/docs/scenarios.md`; each field's doc
+//! here says the same.
+
+pub mod error;
+
+pub use error::ScenarioError;
+
+use serde::Deserialize;
+use std::path::{Path, PathBuf};
+
+/// One scenario file.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    /// Name (output folder `OUT/NAME/`); default: the file stem.
+    #[serde(default)]
+    pub name: Option<String>,
+    /// One-line description (listed by `mm-sim scenarios`).
+    pub description: String,
+    /// The robot: `"planar3"` (thesis §3.1) or `"spatial6"` (thesis §3.2, UR10 + Ridgeback).
+    pub model: ModelName,
+    /// Simulated time, s (> 0).
+    pub duration: f64,
+    /// Control period, s (> 0); the thesis simulated with 0.01 s.
+    #[serde(default = "default_control_dt")]
+    pub control_dt: f64,
+    /// Largest physics step, s (0 < physics_dt ≤ control_dt); default control_dt / 10.
+    #[serde(default)]
+    pub physics_dt: Option<f64>,
+    /// Integration scheme of the dynamic plant.
+    #[serde(default)]
+    pub integrator: IntegratorName,
+    /// Seed of the sensor noise.
+    #[serde(default)]
+    pub seed: u64,
+    /// Initial state.
+    pub initial: Initial,
+    /// The plant.
+    #[serde(default)]
+    pub plant: PlantConfig,
+    /// The end-effector reference.
+    pub trajectory: TrajectoryConfig,
+    /// Compliant walls (none: free space).
+    #[serde(default)]
+    pub walls: Vec<WallConfig>,
+    /// The force sensor.
+    #[serde(default)]
+    pub sensor: SensorConfig,
+    /// The controller blocks.
+    pub controller: ControllerConfig,
+}
+
+fn default_control_dt() -> f64 {
+    0.01
+}
+
+/// Built-in models.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ModelName {
+    /// The thesis' planar 3-DoF model, q = [q1, q2, x_b], l1 = l2 = 3.5 m.
+    Planar3,
+    /// The thesis' spatial 6-DoF model, q = [q1, q2, q3, x_b, y_b, θ] (UR10 + Ridgeback).
+    Spatial6,
+}
+
+/// Integration scheme.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum IntegratorName {
+    /// Classical Runge-Kutta 4.
+    #[default]
+    Rk4,
+    /// Semi-implicit (symplectic) Euler.
+    SemiImplicitEuler,
+}
+
+/// Initial joint state.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Initial {
+    /// Configuration q (len nq; rad, m).
+    pub q: Vec<f64>,
+    /// Velocity (len nv); default zeros.
+    #[serde(default)]
+    pub v: Option<Vec<f64>>,
+}
+
+/// The plant.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, tag = "kind", rename_all = "snake_case")]
+pub enum PlantConfig {
+    /// Rigid-body dynamics with contact, Eq. (5.1) (torque commands).
+    Dynamic {
+        /// Gravity magnitude, m/s² (planar: along −y; default 9.81).
+        #[serde(default = "default_gravity")]
+        gravity: f64,
+    },
+    /// Kinematic servo plant (position/velocity commands).
+    Servo {
+        /// Velocity limits per coordinate (default: the UR10/Ridgeback limits for
+        /// spatial6, none for planar3).
+        #[serde(default)]
+        v_max: Option<Vec<f64>>,
+        /// Acceleration limits per coordinate (default as `v_max`).
+        #[serde(default)]
+        a_max: Option<Vec<f64>>,
+        /// First-order lag time constant, s (default 0.02).
+        #[serde(default = "default_lag")]
+        time_constant: f64,
+        /// Position-error gain, 1/s (default 0).
+        #[serde(default)]
+        position_gain: f64,
+    },
+}
+
+fn default_gravity() -> f64 {
+    9.81
+}
+fn default_lag() -> f64 {
+    0.02
+}
+
+impl Default for PlantConfig {
+    fn default() -> Self {
+        PlantConfig::Dynamic {
+            gravity: default_gravity(),
+        }
+    }
+}
+
+/// The end-effector reference, in W.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, tag = "kind", rename_all = "snake_case")]
+pub enum TrajectoryConfig {
+    /// Straight lines through `points`, stopping at each (minimum-jerk timing).
+    Polyline {
+        /// Waypoints, m.
+        points: Vec<[f64; 3]>,
+        /// Nominal speed, m/s.
+        speed: f64,
+    },
+    /// Waypoints from a CSV file (`x,y,z` or `t,x,y,z`), path relative to the scenario file.
+    Csv {
+        /// CSV file.
+        file: PathBuf,
+        /// Nominal speed, m/s, when the file has no `t` column (default 0.5).
+        #[serde(default = "default_speed")]
+        speed: f64,
+    },
+    /// The letters "DSL" (Fig. 5.10).
+    Dsl {
+        /// Lower-left corner of the "D", m.
+        origin: [f64; 3],
+        /// Letter height, m (default 2).
+        #[serde(default = "default_height")]
+        height: f64,
+        /// Nominal speed, m/s (default 0.5).
+        #[serde(default = "default_speed")]
+        speed: f64,
+        /// Writing direction (default x).
+        #[serde(default = "ex")]
+        right: [f64; 3],
+        /// Up direction (default y).
+        #[serde(default = "ey")]
+        up: [f64; 3],
+    },
+    /// A circle.
+    Circle {
+        /// Centre, m.
+        center: [f64; 3],
+        /// Radius, m.
+        radius: f64,
+        /// Period of one turn, s.
+        period: f64,
+        /// Smooth-start duration, s (default 2).
+        #[serde(default = "default_ramp")]
+        ramp: f64,
+        /// Start phase, rad (default −π/2: the bottom).
+        #[serde(default = "default_phase")]
+        phase: f64,
+        /// First in-plane axis (default x).
+        #[serde(default = "ex")]
+        e1: [f64; 3],
+        /// Second in-plane axis (default y).
+        #[serde(default = "ey")]
+        e2: [f64; 3],
+    },
+    /// The ellipse with two flattened sides (Fig. 5.11).
+    FlattenedEllipse {
+        /// Centre, m.
+        center: [f64; 3],
+        /// Semi-axis along e1, m.
+        a: f64,
+        /// Semi-axis along e2, m (flattened sides at ±b).
+        b: f64,
+        /// Flatness k (default 3).
+        #[serde(default = "default_flatness")]
+        flatness: f64,
+        /// Period of one turn, s.
+        period: f64,
+        /// Smooth-start duration, s (default 2).
+        #[serde(default = "default_ramp")]
+        ramp: f64,
+        /// Start phase, rad (default −π/2: the middle of the lower side).
+        #[serde(default = "default_phase")]
+        phase: f64,
+        /// First in-plane axis (default x).
+        #[serde(default = "ex")]
+        e1: [f64; 3],
+        /// Second in-plane axis (default y).
+        #[serde(default = "ey")]
+        e2: [f64; 3],
+    },
+    /// A sine wave `origin + d λ φ/2π + A sin φ`.
+    Sinusoid {
+        /// Start point, m.
+        origin: [f64; 3],
+        /// Advance per period (wavelength vector), m.
+        wavelength: [f64; 3],
+        /// Amplitude vector, m.
+        amplitude: [f64; 3],
+        /// Period, s.
+        period: f64,
+        /// Smooth-start duration, s (default 2).
+        #[serde(default = "default_ramp")]
+        ramp: f64,
+    },
+}
+
+fn default_speed() -> f64 {
+    0.5
+}
+fn default_height() -> f64 {
+    2.0
+}
+fn default_ramp() -> f64 {
+    2.0
+}
+fn default_phase() -> f64 {
+    -std::f64::consts::FRAC_PI_2
+}
+fn default_flatness() -> f64 {
+    3.0
+}
+fn ex() -> [f64; 3] {
+    [1.0, 0.0, 0.0]
+}
+fn ey() -> [f64; 3] {
+    [0.0, 1.0, 0.0]
+}
+
+/// One compliant wall, Eq. (3.12).
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WallConfig {
+    /// A point of the surface, m.
+    pub point: [f64; 3],
+    /// Penetration direction (into the wall), any non-zero vector.
+    pub normal: [f64; 3],
+    /// Stiffness k_s, N/m (default 1000).
+    #[serde(default = "default_stiffness")]
+    pub stiffness: f64,
+    /// Damping k_d, N·s/m (default 0).
+    #[serde(default)]
+    pub damping: f64,
+}
+
+fn default_stiffness() -> f64 {
+    crate::environment::DEFAULT_STIFFNESS
+}
+
+/// The force sensor.
+#[derive(Debug, Clone, PartialEq, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SensorConfig {
+    /// White-noise std per axis, N (default 0).
+    #[serde(default)]
+    pub noise_std: f64,
+    /// Constant bias, N (default 0).
+    #[serde(default)]
+    pub bias: [f64; 3],
+    /// Drift random-walk intensity, N/√s (default 0).
+    #[serde(default)]
+    pub drift_rate: f64,
+    /// Drift bound per axis, N (default 0).
+    #[serde(default)]
+    pub drift_bound: f64,
+    /// Sample rate, Hz (default: every control period).
+    #[serde(default)]
+    pub rate_hz: Option<f64>,
+    /// Delay, s (default 0).
+    #[serde(default)]
+    pub delay: f64,
+}
+
+/// A scalar (all axes) or a per-axis 3-vector.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(untagged)]
+pub enum Axes {
+    /// The same value on x, y, z.
+    All(f64),
+    /// Per axis.
+    Each([f64; 3]),
+}
+
+impl Axes {
+    /// As a 3-vector.
+    pub fn vector(self) -> [f64; 3] {
+        match self {
+            Axes::All(v) => [v; 3],
+            Axes::Each(v) => v,
+        }
+    }
+}
+
+/// The controller blocks (thesis Fig. 4.6).
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ControllerConfig {
+    /// Redundancy resolution.
+    pub resolver: ResolverConfig,
+    /// Contact observer (default none).
+    #[serde(default)]
+    pub observer: ObserverConfig,
+    /// Force law (default none).
+    #[serde(default)]
+    pub force_law: ForceLawConfig,
+    /// Composer (default parallel composition).
+    #[serde(default)]
+    pub composer: ComposerConfig,
+    /// Motion controller.
+    pub motion: MotionConfig,
+}
+
+/// Redundancy resolvers.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, tag = "kind", rename_all = "snake_case")]
+pub enum ResolverConfig {
+    /// The thesis' analytic resolver, Eq. (4.7) (errata fixed).
+    Analytic {
+        /// Keep ρ in the manipulability band (true, the thesis' choice) or only in the
+        /// workspace limits (false; Fig. 5.10 "without").
+        #[serde(default = "yes")]
+        band: bool,
+        /// Measure base motion from the measured base (true) or the last planned one (false, default).
+        #[serde(default)]
+        measured_base: bool,
+        /// ρ_min, m (planar default 1, spatial 0.3).
+        #[serde(default)]
+        rho_min: Option<f64>,
+        /// Manipulability half-band Δ, m (planar default 1.5, spatial 0.2).
+        #[serde(default)]
+        delta: Option<f64>,
+        /// Distance of ρ_max inside the workspace boundary, m (default 0.01).
+        #[serde(default)]
+        margin: Option<f64>,
+    },
+    /// Smooth base/arm handover (spatial model only).
+    Smooth {
+        /// Keep ρ1 in the manipulability band (default true).
+        #[serde(default = "yes")]
+        band: bool,
+        /// Handover zone inside each band edge, m (default 0.05).
+        #[serde(default = "default_width")]
+        width: f64,
+        /// Speed scale of the outward/inward blend, m/s (default 0.01).
+        #[serde(default = "default_v_eps")]
+        v_eps: f64,
+        /// ρ_min, m (planar default 1, spatial 0.3).
+        #[serde(default)]
+        rho_min: Option<f64>,
+        /// Manipulability half-band Δ, m (planar default 1.5, spatial 0.2).
+        #[serde(default)]
+        delta: Option<f64>,
+        /// Distance of ρ_max inside the workspace boundary, m (default 0.01).
+        #[serde(default)]
+        margin: Option<f64>,
+    },
+}
+
+fn yes() -> bool {
+    true
+}
+fn default_width() -> f64 {
+    0.05
+}
+fn default_v_eps() -> f64 {
+    0.01
+}
+
+/// Contact observers, Eq. (4.11).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Deserialize)]
+#[serde(deny_unknown_fields, tag = "kind", rename_all = "snake_case")]
+pub enum ObserverConfig {
+    /// No force control: no contact is ever reported.
+    #[default]
+    None,
+    /// Eq. (4.11) with a per-axis threshold on |f|.
+    Threshold {
+        /// Desired contact force per axis while in contact, N (signed: the direction the
+        /// EE pushes). The thesis never states it; the shipped scenarios use 10 N.
+        f_desired: Axes,
+        /// Per-axis threshold on |f|, N (default 0: the thesis' ideal `f > 0`).
+        #[serde(default = "zero_axes")]
+        threshold: Axes,
+    },
+    /// Hysteresis, debounce, bias estimation and low-pass (robust to a drifting sensor).
+    Robust {
+        /// Desired contact force per axis while in contact, N (signed).
+        f_desired: Axes,
+        /// Contact-on threshold, N (default 3).
+        #[serde(default = "default_on")]
+        on_threshold: f64,
+        /// Contact-off threshold, N (default 1.5).
+        #[serde(default = "default_off")]
+        off_threshold: f64,
+        /// Debounce time, s (default 0.05).
+        #[serde(default = "default_debounce")]
+        debounce: f64,
+        /// Low-pass cut-off, Hz (default 5).
+        #[serde(default = "default_cutoff")]
+        cutoff_hz: f64,
+        /// Bias-tracking time constant in free space, s (default 2).
+        #[serde(default = "default_bias_tc")]
+        bias_time_constant: f64,
+    },
+}
+
+fn zero_axes() -> Axes {
+    Axes::All(0.0)
+}
+fn default_on() -> f64 {
+    3.0
+}
+fn default_off() -> f64 {
+    1.5
+}
+fn default_debounce() -> f64 {
+    0.05
+}
+fn default_cutoff() -> f64 {
+    5.0
+}
+fn default_bias_tc() -> f64 {
+    2.0
+}
+
+/// Force laws.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Deserialize)]
+#[serde(deny_unknown_fields, tag = "kind", rename_all = "snake_case")]
+pub enum ForceLawConfig {
+    /// No force law: p_f = 0.
+    #[default]
+    None,
+    /// PI with integral decay, Eq. (4.10)/(4.12) as a leaky integrator (THESIS-NOTES).
+    PiDecay {
+        /// K_P, m/N.
+        k_p: Axes,
+        /// K_I, m/(N·s).
+        k_i: Axes,
+        /// Decay K_d per control step, in [0, 1].
+        #[serde(default = "zero_axes")]
+        k_d: Axes,
+        /// |p_f| limit per axis, m (default none).
+        #[serde(default)]
+        limit: Option<Axes>,
+    },
+}
+
+/// Composers, Eq. (4.13)-(4.15).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ComposerConfig {
+    /// Parallel composition with both ρ limits (Eq. 4.13-4.15).
+    #[default]
+    Parallel,
+    /// Shift the reference before the resolver (thesis §7.1).
+    PreResolution,
+}
+
+/// Motion controllers.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, tag = "kind", rename_all = "snake_case")]
+pub enum MotionConfig {
+    /// Task-space inverse dynamics, Eq. (4.8), (2.11), (4.2) (torque commands).
+    InverseDynamics {
+        /// K_P, 1/s² (default 1200, thesis §5).
+        #[serde(default = "default_kp")]
+        k_p: f64,
+        /// K_D, 1/s (default 70).
+        #[serde(default = "default_kd")]
+        k_d: f64,
+        /// Damping of the least-squares fallback near singularities (default 1e-3).
+        #[serde(default = "default_damping")]
+        damping: f64,
+    },
+    /// Closed-loop inverse kinematics (thesis §6, Fig. 6.2).
+    InverseKinematics {
+        /// Task-error gain, 1/s (default 10).
+        #[serde(default = "default_ik_gain")]
+        gain: f64,
+        /// Velocity limits per coordinate (default: the plant's).
+        #[serde(default)]
+        v_max: Option<Vec<f64>>,
+        /// Acceleration limits per coordinate (default: the plant's).
+        #[serde(default)]
+        a_max: Option<Vec<f64>>,
+        /// Damping of the least-squares fallback (default 1e-3).
+        #[serde(default = "default_damping")]
+        damping: f64,
+    },
+}
+
+fn default_kp() -> f64 {
+    1200.0
+}
+fn default_kd() -> f64 {
+    70.0
+}
+fn default_damping() -> f64 {
+    1e-3
+}
+fn default_ik_gain() -> f64 {
+    10.0
+}
+
+/// A parsed scenario with where it came from.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LoadedScenario {
+    /// The file's path.
+    pub path: PathBuf,
+    /// The scenario.
+    pub scenario: Scenario,
+}
+
+impl LoadedScenario {
+    /// The scenario's name (the `name` key, else the file stem).
+    pub fn name(&self) -> String {
+        self.scenario.name.clone().unwrap_or_else(|| {
+            self.path.file_stem().map_or_else(
+                || "scenario".to_string(),
+                |s| s.to_string_lossy().into_owned(),
+            )
+        })
+    }
+
+    /// The file name for messages.
+    pub fn file(&self) -> String {
+        self.path.display().to_string()
+    }
+
+    /// The folder the file is in (relative paths in the scenario are resolved from it).
+    pub fn dir(&self) -> &Path {
+        self.path.parent().unwrap_or_else(|| Path::new("."))
+    }
+}
+
+/// Parses scenario text; `file` names it in errors.
+///
+/// # Errors
+/// [`ScenarioError::Parse`] with line and column, then [`validate`]'s errors.
+pub fn parse(file: &str, text: &str) -> Result<Scenario, ScenarioError> {
+    let s: Scenario = toml::from_str(text).map_err(|e| error::from_toml(file, text, &e))?;
+    validate(file, &s)?;
+    Ok(s)
+}
+
+/// Reads and parses a scenario file.
+///
+/// # Errors
+/// [`ScenarioError::Io`] if unreadable; as [`parse`].
+pub fn load(path: &Path) -> Result<LoadedScenario, ScenarioError> {
+    let file = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|e| ScenarioError::Io {
+        file: file.clone(),
+        message: e.to_string(),
+    })?;
+    let scenario = parse(&file, &text)?;
+    Ok(LoadedScenario {
+        path: path.to_path_buf(),
+        scenario,
+    })
+}
+
+/// The scenario files (`*.toml`) of a folder, sorted by name.
+///
+/// # Errors
+/// [`ScenarioError::Io`] if the folder cannot be read.
+pub fn files_in(dir: &Path) -> Result<Vec<PathBuf>, ScenarioError> {
+    let rd = std::fs::read_dir(dir).map_err(|e| ScenarioError::Io {
+        file: dir.display().to_string(),
+        message: e.to_string(),
+    })?;
+    let mut v: Vec<PathBuf> = rd
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .collect();
+    v.sort();
+    Ok(v)
+}
+
+/// Checks ranges and consistency that do not need the model (the model-dependent checks,
+/// such as the length of `initial.q`, happen when the scenario is built).
+///
+/// # Errors
+/// [`ScenarioError::Invalid`] naming the dotted key.
+pub fn validate(file: &str, s: &Scenario) -> Result<(), ScenarioError> {
+    let bad = |key: &str, message: String| ScenarioError::Invalid {
+        file: file.to_string(),
+        key: key.to_string(),
+        message,
+    };
+    let positive = |key: &str, v: f64| -> Result<(), ScenarioError> {
+        if v.is_finite() && v > 0.0 {
+            Ok(())
+        } else {
+            Err(bad(key, format!("must be finite and > 0, got {v}")))
+        }
+    };
+    let finite = |key: &str, v: &[f64]| -> Result<(), ScenarioError> {
+        if v.iter().all(|x| x.is_finite()) {
+            Ok(())
+        } else {
+            Err(bad(key, "must be finite".to_string()))
+        }
+    };
+    positive("duration", s.duration)?;
+    positive("control_dt", s.control_dt)?;
+    if let Some(h) = s.physics_dt {
+        positive("physics_dt", h)?;
+        if h > s.control_dt * (1.0 + 1e-9) {
+            return Err(bad(
+                "physics_dt",
+                format!("must be <= control_dt ({}), got {h}", s.control_dt),
+            ));
+        }
+    }
+    if s.duration / s.control_dt > 1e8 {
+        return Err(bad("duration", "more than 1e8 control steps".to_string()));
+    }
+    if let Some(name) = &s.name {
+        if name.is_empty() || name.contains(['/', '\\']) || name == "." || name == ".." {
+            return Err(bad("name", format!("`{name}` is not a valid folder name")));
+        }
+    }
+    finite("initial.q", &s.initial.q)?;
+    if let Some(v) = &s.initial.v {
+        finite("initial.v", v)?;
+        if v.len() != s.initial.q.len() {
+            return Err(bad(
+                "initial.v",
+                format!(
+                    "length {} differs from initial.q ({})",
+                    v.len(),
+                    s.initial.q.len()
+                ),
+            ));
+        }
+    }
+    for (i, w) in s.walls.iter().enumerate() {
+        let key = format!("walls[{i}]");
+        finite(&format!("{key}.point"), &w.point)?;
+        finite(&format!("{key}.normal"), &w.normal)?;
+        if w.normal.iter().map(|x| x * x).sum::<f64>() < 1e-24 {
+            return Err(bad(
+                &format!("{key}.normal"),
+                "must be non-zero".to_string(),
+            ));
+        }
+        positive(&format!("{key}.stiffness"), w.stiffness)?;
+        if !(w.damping.is_finite() && w.damping >= 0.0) {
+            return Err(bad(
+                &format!("{key}.damping"),
+                format!("must be finite and >= 0, got {}", w.damping),
+            ));
+        }
+    }
+    if let Some(r) = s.sensor.rate_hz {
+        positive("sensor.rate_hz", r)?;
+    }
+    for (key, v) in [
+        ("sensor.noise_std", s.sensor.noise_std),
+        ("sensor.drift_rate", s.sensor.drift_rate),
+        ("sensor.drift_bound", s.sensor.drift_bound),
+        ("sensor.delay", s.sensor.delay),
+    ] {
+        if !(v.is_finite() && v >= 0.0) {
+            return Err(bad(key, format!("must be finite and >= 0, got {v}")));
+        }
+    }
+    match &s.trajectory {
+        TrajectoryConfig::Polyline { points, speed } => {
+            positive("trajectory.speed", *speed)?;
+            if points.len() < 2 {
+                return Err(bad(
+                    "trajectory.points",
+                    "needs at least 2 points".to_string(),
+                ));
+            }
+        }
+        TrajectoryConfig::Csv { speed, .. } => positive("trajectory.speed", *speed)?,
+        TrajectoryConfig::Dsl { height, speed, .. } => {
+            positive("trajectory.height", *height)?;
+            positive("trajectory.speed", *speed)?;
+        }
+        TrajectoryConfig::Circle { radius, period, .. } => {
+            positive("trajectory.radius", *radius)?;
+            positive("trajectory.period", *period)?;
+        }
+        TrajectoryConfig::FlattenedEllipse {
+            a,
+            b,
+            flatness,
+            period,
+            ..
+        } => {
+            positive("trajectory.a", *a)?;
+            positive("trajectory.b", *b)?;
+            positive("trajectory.flatness", *flatness)?;
+            positive("trajectory.period", *period)?;
+        }
+        TrajectoryConfig::Sinusoid { period, .. } => positive("trajectory.period", *period)?,
+    }
+    match (&s.plant, &s.controller.motion) {
+        (PlantConfig::Dynamic { .. }, MotionConfig::InverseKinematics { .. }) => Err(bad(
+            "controller.motion.kind",
+            "inverse_kinematics commands positions: use plant.kind = \"servo\"".to_string(),
+        )),
+        (PlantConfig::Servo { .. }, MotionConfig::InverseDynamics { .. }) => Err(bad(
+            "controller.motion.kind",
+            "inverse_dynamics commands torques: use plant.kind = \"dynamic\"".to_string(),
+        )),
+        _ => Ok(()),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const MINIMAL: &str = r#"
+description = "test"
+model = "planar3"
+duration = 1.0
+
+[initial]
+q = [0.5, 1.0, 0.0]
+
+[trajectory]
+kind = "circle"
+center = [5.0, 1.0, 0.0]
+radius = 1.0
+period = 10.0
+
+[controller.resolver]
+kind = "analytic"
+
+[controller.motion]
+kind = "inverse_dynamics"
+"#;
+
+    #[test]
+    fn minimal_scenario_parses_with_documented_defaults() {
+        let s = parse("min.toml", MINIMAL).unwrap();
+        assert_eq!(s.control_dt, 0.01);
+        assert_eq!(s.physics_dt, None);
+        assert_eq!(s.integrator, IntegratorName::Rk4);
+        assert_eq!(s.plant, PlantConfig::Dynamic { gravity: 9.81 });
+        assert_eq!(s.controller.observer, ObserverConfig::None);
+        assert_eq!(s.controller.composer, ComposerConfig::Parallel);
+        assert_eq!(
+            s.controller.motion,
+            MotionConfig::InverseDynamics {
+                k_p: 1200.0,
+                k_d: 70.0,
+                damping: 1e-3
+            }
+        );
+        assert!(s.walls.is_empty());
+    }
+
+    #[test]
+    fn unknown_keys_are_rejected_with_file_line_and_column() {
+        let text = MINIMAL.replace("radius = 1.0", "radius = 1.0\nradiuss = 2.0");
+        let e = parse("bad.toml", &text).unwrap_err();
+        let msg = e.to_string();
+        assert!(msg.starts_with("bad.toml:"), "{msg}");
+        assert!(msg.contains("radiuss"), "{msg}");
+        match e {
+            ScenarioError::Parse { line, column, .. } => assert_eq!((line, column), (13, 1)),
+            other => panic!("{other:?}"),
+        }
+        let top = format!("{MINIMAL}\n[sensorr]\nnoise_std = 1.0\n");
+        let msg = parse("bad.toml", &top).unwrap_err().to_string();
+        assert!(msg.contains("sensorr"), "{msg}");
+    }
+
+    #[test]
+    fn out_of_range_values_name_their_key() {
+        let e = parse(
+            "x.toml",
+            &MINIMAL.replace("duration = 1.0", "duration = -1.0"),
+        )
+        .unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "x.toml: duration: must be finite and > 0, got -1"
+        );
+        let e = parse(
+            "x.toml",
+            &MINIMAL.replace("duration = 1.0", "duration = 1.0\nphysics_dt = 0.1"),
+        )
+        .unwrap_err();
+        assert!(e.to_string().contains("physics_dt"), "{e}");
+        let walls =
+            format!("{MINIMAL}\n[[walls]]\npoint = [1.0, 0.0, 0.0]\nnormal = [0.0, 0.0, 0.0]\n");
+        let e = parse("x.toml", &walls).unwrap_err();
+        assert!(e.to_string().contains("walls[0].normal"), "{e}");
+        let servo = format!("{MINIMAL}\n[plant]\nkind = \"servo\"\n");
+        let e = parse("x.toml", &servo).unwrap_err();
+        assert!(e.to_string().contains("controller.motion.kind"), "{e}");
+    }
+
+    #[test]
+    fn scalar_or_vector_gains_are_accepted() {
+        let text = format!(
+            "{MINIMAL}\n[controller.force_law]\nkind = \"pi_decay\"\nk_p = 0.001\nk_i = [0.0, 0.01, 0.0]\n"
+        );
+        let s = parse("x.toml", &text).unwrap();
+        match s.controller.force_law {
+            ForceLawConfig::PiDecay {
+                k_p,
+                k_i,
+                k_d,
+                limit,
+            } => {
+                assert_eq!(k_p.vector(), [0.001; 3]);
+                assert_eq!(k_i.vector(), [0.0, 0.01, 0.0]);
+                assert_eq!(k_d.vector(), [0.0; 3]);
+                assert_eq!(limit, None);
+            }
+            other => panic!("{other:?}"),
+        }
+    }
+}
