@@ -10,8 +10,9 @@ compares every field of INSPECT.md. The error of a numeric field is
 
     err = max_i |ours_i - pinocchio_i| / max(max_i |pinocchio_i|, 1e-300)
 
-(relative to the field's magnitude); a field fails when err > T (default 1e-9)
-and the absolute difference exceeds 1e-12. Names, sizes and inputs must match
+(relative to the field's magnitude; a field whose reference magnitude is below
+1e-9, i.e. zero up to rounding, is compared absolutely: err = max_i |diff_i|); a
+field fails when err > T (default 1e-9). Names, sizes and inputs must match
 exactly. Prints one line per failure and a summary with the worst error of each
 field; exits 1 if anything failed.
 
@@ -35,6 +36,7 @@ import random_urdf  # noqa: E402
 NUMERIC = ["p_WE", "R_WE", "J_WE", "dJ_v", "M", "C", "G", "tau", "qdd"]
 EXACT = ["nq", "nv", "joints", "ee"]
 INPUTS = ["q", "v", "a", "tau_in"]
+ZERO_SCALE = 1e-9
 
 # Built-in models and the URDF file describing the same robot (the coordinate order of
 # the built-in is taken from its `joints` field), with the built-in's gravity.
@@ -101,15 +103,12 @@ def compare(label, ours, ref, tol, stats, failures):
         a, b = flat(ours[k]), flat(ref[k])
         diff = max((abs(x - y) for x, y in zip(a, b)), default=0.0)
         scale = max((abs(y) for y in b), default=0.0)
-        err = diff / max(scale, 1e-300) if diff > 0 else 0.0
-        if diff <= 1e-12:
-            err_counted = min(err, tol)  # below the absolute floor: never a failure
-        else:
-            err_counted = err
+        # A field whose reference is (numerically) zero is compared absolutely.
+        err = diff / scale if scale >= ZERO_SCALE else diff
         worst = stats.setdefault(k, (0.0, ""))
-        if err_counted > worst[0]:
-            stats[k] = (err_counted, label)
-        if err_counted > tol:
+        if err > worst[0]:
+            stats[k] = (err, label)
+        if err > tol:
             failures.append(f"{label}: field {k} relative error {err:.3e} (abs {diff:.3e})")
 
 

@@ -66,6 +66,21 @@ def urdf_tree(path):
     return order, leaves, jtype
 
 
+def build_model(path):
+    """Pinocchio model of the URDF at `path`, fixed root.
+
+    urdfdom insists on the URDF specification's required `effort` and `velocity`
+    attributes of `<limit>`; limits never enter kinematics or dynamics, so missing ones
+    are filled in with 0 before parsing (our loader accepts their absence).
+    """
+    tree = ET.parse(path)
+    for lim in tree.getroot().iter("limit"):
+        for attr in ("effort", "velocity"):
+            if lim.get(attr) is None:
+                lim.set(attr, "0")
+    return pin.buildModelFromXML(ET.tostring(tree.getroot(), encoding="unicode"))
+
+
 def parse_vec(name, s, n):
     if s is None:
         return np.zeros(n)
@@ -119,7 +134,7 @@ def main():
     else:
         die(f"{args.urdf}: {len(leaves)} leaf links {leaves}: --ee is required")
 
-    model = pin.buildModelFromUrdf(args.urdf)
+    model = build_model(args.urdf)
     g = parse_vec("gravity", args.gravity, 3)
     model.gravity.linear = g
     data = model.createData()

@@ -1,0 +1,90 @@
+//! The subcommands of the `mm-sim` binary, one module each, sharing the model loader
+//! ([`subject`]) and the argument parsers ([`args`]).
+//!
+//! Adding a subcommand: a variant of [`Command`] with its `clap::Args` struct, a module
+//! with a `run(&Args) -> Result<(), CliError>`, and one arm in [`dispatch`].
+
+pub mod args;
+pub mod bench;
+pub mod inspect;
+pub mod models;
+pub mod subject;
+
+use clap::{Parser, Subcommand};
+use std::fmt;
+use std::process::ExitCode;
+
+/// Exit code of every error (bad argument, file, model, singular input); clap's usage
+/// errors use the same code.
+pub const EXIT_ERROR: u8 = 2;
+
+/// `mm-sim`: simulator and inspection tool of the `mm` mobile-manipulator library.
+#[derive(Debug, Parser)]
+#[command(name = "mm-sim", version, about, long_about = None)]
+pub struct Cli {
+    /// What to do.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// List the built-in models, one line each.
+    Models,
+    /// Print one JSON object with the kinematics and dynamics of a model at one state.
+    Inspect(inspect::InspectArgs),
+    /// Print one JSON object with the median time per call of each algorithm.
+    Bench(bench::BenchArgs),
+}
+
+/// An error of a subcommand: printed as one line on stderr, exit code 2.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CliError(pub String);
+
+impl fmt::Display for CliError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for CliError {}
+
+impl CliError {
+    /// An error with the message `msg`.
+    pub fn new(msg: impl Into<String>) -> Self {
+        CliError(msg.into())
+    }
+}
+
+/// Runs one parsed command.
+pub fn dispatch(cli: &Cli) -> Result<(), CliError> {
+    match &cli.command {
+        Command::Models => models::run(),
+        Command::Inspect(a) => inspect::run(a),
+        Command::Bench(a) => bench::run(a),
+    }
+}
+
+/// Parses the command line (clap exits with code 2 on usage errors), runs the command and
+/// turns an error into one line on stderr and exit code 2.
+pub fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match dispatch(&cli) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            // One line, whatever the message holds.
+            let line = e.0.replace('\n', " ");
+            eprintln!("mm-sim: {line}");
+            ExitCode::from(EXIT_ERROR)
+        }
+    }
+}
+
+/// Writes `value` as one line of JSON on stdout.
+pub fn print_json<T: serde::Serialize>(value: &T) -> Result<(), CliError> {
+    let text = serde_json::to_string(value)
+        .map_err(|e| CliError::new(format!("cannot write the JSON output: {e}")))?;
+    println!("{text}");
+    Ok(())
+}

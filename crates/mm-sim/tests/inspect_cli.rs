@@ -1,0 +1,567 @@
+//! The `mm-sim models|inspect|bench` binary against its contract
+//! (`/work/shared/design/INSPECT.md`): JSON fields and shapes, the planar model against the
+//! thesis' closed forms (Eq. 3.1-3.3, 3.7-3.11, written out here independently), and the
+//! error behaviour (exit code 2, one line on stderr naming what is wrong).
+#![allow(non_snake_case)]
+
+use serde_json::Value;
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+fn mm_sim(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_mm-sim"))
+        .args(args)
+        .output()
+        .expect("mm-sim runs")
+}
+
+fn ok_json(args: &[&str]) -> Value {
+    let out = mm_sim(args);
+    assert!(
+        out.status.success(),
+        "mm-sim {args:?} failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).expect("stdout is one JSON object")
+}
+
+/// Runs a command that must fail: exit code 2, exactly one line on stderr, nothing on
+/// stdout; returns the line.
+fn err_line(args: &[&str]) -> String {
+    let out = mm_sim(args);
+    assert_eq!(out.status.code(), Some(2), "mm-sim {args:?} exit code");
+    assert!(out.stdout.is_empty(), "mm-sim {args:?} printed on stdout");
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert_eq!(
+        err.trim_end().lines().count(),
+        1,
+        "one line on stderr: {err:?}"
+    );
+    err.trim_end().to_string()
+}
+
+fn vec_of(v: &Value) -> Vec<f64> {
+    v.as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect()
+}
+
+fn mat_of(v: &Value) -> Vec<Vec<f64>> {
+    v.as_array().unwrap().iter().map(vec_of).collect()
+}
+
+fn csv(x: &[f64]) -> String {
+    x.iter()
+        .map(|v| format!("{v:?}"))
+        .collect::<Vec<_>>()
+        .join(",")
+}
+
+fn assert_close(got: &[f64], want: &[f64], tol: f64, what: &str) {
+    assert_eq!(got.len(), want.len(), "{what}: length");
+    for (i, (g, w)) in got.iter().zip(want).enumerate() {
+        assert!(
+            (g - w).abs() <= tol * (1.0 + w.abs()),
+            "{what}[{i}]: {g} vs closed form {w}"
+        );
+    }
+}
+
+/// A file in the temp dir with `text`, unique per test.
+fn temp_urdf(name: &str, text: &str) -> PathBuf {
+    let p = std::env::temp_dir().join(format!("mm_sim_inspect_cli_{}_{name}", std::process::id()));
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+const FIELDS: [&str; 18] = [
+    "model", "nq", "nv", "joints", "ee", "q", "v", "a", "tau_in", "p_WE", "R_WE", "J_WE", "dJ_v",
+    "M", "C", "G", "tau", "qdd",
+];
+
+fn assert_shapes(r: &Value, nv: usize) {
+    let obj = r.as_object().unwrap();
+    let keys: Vec<&str> = obj.keys().map(|k| k.as_str()).collect();
+    for f in FIELDS {
+        assert!(keys.contains(&f), "field {f} missing");
+    }
+    assert_eq!(keys.len(), FIELDS.len(), "no other fields: {keys:?}");
+    assert_eq!(r["nq"].as_u64().unwrap() as usize, nv);
+    assert_eq!(r["nv"].as_u64().unwrap() as usize, nv);
+    assert_eq!(r["joints"].as_array().unwrap().len(), nv);
+    for f in ["q", "v", "a", "tau_in", "C", "G", "tau", "qdd"] {
+        assert_eq!(vec_of(&r[f]).len(), nv, "{f}");
+    }
+    assert_eq!(vec_of(&r["p_WE"]).len(), 3);
+    assert_eq!(vec_of(&r["dJ_v"]).len(), 6);
+    let R = mat_of(&r["R_WE"]);
+    assert!(R.len() == 3 && R.iter().all(|row| row.len() == 3));
+    let J = mat_of(&r["J_WE"]);
+    assert!(J.len() == 6 && J.iter().all(|row| row.len() == nv));
+    let M = mat_of(&r["M"]);
+    assert!(M.len() == nv && M.iter().all(|row| row.len() == nv));
+}
+
+#[test]
+fn inspect_prints_every_contract_field_with_the_documented_shapes() {
+    for (model, nv) in [
+        ("planar3", 3),
+        ("spatial6", 6),
+        ("ur10", 6),
+        ("ridgeback_ur10", 9),
+    ] {
+        let r = ok_json(&["inspect", model]);
+        assert_shapes(&r, nv);
+        assert_eq!(r["model"], model);
+    }
+    let r = ok_json(&["inspect", "ur10"]);
+    assert_eq!(r["ee"], "tool0");
+    assert_eq!(r["joints"][0], "shoulder_pan_joint");
+}
+
+#[test]
+fn models_lists_each_built_in_on_one_line() {
+    let out = mm_sim(&["models"]);
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    let names: Vec<&str> = text
+        .lines()
+        .map(|l| l.split_whitespace().next().unwrap())
+        .collect();
+    assert_eq!(names, ["planar3", "spatial6", "ur10", "ridgeback_ur10"]);
+    let planar = text.lines().next().unwrap();
+    assert!(
+        planar.contains("[q1, q2, x_b]") && planar.contains("-y"),
+        "{planar}"
+    );
+}
+
+// ---- planar3 against the thesis' closed forms -------------------------------------------
+
+/// Thesis simulation parameters (PlanarModel / PlanarInertials defaults): l1 = l2 = 3.5 m,
+/// m0 = 10 kg, m1 = m2 = 5 kg, COMs at mid-link, uniform-rod inertias m l² / 12, g = 9.81.
+struct Planar {
+    l1: f64,
+    l2: f64,
+    m0: f64,
+    m1: f64,
+    m2: f64,
+    c1: f64,
+    c2: f64,
+    i1: f64,
+    i2: f64,
+    g: f64,
+}
+
+const P: Planar = Planar {
+    l1: 3.5,
+    l2: 3.5,
+    m0: 10.0,
+    m1: 5.0,
+    m2: 5.0,
+    c1: 1.75,
+    c2: 1.75,
+    i1: 5.0 * 3.5 * 3.5 / 12.0,
+    i2: 5.0 * 3.5 * 3.5 / 12.0,
+    g: 9.81,
+};
+
+impl Planar {
+    /// Eq. (3.1)/(3.3): EE position in W (d = h = 0).
+    fn p(&self, q: &[f64]) -> [f64; 3] {
+        let (s1, c1) = q[0].sin_cos();
+        let (s12, c12) = (q[0] + q[1]).sin_cos();
+        [
+            q[2] + self.l1 * c1 + self.l2 * c12,
+            self.l1 * s1 + self.l2 * s12,
+            0.0,
+        ]
+    }
+    /// Eq. (3.2) with the base column and the angular rows (ω = (q̇1 + q̇2) z).
+    fn J(&self, q: &[f64]) -> [[f64; 3]; 6] {
+        let (s1, c1) = q[0].sin_cos();
+        let (s12, c12) = (q[0] + q[1]).sin_cos();
+        [
+            [-self.l1 * s1 - self.l2 * s12, -self.l2 * s12, 1.0],
+            [self.l1 * c1 + self.l2 * c12, self.l2 * c12, 0.0],
+            [0.0; 3],
+            [0.0; 3],
+            [0.0; 3],
+            [1.0, 1.0, 0.0],
+        ]
+    }
+    /// d/dt(J) v: the EE acceleration at q̈ = 0.
+    fn dJ_v(&self, q: &[f64], v: &[f64]) -> [f64; 6] {
+        let (s1, c1) = q[0].sin_cos();
+        let (s12, c12) = (q[0] + q[1]).sin_cos();
+        let w12 = v[0] + v[1];
+        [
+            -self.l1 * c1 * v[0] * v[0] - self.l2 * c12 * w12 * w12,
+            -self.l1 * s1 * v[0] * v[0] - self.l2 * s12 * w12 * w12,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+        ]
+    }
+    /// Eq. (3.7)-(3.11), errata of THESIS-NOTES (M23 label typo) applied.
+    fn M(&self, q: &[f64]) -> [[f64; 3]; 3] {
+        let Planar {
+            l1,
+            m0,
+            m1,
+            m2,
+            c1,
+            c2,
+            i1,
+            i2,
+            ..
+        } = *self;
+        let cq2 = q[1].cos();
+        let s1 = q[0].sin();
+        let s12 = (q[0] + q[1]).sin();
+        let m11 = i1 + i2 + m1 * c1 * c1 + m2 * (l1 * l1 + c2 * c2 + 2.0 * l1 * c2 * cq2);
+        let m12 = i2 + m2 * (c2 * c2 + l1 * c2 * cq2);
+        let m22 = i2 + m2 * c2 * c2;
+        let m13 = -(m1 * c1 + m2 * l1) * s1 - m2 * c2 * s12;
+        let m23 = -m2 * c2 * s12;
+        let m33 = m0 + m1 + m2;
+        [[m11, m12, m13], [m12, m22, m23], [m13, m23, m33]]
+    }
+    fn C(&self, q: &[f64], v: &[f64]) -> [f64; 3] {
+        let Planar {
+            l1, m1, m2, c1, c2, ..
+        } = *self;
+        let s2 = q[1].sin();
+        let c12 = (q[0] + q[1]).cos();
+        [
+            -m2 * l1 * c2 * s2 * (2.0 * v[0] * v[1] + v[1] * v[1]),
+            m2 * l1 * c2 * s2 * v[0] * v[0],
+            -(m1 * c1 + m2 * l1) * q[0].cos() * v[0] * v[0] - m2 * c2 * c12 * (v[0] + v[1]).powi(2),
+        ]
+    }
+    fn G(&self, q: &[f64]) -> [f64; 3] {
+        let Planar {
+            l1,
+            m1,
+            m2,
+            c1,
+            c2,
+            g,
+            ..
+        } = *self;
+        let c12 = (q[0] + q[1]).cos();
+        [
+            g * ((m1 * c1 + m2 * l1) * q[0].cos() + m2 * c2 * c12),
+            g * m2 * c2 * c12,
+            0.0,
+        ]
+    }
+}
+
+fn matvec(m: &[[f64; 3]; 3], x: &[f64]) -> [f64; 3] {
+    let mut y = [0.0; 3];
+    for r in 0..3 {
+        y[r] = (0..3).map(|c| m[r][c] * x[c]).sum();
+    }
+    y
+}
+
+/// (q, v, a, tau_in) of the planar model.
+type State3 = ([f64; 3], [f64; 3], [f64; 3], [f64; 3]);
+
+#[test]
+fn planar3_inspect_equals_the_thesis_closed_forms() {
+    let states: [State3; 4] = [
+        ([0.0; 3], [0.0; 3], [0.0; 3], [0.0; 3]),
+        (
+            [0.3, -0.5, 1.0],
+            [0.1, 0.2, 0.3],
+            [1.0, -1.0, 0.5],
+            [10.0, -5.0, 2.0],
+        ),
+        (
+            [2.1, 1.3, -4.0],
+            [-1.5, 0.7, 2.0],
+            [0.0, 3.0, -1.0],
+            [-100.0, 40.0, 0.0],
+        ),
+        (
+            [-2.8, -2.9, 0.25],
+            [2.0, -2.0, -0.5],
+            [-0.3, 0.2, 0.1],
+            [0.0, 0.0, 50.0],
+        ),
+    ];
+    for (q, v, a, tau_in) in states {
+        let r = ok_json(&[
+            "inspect",
+            "planar3",
+            &format!("--q={}", csv(&q)),
+            &format!("--v={}", csv(&v)),
+            &format!("--a={}", csv(&a)),
+            &format!("--tau={}", csv(&tau_in)),
+        ]);
+        assert_eq!(
+            r["joints"],
+            serde_json::json!(["shoulder_joint", "elbow_joint", "base_x_joint"])
+        );
+        assert_eq!(vec_of(&r["q"]), q);
+        assert_eq!(vec_of(&r["tau_in"]), tau_in);
+        let tol = 1e-12;
+        assert_close(&vec_of(&r["p_WE"]), &P.p(&q), tol, "p_WE");
+        let (s, c) = (q[0] + q[1]).sin_cos();
+        let R = [c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0];
+        let R_got: Vec<f64> = mat_of(&r["R_WE"]).concat();
+        assert_close(&R_got, &R, tol, "R_WE = Rz(q1 + q2)");
+        assert_close(&mat_of(&r["J_WE"]).concat(), &P.J(&q).concat(), tol, "J_WE");
+        assert_close(&vec_of(&r["dJ_v"]), &P.dJ_v(&q, &v), tol, "dJ_v");
+        let M = P.M(&q);
+        assert_close(
+            &mat_of(&r["M"]).concat(),
+            &M.concat(),
+            tol,
+            "M (Eq. 3.7-3.11)",
+        );
+        let C = P.C(&q, &v);
+        let G = P.G(&q);
+        assert_close(&vec_of(&r["C"]), &C, tol, "C (Eq. 3.7-3.11)");
+        assert_close(&vec_of(&r["G"]), &G, tol, "G (Eq. 3.7-3.11)");
+        let Ma = matvec(&M, &a);
+        let tau: Vec<f64> = (0..3).map(|i| Ma[i] + C[i] + G[i]).collect();
+        assert_close(&vec_of(&r["tau"]), &tau, tol, "tau = M a + C + G");
+        // qdd solves M qdd = tau_in − C − G.
+        let qdd = vec_of(&r["qdd"]);
+        let Mq = matvec(&M, &qdd);
+        let rhs: Vec<f64> = (0..3).map(|i| tau_in[i] - C[i] - G[i]).collect();
+        assert_close(&Mq, &rhs, 1e-10, "M qdd = tau_in - C - G");
+    }
+}
+
+#[test]
+fn gravity_flag_replaces_the_model_gravity_and_g_is_linear_in_it() {
+    let q = "--q=0.4,-1.1,0.9,0.2,0.6,-0.3";
+    let g0 = vec_of(&ok_json(&["inspect", "ur10", q])["G"]);
+    let g1 = vec_of(&ok_json(&["inspect", "ur10", q, "--gravity", "0,0,-9.81"])["G"]);
+    assert_eq!(g0, g1, "URDF default gravity is 0,0,-9.81");
+    let g2 = vec_of(&ok_json(&["inspect", "ur10", q, "--gravity", "0,0,-19.62"])["G"]);
+    assert_close(
+        &g2,
+        &g0.iter().map(|x| 2.0 * x).collect::<Vec<_>>(),
+        1e-12,
+        "G(2g)",
+    );
+    let none = vec_of(&ok_json(&["inspect", "ur10", q, "--gravity", "0,0,0"])["G"]);
+    assert!(none.iter().all(|x| x.abs() < 1e-12), "{none:?}");
+    // planar3 defaults to gravity along −y: G3 (the base) is zero, G1 is not.
+    let gp = vec_of(&ok_json(&["inspect", "planar3"])["G"]);
+    assert!(gp[0] > 0.0 && gp[2] == 0.0, "{gp:?}");
+}
+
+#[test]
+fn negative_numbers_are_accepted_after_a_space() {
+    let r = ok_json(&[
+        "inspect",
+        "planar3",
+        "--q",
+        "-0.5,-1,-2",
+        "--gravity",
+        "0,-9.81,0",
+    ]);
+    assert_eq!(vec_of(&r["q"]), [-0.5, -1.0, -2.0]);
+}
+
+const CHAIN: &str = r#"<?xml version="1.0"?>
+<robot name="chain">
+  <link name="base"/>
+  <link name="l1">
+    <inertial><origin xyz="0 0 0.2" rpy="0.1 0.2 0.3"/><mass value="2"/>
+      <inertia ixx="0.1" ixy="0.01" ixz="0" iyy="0.2" iyz="0" izz="0.15"/></inertial>
+  </link>
+  <link name="l2">
+    <inertial><mass value="1"/><inertia ixx="0.05" ixy="0" ixz="0" iyy="0.05" iyz="0" izz="0.05"/></inertial>
+  </link>
+  <link name="tip"/>
+  <joint name="j1" type="revolute">
+    <parent link="base"/><child link="l1"/><axis xyz="0 0 1"/>
+    <limit lower="-3" upper="3" effort="10" velocity="1"/>
+  </joint>
+  <joint name="j2" type="prismatic">
+    <parent link="l1"/><child link="l2"/><origin xyz="0 0 0.4"/><axis xyz="1 0 0"/>
+    <limit lower="-1" upper="1" effort="10" velocity="1"/>
+  </joint>
+  <joint name="fix" type="fixed">
+    <parent link="l2"/><child link="tip"/><origin xyz="0.1 0 0"/>
+  </joint>
+</robot>
+"#;
+
+#[test]
+fn urdf_default_ee_is_the_unique_leaf_and_any_link_can_be_the_ee() {
+    let p = temp_urdf("chain.urdf", CHAIN);
+    let path = p.to_str().unwrap();
+    let r = ok_json(&["inspect", path, "--q=0.5,0.25"]);
+    assert_shapes(&r, 2);
+    assert_eq!(r["ee"], "tip");
+    assert_eq!(r["joints"], serde_json::json!(["j1", "j2"]));
+    // tip = Rz(q1) (q2 + 0.1, 0, 0) + (0, 0, 0.4)
+    let (s, c) = 0.5f64.sin_cos();
+    assert_close(
+        &vec_of(&r["p_WE"]),
+        &[0.35 * c, 0.35 * s, 0.4],
+        1e-12,
+        "p_WE of tip",
+    );
+    let r = ok_json(&["inspect", path, "--ee", "base"]);
+    assert_eq!(r["ee"], "base");
+    assert!(
+        mat_of(&r["J_WE"]).concat().iter().all(|x| *x == 0.0),
+        "root link does not move"
+    );
+    std::fs::remove_file(p).ok();
+}
+
+// ---- errors ------------------------------------------------------------------------------
+
+#[test]
+fn wrong_length_is_exit_2_naming_the_argument() {
+    let e = err_line(&["inspect", "planar3", "--q", "1,2"]);
+    assert!(e.contains("--q") && e.contains("expected 3"), "{e}");
+    let e = err_line(&["inspect", "ur10", "--tau", "1,2,3"]);
+    assert!(e.contains("--tau") && e.contains("expected 6"), "{e}");
+}
+
+#[test]
+fn nan_and_inf_inputs_are_exit_2_naming_the_argument() {
+    let e = err_line(&["inspect", "planar3", "--v", "0,NaN,0"]);
+    assert!(e.contains("--v") && e.contains("not finite"), "{e}");
+    let e = err_line(&["inspect", "planar3", "--a", "inf,0,0"]);
+    assert!(e.contains("--a") && e.contains("not finite"), "{e}");
+    let e = err_line(&["inspect", "planar3", "--gravity", "0,-inf,0"]);
+    assert!(e.contains("--gravity"), "{e}");
+    let e = err_line(&["inspect", "planar3", "--q", "0,abc,0"]);
+    assert!(e.contains("--q") && e.contains("not a number"), "{e}");
+}
+
+#[test]
+fn missing_file_is_exit_2_naming_the_file() {
+    let e = err_line(&["inspect", "/nonexistent/dir/robot.urdf"]);
+    assert!(
+        e.contains("/nonexistent/dir/robot.urdf") && e.contains("cannot read"),
+        "{e}"
+    );
+}
+
+#[test]
+fn broken_urdf_is_exit_2_naming_the_file_and_line() {
+    // Line 4: a joint whose child link does not exist.
+    let text = "<?xml version=\"1.0\"?>\n<robot name=\"broken\">\n  <link name=\"a\"/>\n  \
+                <joint name=\"j\" type=\"revolute\"><parent link=\"a\"/><child link=\"zzz\"/></joint>\n\
+                </robot>\n";
+    let p = temp_urdf("broken.urdf", text);
+    let e = err_line(&["inspect", p.to_str().unwrap()]);
+    assert!(
+        e.contains(&format!("{}:4", p.display())),
+        "file and line: {e}"
+    );
+    assert!(e.contains("zzz"), "{e}");
+    // Not even XML: line 3.
+    let p2 = temp_urdf(
+        "notxml.urdf",
+        "<robot name=\"x\">\n<link name=\"a\">\n</robot>\n",
+    );
+    let e = err_line(&["inspect", p2.to_str().unwrap()]);
+    assert!(
+        e.contains(&format!("{}:3", p2.display())),
+        "file and line: {e}"
+    );
+    std::fs::remove_file(p).ok();
+    std::fs::remove_file(p2).ok();
+}
+
+#[test]
+fn unknown_model_is_exit_2_naming_it() {
+    let e = err_line(&["inspect", "planar4"]);
+    assert!(e.contains("unknown model") && e.contains("planar4"), "{e}");
+    let e = err_line(&["bench", "planar4"]);
+    assert!(e.contains("planar4"), "{e}");
+}
+
+#[test]
+fn several_leaves_without_ee_is_exit_2_and_unknown_ee_names_the_link() {
+    let text = CHAIN.replace(
+        "</robot>",
+        "  <link name=\"side\"/>\n  <joint name=\"s\" type=\"fixed\"><parent link=\"base\"/><child link=\"side\"/></joint>\n</robot>",
+    );
+    let p = temp_urdf("two_leaves.urdf", &text);
+    let path = p.to_str().unwrap();
+    let e = err_line(&["inspect", path]);
+    assert!(e.contains("--ee") && e.contains("leaf"), "{e}");
+    assert_eq!(ok_json(&["inspect", path, "--ee", "side"])["ee"], "side");
+    let e = err_line(&["inspect", path, "--ee", "hand"]);
+    assert!(e.contains("--ee") && e.contains("hand"), "{e}");
+    std::fs::remove_file(p).ok();
+}
+
+#[test]
+fn singular_mass_matrix_makes_qdd_an_exit_2_error() {
+    // A prismatic joint moving a massless link: M has a zero row.
+    let text = r#"<robot name="massless">
+  <link name="a"/><link name="b"/>
+  <joint name="slide" type="prismatic"><parent link="a"/><child link="b"/><axis xyz="1 0 0"/>
+    <limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+</robot>"#;
+    let p = temp_urdf("massless.urdf", text);
+    let e = err_line(&["inspect", p.to_str().unwrap()]);
+    assert!(e.contains("qdd") && e.contains("singular"), "{e}");
+    std::fs::remove_file(p).ok();
+}
+
+#[test]
+fn usage_errors_exit_2() {
+    let out = mm_sim(&["inspect", "planar3", "--no-such-flag"]);
+    assert_eq!(out.status.code(), Some(2));
+    let out = mm_sim(&["inspect"]);
+    assert_eq!(out.status.code(), Some(2));
+    let out = mm_sim(&["bench", "planar3", "--n", "-3"]);
+    assert_eq!(out.status.code(), Some(2));
+}
+
+#[test]
+fn bench_prints_every_key_with_positive_times() {
+    let out = mm_sim(&["bench", "planar3", "--n", "1000"]);
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    let r: Value = serde_json::from_str(&text).unwrap();
+    let keys = [
+        "model",
+        "nv",
+        "fk_ns",
+        "jacobian_ns",
+        "rnea_ns",
+        "crba_ns",
+        "aba_ns",
+        "control_step_ns",
+    ];
+    assert_eq!(r.as_object().unwrap().len(), keys.len(), "{text}");
+    // All keys, in the documented order.
+    let pos: Vec<usize> = keys
+        .iter()
+        .map(|k| {
+            text.find(&format!("\"{k}\":"))
+                .unwrap_or_else(|| panic!("{k} missing"))
+        })
+        .collect();
+    assert!(pos.windows(2).all(|w| w[0] < w[1]), "{text}");
+    assert_eq!(r["model"], "planar3");
+    assert_eq!(r["nv"], 3);
+    for k in ["fk_ns", "jacobian_ns", "rnea_ns", "crba_ns", "aba_ns"] {
+        let t = r[k].as_f64().unwrap();
+        assert!(t > 0.0 && t.is_finite(), "{k} = {t}");
+    }
+    assert!(r["control_step_ns"].is_null());
+    let e = err_line(&["bench", "ur10", "--n", "0"]);
+    assert!(e.contains("--n"), "{e}");
+}
