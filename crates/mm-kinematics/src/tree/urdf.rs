@@ -222,8 +222,24 @@ impl Ctx<'_> {
             ));
         }
         let mut out = [0.0; 3];
-        for (o, p) in out.iter_mut().zip(&parts) {
-            *o = self.number(node, attribute, p)?;
+        for (k, (o, p)) in out.iter_mut().zip(&parts).enumerate() {
+            let x: f64 = p.parse().map_err(|_| {
+                self.bad(
+                    node,
+                    attribute,
+                    text,
+                    &format!("component {k} is not a number"),
+                )
+            })?;
+            if !x.is_finite() {
+                return Err(self.bad(
+                    node,
+                    attribute,
+                    text,
+                    &format!("component {k} is not finite"),
+                ));
+            }
+            *o = x;
         }
         Ok(out)
     }

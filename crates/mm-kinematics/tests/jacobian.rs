@@ -1,0 +1,112 @@
+//! The frame Jacobian against central differences of forward kinematics.
+#![allow(non_snake_case)]
+
+use mm_core::MmError;
+use mm_kinematics::algebra::log3;
+use mm_kinematics::robots::{ridgeback_ur10, ur10};
+use mm_kinematics::testing::{arb_model, max_abs_diff};
+use mm_kinematics::tree::{fk_frame, frame_jacobian, Data, FrameId, Model};
+use nalgebra::{DMatrix, Vector3};
+use proptest::prelude::*;
+
+/// Central-difference Jacobian: linear rows from the frame origin, angular rows from
+/// log(R(q + h e_k) R(q − h e_k)ᵀ) / 2h.
+fn fd_jacobian(m: &Model, q: &[f64], f: FrameId) -> DMatrix<f64> {
+    let h = 1e-6;
+    let mut d = Data::new(m);
+    let mut J = DMatrix::zeros(6, m.nv());
+    for k in 0..m.nv() {
+        let mut qp = q.to_vec();
+        let mut qm = q.to_vec();
+        qp[k] += h;
+        qm[k] -= h;
+        let Xp = fk_frame(m, &mut d, &qp, f).unwrap();
+        let Xm = fk_frame(m, &mut d, &qm, f).unwrap();
+        let lin = (Xp.translation - Xm.translation) / (2.0 * h);
+        let ang: Vector3<f64> = log3(&(Xp.rotation * Xm.rotation.transpose())) / (2.0 * h);
+        for r in 0..3 {
+            J[(r, k)] = lin[r];
+            J[(r + 3, k)] = ang[r];
+        }
+    }
+    J
+}
+
+fn check_all_frames(m: &Model, q: &[f64]) -> Result<(), TestCaseError> {
+    let mut d = Data::new(m);
+    for f in 0..m.frames().len() {
+        let J = frame_jacobian(m, &mut d, q, FrameId(f)).unwrap().clone();
+        let fd = fd_jacobian(m, q, FrameId(f));
+        let e = max_abs_diff(&J, &fd);
+        prop_assert!(
+            e < 1e-6,
+            "frame {}: |J - fd| = {e:e}\nJ = {J}\nfd = {fd}",
+            f
+        );
+    }
+    Ok(())
+}
+
+#[test]
+fn jacobian_equals_central_difference_of_fk_on_ur10_and_ridgeback() {
+    let q6 = [0.3, -1.2, 0.8, 0.1, -0.5, 2.0];
+    check_all_frames(&ur10(), &q6).unwrap();
+    let q9 = [1.5, -0.7, 0.9, 0.3, -1.2, 0.8, 0.1, -0.5, 2.0];
+    check_all_frames(&ridgeback_ur10(), &q9).unwrap();
+}
+
+#[test]
+fn ridgeback_base_columns_are_unit_translations_and_yaw() {
+    let m = ridgeback_ur10();
+    let mut d = Data::new(&m);
+    let q = [1.5, -0.7, 0.9, 0.3, -1.2, 0.8, 0.1, -0.5, 2.0];
+    let ee = m.default_ee().unwrap();
+    let J = frame_jacobian(&m, &mut d, &q, ee).unwrap().clone();
+    let p = fk_frame(&m, &mut d, &q, ee).unwrap().translation;
+    let cols = [
+        [1.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+        [0.0, 1.0, 0.0, 0.0, 0.0, 0.0],
+        // yaw about z through (x_b, y_b): ż × (p − p_B)
+        [-(p.y - q[1]), p.x - q[0], 0.0, 0.0, 0.0, 1.0],
+    ];
+    for (k, c) in cols.iter().enumerate() {
+        for r in 0..6 {
+            assert!((J[(r, k)] - c[r]).abs() < 1e-12, "J[{r},{k}]");
+        }
+    }
+}
+
+#[test]
+fn frame_on_the_root_has_a_zero_jacobian_and_bad_inputs_are_errors() {
+    let m = ridgeback_ur10();
+    let mut d = Data::new(&m);
+    let root = m.frame_id("odom").unwrap();
+    let J = frame_jacobian(&m, &mut d, &[0.2; 9], root).unwrap();
+    assert_eq!(J.amax(), 0.0);
+    assert!(matches!(
+        frame_jacobian(&m, &mut d, &[0.2; 8], root),
+        Err(MmError::DimensionMismatch { what: "q", .. })
+    ));
+    let mut q = [0.2; 9];
+    q[8] = f64::NAN;
+    assert!(matches!(
+        frame_jacobian(&m, &mut d, &q, root),
+        Err(MmError::NonFinite {
+            what: "q",
+            index: 8
+        })
+    ));
+    assert!(frame_jacobian(&m, &mut d, &[0.2; 9], FrameId(10_000)).is_err());
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+    #[test]
+    fn jacobian_equals_central_difference_of_fk_on_random_trees(
+        m in arb_model(10),
+        seed in proptest::collection::vec(-2.0..2.0f64, 10),
+    ) {
+        let q = &seed[..m.nq()];
+        check_all_frames(&m, q)?;
+    }
+}
