@@ -1,0 +1,113 @@
+//! FK, frame Jacobian, J̇v and DLS IK of URDF trees: UR10, 9-DoF Ridgeback + UR10, and
+//! serial chains of 6 to 60 joints.
+#![allow(non_snake_case)]
+
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
+use mm_kinematics::robots::{ridgeback_ur10, ur10};
+use mm_kinematics::tree::{
+    fk, fk_frame, frame_jacobian, frame_jdot_v, solve_ik, Data, IkOptions, IkTarget, Model,
+};
+use std::fmt::Write as _;
+use std::hint::black_box;
+
+/// A serial chain of `n` revolute joints, axes cycling z, y, y, x, with offsets and rpy.
+fn chain(n: usize) -> Model {
+    let mut s = String::from("<robot name=\"chain\">\n<link name=\"l0\"/>\n");
+    let axes = ["0 0 1", "0 1 0", "0 1 0", "1 0 0"];
+    for k in 1..=n {
+        let _ = write!(
+            s,
+            "<link name=\"l{k}\"><inertial><mass value=\"1\"/><inertia ixx=\"0.01\" iyy=\"0.01\" izz=\"0.01\"/></inertial></link>\n\
+             <joint name=\"j{k}\" type=\"revolute\"><parent link=\"l{}\"/><child link=\"l{k}\"/>\
+             <origin xyz=\"0.05 0.02 0.3\" rpy=\"0 0.1 0\"/><axis xyz=\"{}\"/></joint>\n",
+            k - 1,
+            axes[k % 4]
+        );
+    }
+    s.push_str("</robot>\n");
+    Model::from_urdf_str(&s, "chain.urdf").unwrap()
+}
+
+fn models() -> Vec<(String, Model)> {
+    let mut v = vec![
+        ("ur10".to_string(), ur10()),
+        ("ridgeback_ur10".to_string(), ridgeback_ur10()),
+    ];
+    for n in [6, 12, 24, 60] {
+        v.push((format!("chain{n}"), chain(n)));
+    }
+    v
+}
+
+fn q_of(m: &Model) -> (Vec<f64>, Vec<f64>) {
+    let q = (0..m.nq()).map(|k| 0.3 + 0.17 * k as f64).collect();
+    let v = (0..m.nv()).map(|k| 0.5 - 0.11 * k as f64).collect();
+    (q, v)
+}
+
+fn bench(c: &mut Criterion) {
+    let ms = models();
+    let mut g = c.benchmark_group("fk");
+    for (name, m) in &ms {
+        let mut d = Data::new(m);
+        let (q, _) = q_of(m);
+        g.bench_with_input(BenchmarkId::from_parameter(name), &q, |b, q| {
+            b.iter(|| {
+                fk(m, &mut d, black_box(q)).unwrap();
+            })
+        });
+    }
+    g.finish();
+    let mut g = c.benchmark_group("fk_frame");
+    for (name, m) in &ms {
+        let mut d = Data::new(m);
+        let (q, _) = q_of(m);
+        let f = m.default_ee().unwrap();
+        g.bench_with_input(BenchmarkId::from_parameter(name), &q, |b, q| {
+            b.iter(|| fk_frame(m, &mut d, black_box(q), f).unwrap())
+        });
+    }
+    g.finish();
+    let mut g = c.benchmark_group("frame_jacobian");
+    for (name, m) in &ms {
+        let mut d = Data::new(m);
+        let (q, _) = q_of(m);
+        let f = m.default_ee().unwrap();
+        g.bench_with_input(BenchmarkId::from_parameter(name), &q, |b, q| {
+            b.iter(|| {
+                frame_jacobian(m, &mut d, black_box(q), f).unwrap();
+            })
+        });
+    }
+    g.finish();
+    let mut g = c.benchmark_group("frame_jdot_v");
+    for (name, m) in &ms {
+        let mut d = Data::new(m);
+        let (q, v) = q_of(m);
+        let f = m.default_ee().unwrap();
+        g.bench_with_input(BenchmarkId::from_parameter(name), &q, |b, q| {
+            b.iter(|| *frame_jdot_v(m, &mut d, black_box(q), black_box(&v), f).unwrap())
+        });
+    }
+    g.finish();
+    let mut g = c.benchmark_group("ik_pose");
+    for (name, m) in ms.iter().take(2) {
+        let mut d = Data::new(m);
+        let (q, _) = q_of(m);
+        let f = m.default_ee().unwrap();
+        let X = fk_frame(m, &mut d, &q, f).unwrap();
+        let start: Vec<f64> = q.iter().map(|x| x + 0.1).collect();
+        let opts = IkOptions::default();
+        g.bench_with_input(BenchmarkId::from_parameter(name), &start, |b, start| {
+            let mut qq = start.clone();
+            b.iter(|| {
+                qq.copy_from_slice(start);
+                solve_ik(m, &mut d, f, &IkTarget::Pose(X), &mut qq, &opts).unwrap()
+            })
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
