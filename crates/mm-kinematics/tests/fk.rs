@@ -1,6 +1,8 @@
 //! Forward kinematics of URDF trees against independent oracles.
 #![allow(non_snake_case)]
 
+mod common;
+
 use mm_core::MmError;
 use mm_kinematics::algebra::{axis_angle_to_matrix, Transform};
 use mm_kinematics::robots::{ridgeback_ur10, ur10};
@@ -174,6 +176,31 @@ proptest! {
             let e = (X.rotation.transpose() * X.rotation - Matrix3::identity()).norm();
             prop_assert!(e < 1e-12);
             prop_assert!((X.rotation.determinant() - 1.0).abs() < 1e-12);
+        }
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+    /// Every link frame of a random tree equals the recursive product of URDF origins and
+    /// joint motions computed straight from the XML.
+    #[test]
+    fn fk_of_every_link_equals_recursive_reference_on_random_trees(
+        text in mm_kinematics::testing::arb_urdf(14),
+        qs in proptest::collection::vec(-3.0..3.0f64, 14),
+    ) {
+        let m = Model::from_urdf_str(&text, "random.urdf").unwrap();
+        let q = &qs[..m.nq()];
+        let q_of = m.joint_names().map(String::from).zip(q.iter().copied()).collect();
+        let expect = common::reference_fk(&text, &q_of);
+        let mut d = Data::new(&m);
+        fk(&m, &mut d, q).unwrap();
+        prop_assert_eq!(expect.len(), m.frames().len());
+        for (k, f) in m.frames().iter().enumerate() {
+            let X = frame_pose(&m, &d, FrameId(k)).unwrap();
+            let E = &expect[f.name()];
+            prop_assert!(mm_kinematics::testing::max_abs_diff(&X.translation, &E.translation) < 1e-12);
+            prop_assert!(mm_kinematics::testing::max_abs_diff(&X.rotation, &E.rotation) < 1e-12);
         }
     }
 }

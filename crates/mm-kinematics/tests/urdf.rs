@@ -2,6 +2,8 @@
 //! coordinate order.
 #![allow(non_snake_case)]
 
+mod common;
+
 use mm_kinematics::algebra::{rpy_to_matrix, Inertia, Transform};
 use mm_kinematics::testing::{assert_close, random_urdf};
 use mm_kinematics::tree::{fk, frame_pose, Data, Joint, Model, UrdfError, UrdfProblem};
@@ -481,6 +483,24 @@ fn merging_fixed_joints_of_random_trees_preserves_world_inertia_and_frames() {
             let fb = frame_pose(&b, &db, b.frame_id(f.name()).unwrap()).unwrap();
             assert_close(&fa.translation, &fb.translation, 1e-12);
             assert_close(&fa.rotation, &fb.rotation, 1e-12);
+        }
+    }
+}
+
+/// The coordinate order of random trees equals a recursive depth-first walk of the XML
+/// (children in file order), and bodies are stored parents first.
+#[test]
+fn coordinate_order_of_random_trees_equals_recursive_depth_first_walk() {
+    for seed in 0..200u64 {
+        let text = random_urdf(seed, 1 + (seed as usize % 16));
+        let m = Model::from_urdf_str(&text, "r.urdf").unwrap();
+        let (root, joints) = common::raw_joints(&text);
+        let names: Vec<String> = m.joint_names().map(String::from).collect();
+        assert_eq!(names, common::dfs_movable(&root, &joints), "seed {seed}");
+        assert_eq!(m.root_name(), root);
+        for (i, b) in m.bodies().iter().enumerate() {
+            assert!(b.parent().is_none_or(|p| p < i));
+            assert_eq!((b.idx_q(), b.idx_v()), (i, i));
         }
     }
 }
