@@ -7,17 +7,20 @@
 //! * [`planar`]: the thesis' planar 3-DoF model (§3.1.1), `q = [q1, q2, x_b]`.
 //! * [`spatial`]: the thesis' spatial 6-DoF model (§3.2.1), `q = [q1, q2, q3, x_b, y_b, θ]`.
 //! * [`analytic_ik`]: closed-form IK of the thesis' arms (elbow branches, workspace errors).
+//! * [`mobile_tree`]: a URDF tree as a mobile manipulator (the split task of `mm_core::task`).
 //! * [`rho`]: redundancy-parameter maps, bounds and the manipulability band (errata fixed).
 
 pub mod algebra;
-pub mod robots;
-pub mod tree;
 pub mod analytic_ik;
+pub mod mobile_tree;
 pub mod planar;
 pub mod rho;
+pub mod robots;
 pub mod spatial;
+pub mod tree;
 
 pub use analytic_ik::Elbow;
+pub use mobile_tree::MobileTree;
 pub use planar::{PlanarInertials, PlanarModel};
 pub use rho::{PlanarRhoMap, RhoLimits, SpatialRhoMap};
 pub use spatial::SpatialModel;

@@ -1,0 +1,200 @@
+//! [`MobileTree`]: a URDF kinematic tree seen as a mobile manipulator, i.e. the split task
+//! `[arm end-effector in the arm frame; base pose]` of [`mm_core::task`].
+//!
+//! The base is written in the URDF as joints (prismatic x, prismatic y, continuous yaw);
+//! the arm frame A is a link fixed to the base (e.g. `arm_base_link`, the arm's mount).
+//! With `X_WA` depending only on the base coordinates:
+//! ```text
+//!   p_AE = R_WAᵀ (p_WE − p_WA),            R_AE = R_WAᵀ R_WE
+//!   J_AE[:, arm] = blockdiag(R_WAᵀ, R_WAᵀ) · J_WE[:, arm],   J_AE[:, base] = 0
+//!   J̇_AE v = blockdiag(R_WAᵀ, R_WAᵀ) · J̇_WE(q, v_arm) v_arm   (v_arm: v with base entries 0)
+//! ```
+//! (the last line holds because with the base at rest A is an inertial frame at that instant).
+//! Real-time safe: yes (no allocation in `arm_task` after construction).
+#![allow(non_snake_case)]
+
+use crate::tree::fk::frame_pose;
+use crate::tree::jacobian::frame_jacobian;
+use crate::tree::jdot::frame_jdot_v;
+use crate::tree::{Data, FrameId, Model};
+use mm_core::validate::check_vec;
+use mm_core::{ArmTask, ArmTaskKind, BaseCoordinates, MmError, SplitKinematics};
+use nalgebra::{DVector, Vector3};
+
+/// A URDF tree with an end-effector frame, an arm-mount frame and base coordinates.
+#[derive(Debug, Clone)]
+pub struct MobileTree {
+    model: Model,
+    data: Data,
+    ee: FrameId,
+    mount: FrameId,
+    base: BaseCoordinates,
+    kind: ArmTaskKind,
+    v_arm: DVector<f64>,
+}
+
+impl MobileTree {
+    /// Builds the split-task view of `model`.
+    ///
+    /// * `ee`, `mount`: link names of the end-effector and of the arm frame A;
+    /// * `base`: indices of x_b, y_b, θ in `q`/`v`;
+    /// * `kind`: the arm task rows ([`ArmTaskKind::Pose`] for a 6-joint arm).
+    ///
+    /// # Errors
+    /// Unknown link names; base indices out of range or repeated; a mount frame that moves
+    /// with a non-base joint; a task that is not square (arm rows + base coordinates ≠ nv).
+    pub fn new(
+        model: Model,
+        ee: &str,
+        mount: &str,
+        base: BaseCoordinates,
+        kind: ArmTaskKind,
+    ) -> Result<Self, MmError> {
+        let unknown = |name: &'static str| MmError::InvalidParameter {
+            name,
+            value: f64::NAN,
+            reason: "no link of that name in the model",
+        };
+        let ee = model.frame_id(ee).ok_or(unknown("ee"))?;
+        let mount = model.frame_id(mount).ok_or(unknown("mount"))?;
+        let nv = model.nv();
+        let idx: Vec<usize> = base.as_array().into_iter().flatten().collect();
+        for (k, &i) in idx.iter().enumerate() {
+            if i >= nv || idx[..k].contains(&i) {
+                return Err(MmError::InvalidParameter {
+                    name: "base coordinate index",
+                    value: i as f64,
+                    reason: "must be < nv and distinct",
+                });
+            }
+        }
+        if kind.dim() + idx.len() != nv {
+            return Err(MmError::DimensionMismatch {
+                what: "arm task rows + base coordinates vs nv",
+                expected: nv,
+                got: kind.dim() + idx.len(),
+            });
+        }
+        // The mount may move only with base joints.
+        let mut body = model.frame(mount).body();
+        while let Some(b) = body {
+            if !idx.contains(&model.body(b).idx_v()) {
+                return Err(MmError::InvalidParameter {
+                    name: "mount",
+                    value: b as f64,
+                    reason: "the arm frame must move only with the base joints",
+                });
+            }
+            body = model.body(b).parent();
+        }
+        let data = Data::new(&model);
+        Ok(Self {
+            v_arm: DVector::zeros(nv),
+            model,
+            data,
+            ee,
+            mount,
+            base,
+            kind,
+        })
+    }
+
+    /// The built-in 9-DoF UR10 on a Ridgeback (`robots::ridgeback_ur10`): EE `tool0`, arm
+    /// frame `arm_base_link`, base `q[0..3] = (x_b, y_b, θ)`, full-pose arm task.
+    pub fn ridgeback_ur10() -> Result<Self, MmError> {
+        Self::new(
+            crate::robots::ridgeback_ur10(),
+            "tool0",
+            "arm_base_link",
+            BaseCoordinates {
+                x: Some(0),
+                y: Some(1),
+                theta: Some(2),
+            },
+            ArmTaskKind::Pose,
+        )
+    }
+
+    /// The underlying model.
+    pub fn model(&self) -> &Model {
+        &self.model
+    }
+
+    /// The end-effector frame.
+    pub fn ee(&self) -> FrameId {
+        self.ee
+    }
+
+    /// The arm frame A.
+    pub fn mount(&self) -> FrameId {
+        self.mount
+    }
+}
+
+impl SplitKinematics for MobileTree {
+    fn nq(&self) -> usize {
+        self.model.nq()
+    }
+    fn nv(&self) -> usize {
+        self.model.nv()
+    }
+    fn base_coordinates(&self) -> BaseCoordinates {
+        self.base
+    }
+    fn arm_task_kind(&self) -> ArmTaskKind {
+        self.kind
+    }
+    fn arm_task(&mut self, q: &[f64], v: &[f64], out: &mut ArmTask) -> Result<(), MmError> {
+        let nv = self.model.nv();
+        check_vec("v", v, nv)?;
+        if out.J_AE.ncols() != nv || out.J_WE_lin.ncols() != nv {
+            return Err(MmError::DimensionMismatch {
+                what: "ArmTask buffers (columns)",
+                expected: nv,
+                got: out.J_AE.ncols(),
+            });
+        }
+        let J = frame_jacobian(&self.model, &mut self.data, q, self.ee)?;
+        for j in 0..nv {
+            for r in 0..3 {
+                out.J_WE_lin[(r, j)] = J[(r, j)];
+            }
+        }
+        let X_WE = frame_pose(&self.model, &self.data, self.ee)?;
+        let X_WA = frame_pose(&self.model, &self.data, self.mount)?;
+        let Rt = X_WA.rotation.transpose();
+        out.p_AE = Rt * (X_WE.translation - X_WA.translation);
+        out.R_AE = Rt * X_WE.rotation;
+        let J = self.data.jacobian();
+        let base = self.base.as_array();
+        for j in 0..nv {
+            let is_base = base.contains(&Some(j));
+            let lin = Vector3::new(J[(0, j)], J[(1, j)], J[(2, j)]);
+            let ang = Vector3::new(J[(3, j)], J[(4, j)], J[(5, j)]);
+            let (l, a) = if is_base {
+                (Vector3::zeros(), Vector3::zeros())
+            } else {
+                (Rt * lin, Rt * ang)
+            };
+            for r in 0..3 {
+                out.J_AE[(r, j)] = l[r];
+                out.J_AE[(r + 3, j)] = a[r];
+            }
+        }
+        self.v_arm.copy_from_slice(v);
+        for i in base.into_iter().flatten() {
+            self.v_arm[i] = 0.0;
+        }
+        let dj = frame_jdot_v(
+            &self.model,
+            &mut self.data,
+            q,
+            self.v_arm.as_slice(),
+            self.ee,
+        )?;
+        let l = Rt * Vector3::new(dj[0], dj[1], dj[2]);
+        let a = Rt * Vector3::new(dj[3], dj[4], dj[5]);
+        out.dJ_v_AE = nalgebra::Vector6::new(l.x, l.y, l.z, a.x, a.y, a.z);
+        Ok(())
+    }
+}
