@@ -35,6 +35,10 @@
 //! agree). If the intersection is empty (possible only for Δ smaller than the gap), the band
 //! collapses to the bound nearest to it.
 //!
+//! The `*_jet` methods return the same bounds and band edges with their first two
+//! derivatives with respect to the EE height ([`EdgeJet`]), for resolvers that hold ρ at an
+//! edge and need its velocity and acceleration (chain rule through the height).
+//!
 //! Real-time safe: yes (no allocation).
 #![allow(non_snake_case)]
 
@@ -160,49 +164,117 @@ impl ReachBounds {
         })
     }
 
-    /// `[ρ_lo, ρ_hi]` at height `dz` above the shoulder.
-    fn bounds(&self, dz: f64) -> Result<[f64; 2], MmError> {
+    /// `[ρ_lo, ρ_hi]` at height `dz` above the shoulder, with height derivatives.
+    fn bounds_jet(&self, dz: f64) -> Result<[EdgeJet; 2], MmError> {
         check_finite("height", &[dz])?;
         let r_out = self.outer - self.limits.margin;
         let r_in = self.inner + self.limits.margin;
-        let lo = self
-            .limits
-            .rho_min
-            .max((r_in * r_in - dz * dz).max(0.0).sqrt());
-        let reach_lo = lo.hypot(dz);
+        let mut lo = EdgeJet::constant(self.limits.rho_min);
+        if r_in * r_in - dz * dz > 0.0 {
+            let inner = EdgeJet::circle(r_in, dz);
+            if inner.value > lo.value {
+                lo = inner;
+            }
+        }
+        let reach_lo = lo.value.hypot(dz);
         if reach_lo > r_out {
             return Err(MmError::Unreachable {
                 distance: reach_lo - r_out,
             });
         }
-        let hi = (r_out * r_out - dz * dz).max(0.0).sqrt();
-        Ok([lo, hi.max(lo)])
+        let hi = EdgeJet::circle(r_out, dz);
+        Ok([lo, if hi.value >= lo.value { hi } else { lo }])
     }
 
-    fn rho_opt(&self, dz: f64) -> Result<Option<f64>, MmError> {
+    fn rho_opt_jet(&self, dz: f64) -> Result<Option<EdgeJet>, MmError> {
         check_finite("height", &[dz])?;
         Ok(if dz.abs() < self.d_opt {
-            Some((self.d_opt * self.d_opt - dz * dz).sqrt())
+            Some(EdgeJet::circle(self.d_opt, dz))
         } else {
             None
         })
     }
 
-    fn band(&self, dz: f64) -> Result<[f64; 2], MmError> {
-        let [lo, hi] = self.bounds(dz)?;
+    fn band_jet(&self, dz: f64) -> Result<[EdgeJet; 2], MmError> {
+        let [lo, hi] = self.bounds_jet(dz)?;
         let delta = self.limits.delta;
-        let (a, b) = match self.rho_opt(dz)? {
-            Some(opt) => (opt - delta, opt + delta),
-            None => (self.limits.rho_min, self.limits.rho_min + delta),
+        let (a, b) = match self.rho_opt_jet(dz)? {
+            Some(opt) => (opt.shifted(-delta), opt.shifted(delta)),
+            None => (
+                EdgeJet::constant(self.limits.rho_min),
+                EdgeJet::constant(self.limits.rho_min + delta),
+            ),
         };
-        let (a, b) = (a.max(lo), b.min(hi));
-        Ok(if a <= b {
+        let a = if a.value >= lo.value { a } else { lo };
+        let b = if b.value <= hi.value { b } else { hi };
+        Ok(if a.value <= b.value {
             [a, b]
-        } else if b < lo {
+        } else if b.value < lo.value {
             [lo, lo]
         } else {
             [hi, hi]
         })
+    }
+
+    fn bounds(&self, dz: f64) -> Result<[f64; 2], MmError> {
+        self.bounds_jet(dz).map(values)
+    }
+
+    fn rho_opt(&self, dz: f64) -> Result<Option<f64>, MmError> {
+        Ok(self.rho_opt_jet(dz)?.map(|j| j.value))
+    }
+
+    fn band(&self, dz: f64) -> Result<[f64; 2], MmError> {
+        self.band_jet(dz).map(values)
+    }
+}
+
+fn values(j: [EdgeJet; 2]) -> [f64; 2] {
+    [j[0].value, j[1].value]
+}
+
+/// An edge of a ρ interval (a bound or a band edge, m) as a function of the EE height h,
+/// with its first two derivatives: `value` (m), `d1 = dρ/dh` (1), `d2 = d²ρ/dh²` (1/m).
+///
+/// Each edge is piecewise either a constant (ρ_min, ρ_min + Δ) or a circle
+/// `sqrt(R² − (h − h0)²) (± Δ)`, whose derivatives are `−(h − h0)/s` and `−R²/s³`
+/// (`s` = the square root). Where the active piece switches (e.g. ρ_opt − Δ meets ρ_min) the
+/// derivatives are those of the piece the value comparison selects; the band also jumps at
+/// `|h − h0| = d_opt` (Eq. 4.6 and Listing 5.1 switch to `[ρ_min, ρ_min + Δ]` there).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EdgeJet {
+    /// The edge, m.
+    pub value: f64,
+    /// First derivative with respect to the height, dimensionless.
+    pub d1: f64,
+    /// Second derivative with respect to the height, 1/m.
+    pub d2: f64,
+}
+
+impl EdgeJet {
+    fn constant(value: f64) -> Self {
+        Self {
+            value,
+            d1: 0.0,
+            d2: 0.0,
+        }
+    }
+
+    /// `sqrt(r² − dz²)` and its derivatives; callers guarantee `|dz| < r`.
+    fn circle(r: f64, dz: f64) -> Self {
+        let s = (r * r - dz * dz).max(0.0).sqrt();
+        Self {
+            value: s,
+            d1: -dz / s,
+            d2: -r * r / (s * s * s),
+        }
+    }
+
+    fn shifted(self, by: f64) -> Self {
+        Self {
+            value: self.value + by,
+            ..self
+        }
     }
 }
 
@@ -309,6 +381,24 @@ impl PlanarRhoMap {
     /// As [`PlanarRhoMap::rho_bounds`].
     pub fn manipulability_band(&self, y: f64) -> Result<[f64; 2], MmError> {
         self.reach.band(y - self.model.h())
+    }
+
+    /// [`PlanarRhoMap::rho_bounds`] with the first two derivatives of each bound with
+    /// respect to the EE height `y` (for the velocity/acceleration of a ρ held at a bound).
+    ///
+    /// # Errors
+    /// As [`PlanarRhoMap::rho_bounds`].
+    pub fn rho_bounds_jet(&self, y: f64) -> Result<[EdgeJet; 2], MmError> {
+        self.reach.bounds_jet(y - self.model.h())
+    }
+
+    /// [`PlanarRhoMap::manipulability_band`] with the first two derivatives of each edge
+    /// with respect to the EE height `y`.
+    ///
+    /// # Errors
+    /// As [`PlanarRhoMap::rho_bounds`].
+    pub fn manipulability_band_jet(&self, y: f64) -> Result<[EdgeJet; 2], MmError> {
+        self.reach.band_jet(y - self.model.h())
     }
 
     /// A [`Rho`] record for reach ρ at height `y`: `value = [ρ, 0, 0]`, the bounds and the
@@ -465,6 +555,24 @@ impl SpatialRhoMap {
     /// As [`SpatialRhoMap::rho1_bounds`].
     pub fn manipulability_band(&self, z: f64) -> Result<[f64; 2], MmError> {
         self.reach.band(z - self.model.l1())
+    }
+
+    /// [`SpatialRhoMap::rho1_bounds`] with the first two derivatives of each bound with
+    /// respect to the EE height `z`.
+    ///
+    /// # Errors
+    /// As [`SpatialRhoMap::rho1_bounds`].
+    pub fn rho1_bounds_jet(&self, z: f64) -> Result<[EdgeJet; 2], MmError> {
+        self.reach.bounds_jet(z - self.model.l1())
+    }
+
+    /// [`SpatialRhoMap::manipulability_band`] with the first two derivatives of each edge
+    /// with respect to the EE height `z`.
+    ///
+    /// # Errors
+    /// As [`SpatialRhoMap::rho1_bounds`].
+    pub fn manipulability_band_jet(&self, z: f64) -> Result<[EdgeJet; 2], MmError> {
+        self.reach.band_jet(z - self.model.l1())
     }
 
     /// A [`Rho`] record: `value = [ρ1, ρ2, ρ2 + θ]`, the ρ1 bounds and band at height `z`.

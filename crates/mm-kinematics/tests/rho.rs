@@ -294,3 +294,90 @@ fn maps_reject_non_finite_input_and_infeasible_limits() {
     let m = PlanarModel::new(3.0, 1.0, 0.0, 0.0).unwrap();
     assert!(PlanarRhoMap::new(m, RhoLimits::new(0.1, 1.0, 0.5).unwrap()).is_err());
 }
+
+/// Checks an edge jet against central differences of the edge values around `h`; returns
+/// `false` (case skipped) when the active piece switches within the stencil.
+fn jet_matches_differences(
+    f: &dyn Fn(f64) -> Option<[mm_kinematics::rho::EdgeJet; 2]>,
+    h: f64,
+) -> Result<bool, TestCaseError> {
+    let e = 1e-5;
+    let (Some(jm), Some(j0), Some(jp)) = (f(h - e), f(h), f(h + e)) else {
+        return Ok(false);
+    };
+    for k in 0..2 {
+        // A switch of the active piece shows as a jump of d1 across the stencil.
+        if (jp[k].d1 - jm[k].d1).abs() > 2.0 * e * j0[k].d2.abs() + 1e-6 {
+            return Ok(false);
+        }
+        let d1 = (jp[k].value - jm[k].value) / (2.0 * e);
+        let d2 = (jp[k].value - 2.0 * j0[k].value + jm[k].value) / (e * e);
+        prop_assert!(
+            (d1 - j0[k].d1).abs() < 1e-6 * (1.0 + j0[k].d2.abs()),
+            "edge {} d1 {} vs {}",
+            k,
+            j0[k].d1,
+            d1
+        );
+        prop_assert!(
+            (d2 - j0[k].d2).abs() < 1e-3 * (1.0 + j0[k].d2.abs()),
+            "edge {} d2 {} vs {}",
+            k,
+            j0[k].d2,
+            d2
+        );
+    }
+    Ok(true)
+}
+
+proptest! {
+    #[test]
+    fn bound_and_band_jets_are_the_height_derivatives_of_the_edges(
+        map in planar_map(), smap in spatial_map(), t in -1.0..1.0f64
+    ) {
+        let m = *map.model();
+        let y = m.h() + t * m.reach();
+        let bounds = |y: f64| map.rho_bounds_jet(y).ok();
+        let band = |y: f64| map.manipulability_band_jet(y).ok();
+        jet_matches_differences(&bounds, y)?;
+        jet_matches_differences(&band, y)?;
+        if let Some(j) = bounds(y) {
+            prop_assert_eq!([j[0].value, j[1].value], map.rho_bounds(y).unwrap());
+            let b = band(y).unwrap();
+            prop_assert_eq!([b[0].value, b[1].value], map.manipulability_band(y).unwrap());
+        }
+        let s = *smap.model();
+        let z = s.l1() + t * s.reach();
+        let bounds = |z: f64| smap.rho1_bounds_jet(z).ok();
+        let band = |z: f64| smap.manipulability_band_jet(z).ok();
+        jet_matches_differences(&bounds, z)?;
+        jet_matches_differences(&band, z)?;
+    }
+}
+
+#[test]
+fn thesis_upper_bound_jet_is_the_circle_derivative() {
+    // ρ_hi = sqrt(R² − y²), R = 6.99: dρ/dy = −y/ρ, d²ρ/dy² = −R²/ρ³.
+    let map = thesis_map();
+    let y = 2.0;
+    let [lo, hi] = map.rho_bounds_jet(y).unwrap();
+    let r = 6.99f64;
+    let s = (r * r - y * y).sqrt();
+    assert_eq!((lo.value, lo.d1, lo.d2), (1.0, 0.0, 0.0));
+    assert!((hi.value - s).abs() < 1e-12);
+    assert!((hi.d1 + y / s).abs() < 1e-12);
+    assert!((hi.d2 + r * r / s.powi(3)).abs() < 1e-12);
+}
+
+#[test]
+fn jet_check_runs_on_smooth_edges() {
+    // Inside the smooth pieces the difference check above is not skipped.
+    let map = thesis_map();
+    let band = |y: f64| map.manipulability_band_jet(y).ok();
+    let bounds = |y: f64| map.rho_bounds_jet(y).ok();
+    assert!(jet_matches_differences(&band, 2.0).unwrap());
+    assert!(jet_matches_differences(&bounds, -3.0).unwrap());
+    let smap = SpatialRhoMap::new(SpatialModel::default(), RhoLimits::spatial_default()).unwrap();
+    let band = |z: f64| smap.manipulability_band_jet(z).ok();
+    assert!(jet_matches_differences(&band, 1.0).unwrap());
+}

@@ -43,6 +43,7 @@ fn planar_model_fk_jacobian_jdot_ik_and_rho_maps_allocate_nothing() {
         std::hint::black_box(map.rho_of_q(&q).unwrap());
         std::hint::black_box(map.q_of_rho(&p, 4.0, Elbow::Up).unwrap());
         std::hint::black_box(map.rho_record(4.0, p.y).unwrap());
+        std::hint::black_box(map.manipulability_band_jet(p.y).unwrap());
     });
     assert_no_alloc("planar errors", || {
         std::hint::black_box(map.rho_bounds(9.0).unwrap_err());
@@ -77,5 +78,6 @@ fn spatial_model_fk_jacobian_jdot_ik_and_rho_maps_allocate_nothing() {
         std::hint::black_box(map.rho_of_q(&q).unwrap());
         std::hint::black_box(map.q_of_rho(&p, 0.8, 0.1, 0.2, Elbow::Up).unwrap());
         std::hint::black_box(map.rho_record(0.8, 0.1, 0.2, p.z).unwrap());
+        std::hint::black_box(map.rho1_bounds_jet(p.z).unwrap());
     });
 }
