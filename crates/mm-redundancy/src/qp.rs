@@ -10,9 +10,9 @@
 //! computed at construction never goes stale after an update).
 //!
 //! Allocation: `new` allocates (clarabel's setup, ~100 allocations); each [`DenseQp::solve`]
-//! allocates what clarabel allocates per solve on a reused solver (measured in
-//! `tests/allocations.rs`: a handful of small blocks for its internal timers). Not
-//! real-time safe in the strict sense; use the analytic resolvers in a hard loop.
+//! allocates exactly once — clarabel's internal timers on a reused solver, no setting turns
+//! it off (measured in `tests/allocations.rs`). Not real-time safe in the strict sense; use
+//! the analytic resolvers in a hard loop.
 #![allow(non_snake_case)]
 
 use clarabel::algebra::CscMatrix;

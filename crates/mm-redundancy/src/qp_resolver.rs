@@ -23,8 +23,8 @@
 //! `reset`); the arm takes the rest of the EE velocity/acceleration, so `base + arm = EE`
 //! holds exactly. (The QP has no closed-form sensitivity to differentiate.)
 //!
-//! Allocation: clarabel allocates a few small blocks per solve (see [`crate::qp::DenseQp`]);
-//! construction allocates. About 15-30 µs per call (benches/README.md).
+//! Allocation: one allocation per call (clarabel's timers, see [`crate::qp::DenseQp`]);
+//! construction allocates. Time per call: benches/README.md.
 #![allow(non_snake_case)]
 
 use crate::analytic::{ee_reference, spatial_split, Band, BaseReference, HeadingPolicy};

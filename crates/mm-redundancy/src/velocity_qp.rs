@@ -10,7 +10,7 @@
 //! tests use as the oracle. `q̇_prev` is the previous solution (zero after `reset`), so the
 //! acceleration limit bounds the change between consecutive calls `dt` apart.
 //!
-//! Allocation: see [`crate::qp::DenseQp`] (clarabel allocates a few blocks per solve).
+//! Allocation: one per call (clarabel's timers, see [`crate::qp::DenseQp`]).
 #![allow(non_snake_case)]
 
 use crate::objectives::{check_gain, ObjectiveSet};
