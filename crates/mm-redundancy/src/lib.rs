@@ -8,7 +8,8 @@
 //!   [`ProjectedGradient`] (Eq. 2.7-2.9) with the [`objectives`] manipulability, joint
 //!   range and obstacle clearance, [`ReducedGradient`] (Eq. 2.10),
 //!   [`ProjectedAcceleration`] (Eq. 2.11-2.13) and [`VelocityQp`] (weighted QP with joint
-//!   velocity/acceleration limits, clarabel).
+//!   velocity/acceleration limits, clarabel); any of them becomes a
+//!   [`mm_core::RedundancyResolver`] through [`IntegratingResolver`] (closed-loop IK).
 //! * Position-level resolvers on the redundancy parameters ρ (thesis §4.1), implementing
 //!   [`mm_core::RedundancyResolver`]: [`PlanarAnalyticResolver`] / [`SpatialAnalyticResolver`]
 //!   (Eq. 4.5-4.7 in closed form, errata fixed), [`PlanarQpResolver`] /
@@ -22,6 +23,7 @@
 pub mod acceleration;
 pub mod analytic;
 pub mod bypass;
+pub mod integrating;
 pub mod linalg;
 pub mod objectives;
 pub mod projected_gradient;
@@ -39,6 +41,7 @@ pub use analytic::{
     Band, BaseReference, HeadingPolicy, PlanarAnalyticResolver, SpatialAnalyticResolver,
 };
 pub use bypass::Bypass;
+pub use integrating::{ConfigurationSplit, IntegratingResolver};
 pub use objectives::{JointRange, Manipulability, Objective, ObjectiveSet, ObstacleClearance};
 pub use projected_gradient::ProjectedGradient;
 pub use pseudo_inverse::WeightedPseudoInverse;

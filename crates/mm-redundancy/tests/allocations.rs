@@ -8,9 +8,9 @@ use mm_core::{Measurement, RedundancyResolver, Reference, Split, TaskReference};
 use mm_kinematics::{PlanarModel, PlanarRhoMap, RhoLimits, SpatialModel, SpatialRhoMap};
 use mm_redundancy::velocity_qp::VelocityQpConfig;
 use mm_redundancy::{
-    AccelerationResolver, Band, BaseReference, Bypass, HeadingPolicy, JointRange, Manipulability,
-    ObjectiveSet, ObstacleClearance, PlanarAnalyticResolver, PlanarQpResolver,
-    ProjectedAcceleration, ProjectedGradient, ReducedGradient, SmoothHandover,
+    AccelerationResolver, Band, BaseReference, Bypass, HeadingPolicy, IntegratingResolver,
+    JointRange, Manipulability, ObjectiveSet, ObstacleClearance, PlanarAnalyticResolver,
+    PlanarQpResolver, ProjectedAcceleration, ProjectedGradient, ReducedGradient, SmoothHandover,
     SpatialAnalyticResolver, SpatialQpResolver, TaskRows, VelocityQp, VelocityResolver,
     WeightedPseudoInverse,
 };
@@ -146,6 +146,26 @@ fn position_level_resolvers_allocate_nothing_per_call() {
             "smooth handover",
         ),
         (Box::new(Bypass), &sep, "bypass"),
+        (
+            Box::new(
+                IntegratingResolver::new(
+                    ProjectedGradient::new(
+                        SpatialModel::default(),
+                        TaskRows::position(),
+                        &[1.0; 6],
+                        0.0,
+                        objectives(),
+                        1.0,
+                    )
+                    .unwrap(),
+                    smap,
+                    10.0,
+                )
+                .unwrap(),
+            ),
+            &sref,
+            "integrating projected gradient",
+        ),
     ];
     for (mut r, reference, name) in cases {
         let n = resolve_zero_alloc(r.as_mut(), reference, name);
