@@ -169,6 +169,17 @@ impl PlanarModel {
     /// Number of coordinates (`nq = nv = 3`).
     pub const N: usize = 3;
 
+    /// Number of position coordinates, 3 (inherent, so that calls are unambiguous when both
+    /// [`Kinematics`] and [`SplitKinematics`] are in scope).
+    pub fn nq(&self) -> usize {
+        Self::N
+    }
+
+    /// Number of velocity coordinates, 3.
+    pub fn nv(&self) -> usize {
+        Self::N
+    }
+
     /// A planar model with link lengths `l1`, `l2` (m), arm-base offset `d` along x from the
     /// base reference point (m) and arm-base height `h` (m).
     ///

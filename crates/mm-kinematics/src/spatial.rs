@@ -105,6 +105,17 @@ impl SpatialModel {
     /// Number of coordinates (`nq = nv = 6`).
     pub const N: usize = 6;
 
+    /// Number of position coordinates, 6 (inherent, so that calls are unambiguous when both
+    /// [`Kinematics`] and [`SplitKinematics`] are in scope).
+    pub fn nq(&self) -> usize {
+        Self::N
+    }
+
+    /// Number of velocity coordinates, 6.
+    pub fn nv(&self) -> usize {
+        Self::N
+    }
+
     /// A spatial model with shoulder height `l1` above the ground (m), upper arm `l2` (m),
     /// forearm `l3` (m) and mount offset `d` along the base x axis (m).
     ///

@@ -233,6 +233,7 @@ fn kinematics_rejects_wrong_lengths_non_finite_input_and_wrong_output_shape() {
     assert!(m.manipulability(f64::NAN).is_err());
     assert!(m.fk(&[0.0, 0.0, f64::NAN]).is_err());
     assert_eq!((Kinematics::nq(&m), Kinematics::nv(&m)), (3, 3));
+    assert_eq!((SplitKinematics::nq(&m), m.nq(), m.nv()), (3, 3, 3));
     let mut t = ArmTask::zeros(6);
     assert!(matches!(
         m.arm_task(&[0.0; 3], &[0.0; 3], &mut t),

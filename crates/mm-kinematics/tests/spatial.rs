@@ -229,6 +229,7 @@ fn kinematics_rejects_wrong_lengths_non_finite_input_and_wrong_output_shape() {
     assert!(m.arm_base_W(0.0, 0.0, f64::NAN).is_err());
     assert!(m.jdot_v_W(&[0.0; 6], &[f64::NAN; 6]).is_err());
     assert_eq!((Kinematics::nq(&m), Kinematics::nv(&m)), (6, 6));
+    assert_eq!((SplitKinematics::nv(&m), m.nq(), m.nv()), (6, 6, 6));
     let mut t = ArmTask::zeros(3);
     assert!(m.arm_task(&[0.0; 6], &[0.0; 6], &mut t).is_err());
     let mut t = ArmTask::zeros(6);
