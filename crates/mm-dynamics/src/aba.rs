@@ -115,7 +115,7 @@ fn sweeps(
         data.vel[i] = vi;
         data.c[i] = S.cross_from(&vi, qd);
         let inertia = b.inertia();
-        data.inertia6[i] = inertia.to_matrix();
+        data.inertia6[i] = data.I6_body[i];
         let h = inertia.act_motion(&vi);
         let mut pa = vi.cross_force(&h);
         if external {

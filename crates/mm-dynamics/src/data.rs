@@ -13,9 +13,10 @@
 //! frame W; the planar model uses (0, −9.81, 0).
 #![allow(non_snake_case)]
 
+use crate::crba::OriginInertia;
 use mm_core::validate::{check_finite, check_len, check_vec};
 use mm_core::MmError;
-use mm_kinematics::algebra::{Force, Inertia, Motion, Transform};
+use mm_kinematics::algebra::{Force, Motion, Transform};
 use mm_kinematics::tree::{Joint, Model};
 use nalgebra::{DMatrix, DVector, Matrix6, Vector3, Vector6};
 
@@ -130,8 +131,12 @@ pub struct DynamicsData {
     pub(crate) force: Vec<Force>,
     /// External wrenches on each body, in its frame (robot on environment).
     pub(crate) f_ext: Vec<Force>,
+    /// Body inertias about the body origins (constant, from the model).
+    pub(crate) I_origin: Vec<OriginInertia>,
+    /// Body inertias as 6×6 matrices (constant, from the model).
+    pub(crate) I6_body: Vec<Matrix6<f64>>,
     /// Composite rigid-body inertias (CRBA), in body frames.
-    pub(crate) Ic: Vec<Inertia>,
+    pub(crate) Ic: Vec<OriginInertia>,
     /// 6×6 articulated inertias (ABA), world-frame composite inertias (Coriolis matrix).
     pub(crate) inertia6: Vec<Matrix6<f64>>,
     /// Velocity-product accelerations `c_i` (ABA).
@@ -181,7 +186,17 @@ impl DynamicsData {
             acc: vec![Motion::zero(); n],
             force: vec![Force::zero(); n],
             f_ext: vec![Force::zero(); n],
-            Ic: vec![Inertia::zero(); n],
+            I_origin: model
+                .bodies()
+                .iter()
+                .map(|b| OriginInertia::from_inertia(b.inertia()))
+                .collect(),
+            I6_body: model
+                .bodies()
+                .iter()
+                .map(|b| b.inertia().to_matrix())
+                .collect(),
+            Ic: vec![OriginInertia::zero(); n],
             inertia6: vec![Matrix6::zeros(); n],
             c: vec![Motion::zero(); n],
             U: vec![Vector6::zeros(); n],

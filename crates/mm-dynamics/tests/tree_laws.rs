@@ -193,9 +193,27 @@ fn planar_pair() -> (PlanarDynamics, TreeDynamics) {
     (closed, tree)
 }
 
+/// The shipped `models/planar3.urdf` of mm-kinematics (same robot, its own file).
+const SHIPPED_PLANAR3: &str = include_str!("../../mm-kinematics/models/planar3.urdf");
+
+#[test]
+fn shipped_planar3_urdf_reproduces_planar_closed_form() {
+    let closed = PlanarDynamics::default();
+    let model = Model::from_urdf_str(SHIPPED_PLANAR3, "planar3.urdf").unwrap();
+    let mut tree = TreeDynamics::new(model, Vector3::new(0.0, -closed.g(), 0.0))
+        .unwrap()
+        .with_permutation(&[1, 2, 0])
+        .unwrap();
+    check_planar_pair(closed, &mut tree, "shipped planar3.urdf");
+}
+
 #[test]
 fn tree_reproduces_planar_closed_form() {
-    let (mut closed, mut tree) = planar_pair();
+    let (closed, mut tree) = planar_pair();
+    check_planar_pair(closed, &mut tree, "test planar3 URDF");
+}
+
+fn check_planar_pair(mut closed: PlanarDynamics, tree: &mut TreeDynamics, what: &str) {
     let (mut m1, mut m2) = (DMatrix::zeros(3, 3), DMatrix::zeros(3, 3));
     let (mut c1, mut c2, mut g1, mut g2) = (
         DVector::zeros(3),
@@ -223,7 +241,7 @@ fn tree_reproduces_planar_closed_form() {
         worst[3] = worst[3].max((cm - Vector3::new(c2[0], c2[1], c2[2])).amax());
     }
     eprintln!(
-        "planar tree vs closed form max |diff|: M {:e}, Cv {:e}, G {:e}, C(q,v)v {:e}",
+        "{what}: planar tree vs closed form max |diff|: M {:e}, Cv {:e}, G {:e}, C(q,v)v {:e}",
         worst[0], worst[1], worst[2], worst[3]
     );
     assert!(worst[0] <= 1e-12, "M {:e}", worst[0]);
@@ -295,7 +313,7 @@ fn energy_is_conserved_in_free_motion_without_gravity() {
         // 10 s at 1 ms.
         let drift = rk4_energy_drift(&model, &mut d, 10_000, 1e-3);
         eprintln!("{name}: RK4 10 s, dt 1 ms, g = 0: max relative energy drift {drift:e}");
-        assert!(drift < 1e-6, "{name}: {drift:e}");
+        assert!(drift < 1e-9, "{name}: {drift:e}");
     }
 }
 
