@@ -50,6 +50,16 @@ SHIPPED_URDFS = [
     "models/ur10.urdf",
     "models/ridgeback_ur10.urdf",
 ]
+EDGE_CASES = {
+    "fixed_only.urdf": """<robot name="fixed_only">
+  <link name="a"><inertial><mass value="1"/>
+    <inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>
+  <link name="b"/>
+  <joint name="j" type="fixed"><parent link="a"/><child link="b"/>
+    <origin xyz="1 2 3" rpy="0.1 0.2 0.3"/></joint>
+</robot>
+""",
+}
 BUILTINS = {
     "planar3": ("planar3.urdf", "0,-9.81,0"),
     "spatial6": ("spatial6.urdf", "0,0,-9.81"),
@@ -176,6 +186,14 @@ def main():
             gravity = None if s == 0 else csv([rng.uniform(-10, 10) for _ in range(3)])
             one_case(args, f"{os.path.basename(path)}#{s} ee={ee}", path, path, None, ee, n,
                      gravity, rng, stats, failures)
+
+    # Edge cases: a tree without movable joints (nv = 0).
+    for name, xml in EDGE_CASES.items():
+        path = os.path.join(tmp, name)
+        with open(path, "w") as f:
+            f.write(xml)
+        for ee in links_of(path):
+            one_case(args, f"{name} ee={ee}", path, path, None, ee, 0, None, rng, stats, failures)
 
     shipped = [os.path.join(ROOT, p) for p in SHIPPED_URDFS if os.path.exists(os.path.join(ROOT, p))]
     for path in shipped:

@@ -175,22 +175,30 @@ def main():
     pin.forwardKinematics(model, data, qp)
     pin.updateFramePlacements(model, data)
     X = data.oMf[fid]
-    pin.computeJointJacobians(model, data, qp)
-    J = pin.getFrameJacobian(model, data, fid, pin.LOCAL_WORLD_ALIGNED)[:, iv]
+    if model.nv == 0:
+        # Pinocchio's algorithms crash on a model without coordinates: nothing moves.
+        J = np.zeros((6, 0))
+        dJ_v = np.zeros(6)
+        M = np.zeros((0, 0))
+        C = G = tau = qdd = np.zeros(0)
+    else:
+        pin.computeJointJacobians(model, data, qp)
+        J = np.asarray(pin.getFrameJacobian(model, data, fid, pin.LOCAL_WORLD_ALIGNED))
+        J = J.reshape(6, model.nv)[:, iv]  # eigenpy returns a 6 x 1 matrix as 1-D
 
-    pin.forwardKinematics(model, data, qp, vp, np.zeros(model.nv))
-    acc = pin.getFrameClassicalAcceleration(model, data, fid, pin.LOCAL_WORLD_ALIGNED)
-    dJ_v = np.concatenate([acc.linear, acc.angular])
+        pin.forwardKinematics(model, data, qp, vp, np.zeros(model.nv))
+        acc = pin.getFrameClassicalAcceleration(model, data, fid, pin.LOCAL_WORLD_ALIGNED)
+        dJ_v = np.concatenate([acc.linear, acc.angular])
 
-    Mp = pin.crba(model, data, qp)
-    Mp = np.triu(Mp) + np.triu(Mp, 1).T
-    M = Mp[np.ix_(iv, iv)]
-    Gp = pin.computeGeneralizedGravity(model, data, qp).copy()
-    nle = pin.nonLinearEffects(model, data, qp, vp).copy()
-    C = (nle - Gp)[iv]
-    G = Gp[iv]
-    tau = pin.rnea(model, data, qp, vp, ap_).copy()[iv]
-    qdd = pin.aba(model, data, qp, vp, taup).copy()[iv]
+        Mp = np.asarray(pin.crba(model, data, qp)).reshape(model.nv, model.nv)
+        Mp = np.triu(Mp) + np.triu(Mp, 1).T
+        M = Mp[np.ix_(iv, iv)]
+        Gp = pin.computeGeneralizedGravity(model, data, qp).copy()
+        nle = pin.nonLinearEffects(model, data, qp, vp).copy()
+        C = (nle - Gp)[iv]
+        G = Gp[iv]
+        tau = pin.rnea(model, data, qp, vp, ap_).copy()[iv]
+        qdd = pin.aba(model, data, qp, vp, taup).copy()[iv]
 
     out = {
         "model": args.model_name or args.urdf,

@@ -5,7 +5,8 @@
 
 The tree has a random depth and branching; joints are revolute, continuous,
 prismatic or fixed; axes are random (unit or not, aligned or not, possibly
-negative); joint origins and inertial origins carry random xyz and rpy; inertia
+negative) or left out (the URDF default (1, 0, 0)); joint origins and inertial
+origins carry random xyz and rpy, or are left out (identity); inertia
 tensors are full (random principal moments satisfying the triangle inequality,
 rotated by a random rotation), so every one is physically valid. Some links have
 no <inertial>, but every movable joint's subtree (after merging fixed joints) has
@@ -75,9 +76,17 @@ def inertial_xml(rng, indent):
     xyz = [rng.uniform(-0.3, 0.3) for _ in range(3)]
     rpy = rand_rpy(rng)
     p = indent
+    # Sometimes no <origin> (identity) or an origin without rpy.
+    r = rng.random()
+    if r < 0.1:
+        origin = ""
+    elif r < 0.2:
+        origin = f'{p}  <origin xyz="{vec(xyz)}"/>\n'
+    else:
+        origin = f'{p}  <origin xyz="{vec(xyz)}" rpy="{vec(rpy)}"/>\n'
     return (
         f"{p}<inertial>\n"
-        f'{p}  <origin xyz="{vec(xyz)}" rpy="{vec(rpy)}"/>\n'
+        f"{origin}"
         f'{p}  <mass value="{fmt(m)}"/>\n'
         f'{p}  <inertia ixx="{fmt(Ic[0][0])}" ixy="{fmt(Ic[0][1])}" ixz="{fmt(Ic[0][2])}" '
         f'iyy="{fmt(Ic[1][1])}" iyz="{fmt(Ic[1][2])}" izz="{fmt(Ic[2][2])}"/>\n'
@@ -131,8 +140,9 @@ def generate(seed, n_links):
         rpy = rand_rpy(rng) if rng.random() < 0.8 else [0.0, 0.0, 0.0]
         s = f'  <joint name="j{i}_{jt}" type="{jt}">\n'
         s += f'    <parent link="{links[parent][0]}"/>\n    <child link="{name}"/>\n'
-        s += f'    <origin xyz="{vec(xyz)}" rpy="{vec(rpy)}"/>\n'
-        if jt != "fixed":
+        if rng.random() >= 0.1:  # else no <origin>: identity
+            s += f'    <origin xyz="{vec(xyz)}" rpy="{vec(rpy)}"/>\n'
+        if jt != "fixed" and rng.random() >= 0.1:  # else no <axis>: (1, 0, 0)
             s += f'    <axis xyz="{vec(rand_axis(rng))}"/>\n'
         if jt in ("revolute", "prismatic"):
             s += '    <limit lower="-3.0" upper="3.0" effort="100.0" velocity="10.0"/>\n'
