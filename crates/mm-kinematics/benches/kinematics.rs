@@ -46,6 +46,29 @@ fn q_of(m: &Model) -> (Vec<f64>, Vec<f64>) {
 }
 
 fn bench(c: &mut Criterion) {
+    let mut g = c.benchmark_group("sin_cos");
+    let xs: Vec<f64> = (0..64).map(|k| -3.0 + 0.1 * k as f64).collect();
+    g.bench_function("algebra_sin_cos_x64", |b| {
+        b.iter(|| {
+            let mut acc = 0.0;
+            for &x in black_box(&xs) {
+                let (s, c) = mm_kinematics::algebra::sin_cos(x);
+                acc += s * c;
+            }
+            acc
+        })
+    });
+    g.bench_function("std_sin_cos_x64", |b| {
+        b.iter(|| {
+            let mut acc = 0.0;
+            for &x in black_box(&xs) {
+                let (s, c) = x.sin_cos();
+                acc += s * c;
+            }
+            acc
+        })
+    });
+    g.finish();
     let ms = models();
     let mut g = c.benchmark_group("fk");
     for (name, m) in &ms {

@@ -1,4 +1,7 @@
-//! Damped-least-squares numerical inverse kinematics of one frame.
+//! Damped-least-squares numerical inverse kinematics of one frame: the position-level
+//! counterpart of the thesis' inverse kinematics Eq. (2.2), `q̇ = J⁻¹ v`, used where the
+//! thesis' robot is commanded by joint positions (§6, Fig. 6.2). The damping keeps the
+//! step finite at the singularities of §2.1.1.
 //!
 //! Each iteration: FK, error `e` (position: `p* − p_WF`; pose: `[p* − p_WF; log(R* R_WFᵀ)]`,
 //! world coordinates), Jacobian `J` (the position rows or all 6), step

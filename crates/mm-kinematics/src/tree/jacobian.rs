@@ -1,4 +1,6 @@
-//! The frame Jacobian `J_WF` (6 × nv), world-aligned, at the frame origin.
+//! The frame Jacobian `J_WF` (6 × nv), world-aligned, at the frame origin: the `J(q)` of
+//! the differential kinematics `v = J(q) q̇` (thesis Eq. 2.1) and of the `Jᵀ f` terms of
+//! Eq. (2.17)/(2.18).
 //!
 //! Rows 0-2: linear velocity ṗ_WF of the frame origin; rows 3-5: angular velocity ω_WF;
 //! both in world coordinates (exactly `J_WE` of `mm-sim inspect`). Column `idx_v(k)` of an

@@ -1,4 +1,5 @@
-//! `J̇_WF(q, v) v`: the classical acceleration of a frame origin when q̈ = 0.
+//! `J̇_WF(q, v) v`: the classical acceleration of a frame origin when q̈ = 0 — the
+//! `J̇(q, q̇) q̇` term of the acceleration-level inverse kinematics, thesis Eq. (2.11).
 //!
 //! Recursion in world-aligned spatial coordinates (Featherstone's [angular; linear], linear
 //! part at the world origin): with the world motion subspace `S_k` of body k (revolute:

@@ -20,7 +20,7 @@
 //! * Gravity is not part of the kinematic model.
 #![allow(non_snake_case)]
 
-use crate::algebra::{rotation_from_sin_cos, Inertia, Motion, Transform};
+use crate::algebra::{rotation_from_sin_cos, sin_cos, Inertia, Motion, Transform};
 use nalgebra::{Matrix3, Vector3};
 
 /// Which coordinate axis a unit joint axis is, if any (a fast path for FK).
@@ -92,7 +92,7 @@ impl Joint {
     pub fn transform(&self, q: f64) -> Transform {
         match self {
             Joint::Revolute { axis } => {
-                let (s, c) = q.sin_cos();
+                let (s, c) = sin_cos(q);
                 Transform::from_rotation(rotation_from_sin_cos(axis, s, c))
             }
             Joint::Prismatic { axis } => Transform::from_translation(axis * q),
@@ -195,7 +195,7 @@ pub(crate) fn joint_placement(
 ) -> Transform {
     match joint {
         Joint::Revolute { axis } => {
-            let (s, c) = q.sin_cos();
+            let (s, c) = sin_cos(q);
             let r = &X_PJ.rotation;
             let rot = match kind {
                 AxisKind::Z(sign) => {
