@@ -6,7 +6,7 @@
 
 use crate::algebra::Transform;
 use crate::tree::data::Data;
-use crate::tree::model::{joint_placement, FrameId, Model};
+use crate::tree::model::{joint_placement, FrameId, Model, NO_PARENT};
 use mm_core::validate::check_vec;
 use mm_core::MmError;
 
@@ -31,13 +31,14 @@ pub(crate) fn fk_unchecked(model: &Model, data: &mut Data, q: &[f64]) {
 /// The FK loop, writing the body placements into `X_WB` (len `nbodies`).
 #[inline]
 pub(crate) fn fk_placements(model: &Model, X_WB: &mut [Transform], q: &[f64]) {
-    let n = model.bodies.len();
-    let X_WB = &mut X_WB[..n];
-    for (i, body) in model.bodies.iter().enumerate() {
-        let X_PB = joint_placement(&body.X_PJ, &body.joint, body.axis_kind, q[body.idx_q]);
-        X_WB[i] = match body.parent {
-            None => X_PB,
-            Some(p) => X_WB[p].compose(&X_PB),
+    let kin = &model.kin[..];
+    let X_WB = &mut X_WB[..kin.len()];
+    for (i, k) in kin.iter().enumerate() {
+        let X_PB = joint_placement(&k.X_PJ, &k.joint, k.axis_kind, q[k.idx_q as usize]);
+        X_WB[i] = if k.parent == NO_PARENT {
+            X_PB
+        } else {
+            X_WB[k.parent as usize].compose(&X_PB)
         };
     }
 }

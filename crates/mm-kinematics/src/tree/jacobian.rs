@@ -11,7 +11,7 @@
 
 use crate::tree::data::Data;
 use crate::tree::fk::{check_data, check_frame, fk_unchecked, frame_pose};
-use crate::tree::model::{AxisKind, FrameId, Joint, Model};
+use crate::tree::model::{AxisKind, FrameId, Joint, Model, NO_PARENT};
 use mm_core::validate::check_vec;
 use mm_core::MmError;
 use nalgebra::{DMatrix, Vector3};
@@ -71,23 +71,22 @@ pub(crate) fn jacobian_from_placements(model: &Model, data: &mut Data, frame: Fr
     let p_WF = frame_pose(model, data, frame)
         .expect("frame checked by the caller")
         .translation;
-    let J = &mut data.J;
+    // Column-major 6 × nv: column k is J[6k .. 6k + 6].
+    let J = data.J.as_mut_slice();
     J.fill(0.0);
-    let mut k = model.frames[frame.0].body;
-    while let Some(i) = k {
-        let body = &model.bodies[i];
-        let X = &data.X_WB[i];
+    let X_WB = &data.X_WB[..];
+    let mut k = model.frames[frame.0].body.map_or(NO_PARENT, |b| b as u32);
+    while k != NO_PARENT {
+        let i = k as usize;
+        let body = &model.kin[i];
+        let X = &X_WB[i];
         let a = world_axis(&X.rotation, body.axis_kind, body.joint.axis());
-        let mut col = J.column_mut(body.idx_v);
+        let c = body.idx_v as usize * 6;
+        let col: &mut [f64; 6] = (&mut J[c..c + 6]).try_into().expect("6 rows");
         match body.joint {
             Joint::Revolute { .. } => {
                 let lin = a.cross(&(p_WF - X.translation));
-                col[0] = lin.x;
-                col[1] = lin.y;
-                col[2] = lin.z;
-                col[3] = a.x;
-                col[4] = a.y;
-                col[5] = a.z;
+                *col = [lin.x, lin.y, lin.z, a.x, a.y, a.z];
             }
             Joint::Prismatic { .. } => {
                 col[0] = a.x;

@@ -16,7 +16,7 @@ use crate::algebra::Motion;
 use crate::tree::data::Data;
 use crate::tree::fk::{check_data, check_frame, fk_unchecked, frame_pose};
 use crate::tree::jacobian::world_axis;
-use crate::tree::model::{FrameId, Joint, Model};
+use crate::tree::model::{FrameId, Joint, Model, NO_PARENT};
 use mm_core::validate::check_vec;
 use mm_core::MmError;
 use nalgebra::{Vector3, Vector6};
@@ -44,17 +44,19 @@ pub fn frame_jdot_v<'d>(
         return Ok(&data.dJ_v);
     };
     for i in 0..=b {
-        let body = &model.bodies[i];
+        let body = &model.kin[i];
         let X = &data.X_WB[i];
         let a = world_axis(&X.rotation, body.axis_kind, body.joint.axis());
         let S = match body.joint {
             Joint::Revolute { .. } => Motion::new(a, X.translation.cross(&a)),
             Joint::Prismatic { .. } => Motion::new(Vector3::zeros(), a),
         };
-        let qd = v[body.idx_v];
-        let (vp, ap) = match body.parent {
-            None => (Motion::zero(), Motion::zero()),
-            Some(p) => (data.v_W[p], data.a_W[p]),
+        let qd = v[body.idx_v as usize];
+        let (vp, ap) = if body.parent == NO_PARENT {
+            (Motion::zero(), Motion::zero())
+        } else {
+            let p = body.parent as usize;
+            (data.v_W[p], data.a_W[p])
         };
         let vi = vp + S * qd;
         data.a_W[i] = ap + vi.cross_motion(&S) * qd;

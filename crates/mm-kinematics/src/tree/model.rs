@@ -185,6 +185,35 @@ impl Body {
     }
 }
 
+/// The part of a body the kinematic loops read, packed contiguously (≈ 140 bytes instead
+/// of the full [`Body`] with names, limits and inertia).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct KinJoint {
+    pub(crate) X_PJ: Transform,
+    pub(crate) joint: Joint,
+    pub(crate) axis_kind: AxisKind,
+    /// Parent body index, or [`NO_PARENT`].
+    pub(crate) parent: u32,
+    pub(crate) idx_q: u32,
+    pub(crate) idx_v: u32,
+}
+
+/// `KinJoint::parent` of a body attached to the root.
+pub(crate) const NO_PARENT: u32 = u32::MAX;
+
+impl KinJoint {
+    pub(crate) fn of(b: &Body) -> Self {
+        Self {
+            X_PJ: b.X_PJ,
+            joint: b.joint,
+            axis_kind: b.axis_kind,
+            parent: b.parent.map_or(NO_PARENT, |p| p as u32),
+            idx_q: b.idx_q as u32,
+            idx_v: b.idx_v as u32,
+        }
+    }
+}
+
 /// `X_PJ · X_J(q)` with fast paths for axis-aligned joints.
 #[inline(always)]
 pub(crate) fn joint_placement(
@@ -270,6 +299,8 @@ pub struct Model {
     pub(crate) root_name: String,
     pub(crate) root_inertia: Inertia,
     pub(crate) bodies: Vec<Body>,
+    /// Hot copy of `bodies` for the kinematic loops (same order).
+    pub(crate) kin: Vec<KinJoint>,
     pub(crate) frames: Vec<Frame>,
     pub(crate) nq: usize,
     pub(crate) nv: usize,

@@ -18,7 +18,7 @@
 #![allow(non_snake_case)]
 
 use crate::algebra::{Inertia, Transform};
-use crate::tree::model::{AxisKind, Body, Frame, FrameId, Joint, JointLimits, Model};
+use crate::tree::model::{AxisKind, Body, Frame, FrameId, Joint, JointLimits, KinJoint, Model};
 use nalgebra::{Matrix3, SymmetricEigen, Vector3};
 use std::collections::HashMap;
 use std::path::Path;
@@ -599,11 +599,19 @@ impl Model {
             None
         };
         let n = bodies.len();
+        if n >= u32::MAX as usize {
+            return Err(ctx.err(
+                robot,
+                UrdfProblem::Unsupported("more than 2³² − 1 joints".into()),
+            ));
+        }
+        let kin = bodies.iter().map(KinJoint::of).collect();
         Ok(Model {
             name,
             root_name: links[root].name.clone(),
             root_inertia,
             bodies,
+            kin,
             frames,
             nq: n,
             nv: n,
