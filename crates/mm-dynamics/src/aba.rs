@@ -55,13 +55,14 @@ pub fn aba_with_wrenches<'d>(
     Ok(&data.qdd)
 }
 
-/// `X* Ia X⁻¹` for `X = X_PB`: an articulated inertia in B, expressed in P.
+/// `target += X* Ia X⁻¹` for `X = X_PB`: an articulated inertia `Ia` given in B, added to
+/// one expressed in P.
 ///
 /// With `Ia = [[A, B], [Bᵀ, C]]` and `R, P = [p]×` of `X`: rotate each block
 /// (`A' = R A Rᵀ`, …), then shift: `A'' = A' + P B'ᵀ − B' P − P C' P`, `B'' = B' + P C'`,
-/// `C'' = C'`.
+/// `C'' = C'` — ten 3×3 products instead of two 6×6 ones.
 #[inline]
-pub(crate) fn act_articulated(X: &Transform, ia: &Matrix6<f64>) -> Matrix6<f64> {
+pub(crate) fn add_act_articulated(X: &Transform, ia: &Matrix6<f64>, target: &mut Matrix6<f64>) {
     let R = &X.rotation;
     let A: Matrix3<f64> = ia.fixed_view::<3, 3>(0, 0).into_owned();
     let B: Matrix3<f64> = ia.fixed_view::<3, 3>(0, 3).into_owned();
@@ -75,11 +76,21 @@ pub(crate) fn act_articulated(X: &Transform, ia: &Matrix6<f64>) -> Matrix6<f64> 
     let B2 = B1 + PC;
     let PBt = P * B1.transpose();
     let A2 = A1 + PBt + PBt.transpose() - PC * P;
+    let mut t = target.fixed_view_mut::<3, 3>(0, 0);
+    t += A2;
+    let mut t = target.fixed_view_mut::<3, 3>(0, 3);
+    t += B2;
+    let mut t = target.fixed_view_mut::<3, 3>(3, 0);
+    t += B2.transpose();
+    let mut t = target.fixed_view_mut::<3, 3>(3, 3);
+    t += C1;
+}
+
+/// `X* Ia X⁻¹` as a new matrix (see [`add_act_articulated`]).
+#[cfg(test)]
+pub(crate) fn act_articulated(X: &Transform, ia: &Matrix6<f64>) -> Matrix6<f64> {
     let mut out = Matrix6::zeros();
-    out.fixed_view_mut::<3, 3>(0, 0).copy_from(&A2);
-    out.fixed_view_mut::<3, 3>(0, 3).copy_from(&B2);
-    out.fixed_view_mut::<3, 3>(3, 0).copy_from(&B2.transpose());
-    out.fixed_view_mut::<3, 3>(3, 3).copy_from(&C1);
+    add_act_articulated(X, ia, &mut out);
     out
 }
 
@@ -126,10 +137,12 @@ fn sweeps(
     // 2: articulated inertias and bias forces (leaves → root).
     for i in (0..n).rev() {
         let S = data.S[i];
-        let ia = data.inertia6[i];
-        let U = S.mat_mul(&ia);
-        let D = S.dot6(&U);
-        let scale: f64 = (0..6).map(|k| ia[(k, k)].abs()).sum();
+        let (U, D, scale) = {
+            let ia = &data.inertia6[i];
+            let U = S.mat_mul(ia);
+            let scale: f64 = (0..6).map(|k| ia[(k, k)].abs()).sum();
+            (U, S.dot6(&U), scale)
+        };
         if D.is_nan() || D <= 1e-12 * scale {
             return Err(MmError::Singular {
                 what: "aba: joint without articulated inertia",
@@ -143,11 +156,12 @@ fn sweeps(
         let p = data.parent[i];
         if p != usize::MAX {
             let Dinv = 1.0 / D;
-            let Ia = ia - U * U.transpose() * Dinv;
-            let pa6 = data.force[i].to_vector6() + Ia * motion6(&data.c[i]) + U * (u * Dinv);
-            let X = data.X_PB[i];
-            let moved = act_articulated(&X, &Ia);
-            data.inertia6[p] += moved;
+            let (lo, hi) = data.inertia6.split_at_mut(i);
+            let ia = &mut hi[0];
+            ia.ger(-Dinv, &U, &U, 1.0);
+            let pa6 = data.force[i].to_vector6() + *ia * motion6(&data.c[i]) + U * (u * Dinv);
+            let X = &data.X_PB[i];
+            add_act_articulated(X, ia, &mut lo[p]);
             let fp = X.act_force(&Force::from_vector6(&pa6));
             data.force[p] += fp;
         }
@@ -164,4 +178,19 @@ fn sweeps(
         data.qdd[b.idx_v()] = qdd;
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn block_articulated_transform_equals_dense_force_matrix_product() {
+        let X = Transform::from_xyz_rpy([0.3, -0.2, 0.5], [0.4, -1.0, 2.0]);
+        let mut ia = Matrix6::from_fn(|r, c| ((r * 7 + c * 3) % 5) as f64 * 0.1);
+        ia = ia * ia.transpose() + Matrix6::identity();
+        let F = X.force_matrix();
+        let dense = F * ia * F.transpose();
+        assert!((act_articulated(&X, &ia) - dense).amax() < 1e-12);
+    }
 }
