@@ -214,8 +214,12 @@ def main():
         if info is None:
             failures.append(f"{name}: mm-sim failed: {err}")
             continue
+        links = links_of(urdf)
         for s in range(args.states):
-            one_case(args, f"builtin {name}#{s}", name, urdf, info["joints"], info["ee"],
+            # The documented EE (closed-form kinematics for planar3/spatial6), then any
+            # link (the tree, permuted into the built-in's order).
+            ee = info["ee"] if s == 0 else rng.choice(links)
+            one_case(args, f"builtin {name}#{s} ee={ee}", name, urdf, info["joints"], ee,
                      info["nv"], None, rng, stats, failures)
 
     for f in failures:

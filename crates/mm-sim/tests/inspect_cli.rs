@@ -565,3 +565,30 @@ fn bench_prints_every_key_with_positive_times() {
     let e = err_line(&["bench", "ur10", "--n", "0"]);
     assert!(e.contains("--n"), "{e}");
 }
+
+#[test]
+fn planar3_other_links_keep_the_thesis_coordinate_order() {
+    // link2 (moved by the elbow joint) has its origin on the elbow: (x_b + l1 cos q1,
+    // l1 sin q1, 0); its Jacobian columns are in the order [q1, q2, x_b] like the default EE's.
+    let (q1, q2, xb) = (0.7, -0.4, 1.5);
+    let r = ok_json(&[
+        "inspect",
+        "planar3",
+        "--ee",
+        "link2",
+        &format!("--q={q1},{q2},{xb}"),
+    ]);
+    assert_eq!(r["ee"], "link2");
+    let (s1, c1) = f64::sin_cos(q1);
+    assert_close(
+        &vec_of(&r["p_WE"]),
+        &[xb + P.l1 * c1, P.l1 * s1, 0.0],
+        1e-12,
+        "elbow",
+    );
+    let J = mat_of(&r["J_WE"]);
+    assert_close(&J[0], &[-P.l1 * s1, 0.0, 1.0], 1e-12, "J row x");
+    assert_close(&J[1], &[P.l1 * c1, 0.0, 0.0], 1e-12, "J row y");
+    // link2 turns with the elbow joint (its origin sits on the elbow axis).
+    assert_close(&J[5], &[1.0, 1.0, 0.0], 1e-12, "J row ω_z");
+}
