@@ -76,11 +76,20 @@ fn velocity_level(c: &mut Criterion) {
         acceleration_limits: vec![10.0; 6],
         dt: 0.01,
         k0: 0.0,
+        backend: mm_redundancy::QpBackend::Clarabel,
     };
+    let mut cfg_as = cfg.clone();
+    cfg_as.backend = mm_redundancy::QpBackend::ActiveSet;
     bench_velocity(
         c,
-        "spatial6/velocity_qp",
+        "spatial6/velocity_qp_clarabel",
         &mut VelocityQp::new(m(), task, cfg, ObjectiveSet::new(6)).unwrap(),
+        &Q6,
+    );
+    bench_velocity(
+        c,
+        "spatial6/velocity_qp_active_set",
+        &mut VelocityQp::new(m(), task, cfg_as, ObjectiveSet::new(6)).unwrap(),
         &Q6,
     );
     let mut acc =

@@ -15,12 +15,14 @@
 //!   (Eq. 4.5-4.7 in closed form, errata fixed), [`PlanarQpResolver`] /
 //!   [`SpatialQpResolver`] (Listing 5.1 as a clarabel QP with composable objectives),
 //!   [`SmoothHandover`] (C¹ base/arm handover, beyond the thesis) and [`Bypass`] (§4.4).
-//! * Small dense QP machinery on clarabel: [`qp::DenseQp`].
+//! * Small dense QP machinery: [`qp::DenseQp`] on clarabel and the allocation-free
+//!   active-set box-QP solver [`active_set::BoxQp`].
 //!
-//! Real-time safety: every resolver except the QP-based ones allocates nothing per call
-//! after construction (`tests/allocations.rs` proves it).
+//! Real-time safety: every resolver except the clarabel-based ones allocates nothing per call
+//! after construction (`tests/allocations.rs` proves it); those allocate once per call.
 
 pub mod acceleration;
+pub mod active_set;
 pub mod analytic;
 pub mod bypass;
 pub mod integrating;
@@ -50,4 +52,4 @@ pub use reduced_gradient::ReducedGradient;
 pub use smooth::SmoothHandover;
 pub use task::{PinvWorkspace, TaskRows};
 pub use velocity::{AccelerationResolver, VelocityResolver};
-pub use velocity_qp::VelocityQp;
+pub use velocity_qp::{QpBackend, VelocityQp, VelocityQpConfig};

@@ -10,9 +10,12 @@
 //! tests use as the oracle. `q̇_prev` is the previous solution (zero after `reset`), so the
 //! acceleration limit bounds the change between consecutive calls `dt` apart.
 //!
-//! Allocation: one per call (clarabel's timers, see [`crate::qp::DenseQp`]).
+//! Backends ([`QpBackend`]): clarabel (interior point; one allocation per call, its timers,
+//! see [`crate::qp::DenseQp`]) or our own allocation-free [`crate::active_set::BoxQp`]
+//! (the constraints are bounds only), which the tests check against clarabel.
 #![allow(non_snake_case)]
 
+use crate::active_set::BoxQp;
 use crate::objectives::{check_gain, ObjectiveSet};
 use crate::qp::DenseQp;
 use crate::task::{task_vector, TaskRows};
@@ -20,6 +23,16 @@ use crate::velocity::VelocityResolver;
 use mm_core::validate::{check_finite, check_len, check_positive};
 use mm_core::{Kinematics, MmError};
 use nalgebra::DMatrix;
+
+/// Which solver a [`VelocityQp`] uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum QpBackend {
+    /// clarabel 0.11 (interior point); allocates once per call.
+    #[default]
+    Clarabel,
+    /// The crate's dense primal active-set box-QP solver; allocation-free, warm-started.
+    ActiveSet,
+}
 
 /// Limits and weights of a [`VelocityQp`].
 #[derive(Debug, Clone, PartialEq)]
@@ -36,6 +49,68 @@ pub struct VelocityQpConfig {
     pub dt: f64,
     /// Gain `k0 ≥ 0` on the objectives' gradient.
     pub k0: f64,
+    /// The solver.
+    pub backend: QpBackend,
+}
+
+// Built once per resolver; the size difference does not matter.
+#[allow(clippy::large_enum_variant)]
+#[derive(Debug)]
+enum Backend {
+    Clarabel(DenseQp),
+    ActiveSet {
+        qp: BoxQp,
+        h: Vec<f64>,
+        c: Vec<f64>,
+        lo: Vec<f64>,
+        hi: Vec<f64>,
+    },
+}
+
+impl Backend {
+    fn set_h(&mut self, n: usize, i: usize, j: usize, v: f64) {
+        match self {
+            Backend::Clarabel(qp) => qp.set_p(i, j, v),
+            Backend::ActiveSet { h, .. } => {
+                h[i * n + j] = v;
+                h[j * n + i] = v;
+            }
+        }
+    }
+    fn set_c(&mut self, i: usize, v: f64) {
+        match self {
+            Backend::Clarabel(qp) => qp.set_c(i, v),
+            Backend::ActiveSet { c, .. } => c[i] = v,
+        }
+    }
+    fn set_box(&mut self, n: usize, i: usize, lo_i: f64, hi_i: f64) {
+        match self {
+            Backend::Clarabel(qp) => {
+                qp.set_b(i, hi_i);
+                qp.set_b(n + i, -lo_i);
+            }
+            Backend::ActiveSet { lo, hi, .. } => {
+                lo[i] = lo_i;
+                hi[i] = hi_i;
+            }
+        }
+    }
+    fn box_of(&self, n: usize, i: usize) -> (f64, f64) {
+        match self {
+            Backend::Clarabel(qp) => (-qp.b(n + i), qp.b(i)),
+            Backend::ActiveSet { lo, hi, .. } => (lo[i], hi[i]),
+        }
+    }
+    fn solve(&mut self, out: &mut [f64]) -> Result<(), MmError> {
+        match self {
+            Backend::Clarabel(qp) => {
+                qp.solve()?;
+                out.copy_from_slice(qp.solution());
+                Ok(())
+            }
+            Backend::ActiveSet { qp, h, c, lo, hi } => qp.solve(h, c, lo, hi, out),
+        }
+    }
 }
 
 /// Velocity-level QP resolver on any [`Kinematics`] model.
@@ -45,7 +120,7 @@ pub struct VelocityQp<K> {
     task: TaskRows,
     cfg: VelocityQpConfig,
     objectives: ObjectiveSet,
-    qp: DenseQp,
+    solver: Backend,
     j_we: DMatrix<f64>,
     grad: Vec<f64>,
     prev: Vec<f64>,
@@ -76,26 +151,37 @@ impl<K: Kinematics + 'static> VelocityQp<K> {
                 check_positive(name, x)?;
             }
         }
-        let qp = DenseQp::new(
-            nv,
-            &[clarabel::solver::SupportedConeT::NonnegativeConeT(2 * nv)],
-        )?;
-        let mut s = Self {
+        let solver = match cfg.backend {
+            QpBackend::Clarabel => {
+                let mut qp = DenseQp::new(
+                    nv,
+                    &[clarabel::solver::SupportedConeT::NonnegativeConeT(2 * nv)],
+                )?;
+                // A = [I; −I] never changes.
+                for c in 0..nv {
+                    qp.set_a(c, c, 1.0);
+                    qp.set_a(nv + c, c, -1.0);
+                }
+                Backend::Clarabel(qp)
+            }
+            QpBackend::ActiveSet => Backend::ActiveSet {
+                qp: BoxQp::new(nv),
+                h: vec![0.0; nv * nv],
+                c: vec![0.0; nv],
+                lo: vec![0.0; nv],
+                hi: vec![0.0; nv],
+            },
+        };
+        Ok(Self {
             model,
             task,
             cfg,
             objectives,
-            qp,
+            solver,
             j_we: DMatrix::zeros(6, nv),
             grad: vec![0.0; nv],
             prev: vec![0.0; nv],
-        };
-        // A = [I; −I] never changes.
-        for c in 0..nv {
-            s.qp.set_a(c, c, 1.0);
-            s.qp.set_a(nv + c, c, -1.0);
-        }
-        Ok(s)
+        })
     }
 
     /// The configuration.
@@ -140,32 +226,34 @@ impl<K: Kinematics + 'static> VelocityResolver for VelocityQp<K> {
                 if i == j {
                     s += self.cfg.joint_weights[j];
                 }
-                self.qp.set_p(i, j, s);
+                self.solver.set_h(nv, i, j, s);
             }
             let jt_x: f64 = rows
                 .iter()
                 .enumerate()
                 .map(|(k, &r)| self.j_we[(r, j)] * xd[k])
                 .sum();
-            self.qp.set_c(j, -wt * jt_x - self.cfg.k0 * self.grad[j]);
+            self.solver
+                .set_c(j, -wt * jt_x - self.cfg.k0 * self.grad[j]);
             let vmax = self.cfg.velocity_limits[j];
             let da = self.cfg.acceleration_limits[j] * self.cfg.dt;
             let hi = vmax.min(self.prev[j] + da);
             let lo = (-vmax).max(self.prev[j] - da).min(hi);
-            self.qp.set_b(j, hi);
-            self.qp.set_b(nv + j, -lo);
+            self.solver.set_box(nv, j, lo, hi);
         }
-        self.qp.solve()?;
-        for j in 0..nv {
+        self.solver.solve(v_out)?;
+        for (j, v) in v_out.iter_mut().enumerate() {
             // Interior-point solutions sit within the tolerance of a bound; clip exactly.
-            let hi = self.qp.b(j);
-            let lo = -self.qp.b(nv + j);
-            v_out[j] = self.qp.solution()[j].clamp(lo, hi);
+            let (lo, hi) = self.solver.box_of(nv, j);
+            *v = v.clamp(lo, hi);
         }
         self.prev.copy_from_slice(v_out);
         Ok(())
     }
     fn reset(&mut self) {
         self.prev.fill(0.0);
+        if let Backend::ActiveSet { qp, .. } = &mut self.solver {
+            qp.reset();
+        }
     }
 }

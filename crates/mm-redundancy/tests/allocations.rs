@@ -91,6 +91,29 @@ fn resolve_zero_alloc(r: &mut dyn RedundancyResolver, reference: &Reference, nam
 }
 
 #[test]
+fn active_set_velocity_qp_allocates_nothing_per_call() {
+    let cfg = VelocityQpConfig {
+        task_weight: 1e4,
+        joint_weights: vec![1.0; 6],
+        velocity_limits: vec![0.2; 6],
+        acceleration_limits: vec![10.0; 6],
+        dt: 0.01,
+        k0: 1.0,
+        backend: mm_redundancy::QpBackend::ActiveSet,
+    };
+    velocity_zero_alloc(
+        &mut VelocityQp::new(
+            SpatialModel::default(),
+            TaskRows::position(),
+            cfg,
+            objectives(),
+        )
+        .unwrap(),
+        "active-set velocity QP",
+    );
+}
+
+#[test]
 fn position_level_resolvers_allocate_nothing_per_call() {
     let pmap = PlanarRhoMap::new(PlanarModel::default(), RhoLimits::thesis_planar()).unwrap();
     let smap = SpatialRhoMap::new(SpatialModel::default(), RhoLimits::spatial_default()).unwrap();
@@ -193,6 +216,7 @@ fn qp_resolvers_allocate_only_clarabels_per_solve_blocks() {
         acceleration_limits: vec![10.0; 6],
         dt: 0.01,
         k0: 0.0,
+        backend: mm_redundancy::QpBackend::Clarabel,
     };
     let mut vq = VelocityQp::new(
         SpatialModel::default(),

@@ -340,6 +340,7 @@ fn qp_config(nv: usize, vmax: f64, amax: f64) -> VelocityQpConfig {
         acceleration_limits: vec![amax; nv],
         dt: 0.01,
         k0: 0.0,
+        backend: mm_redundancy::QpBackend::Clarabel,
     }
 }
 
