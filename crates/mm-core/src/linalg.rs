@@ -219,3 +219,68 @@ mod tests {
         assert_eq!(z.as_slice(), zr.as_slice());
     }
 }
+
+/// The rotation vector `θ·n` of a rotation matrix (the SO(3) logarithm), robust for any
+/// angle: near 0 it uses the skew-symmetric part, near π the diagonal. Never NaN for a
+/// finite input that is (close to) a rotation.
+pub fn rotation_log(r: &nalgebra::Matrix3<f64>) -> nalgebra::Vector3<f64> {
+    use nalgebra::Vector3;
+    let w = Vector3::new(
+        r[(2, 1)] - r[(1, 2)],
+        r[(0, 2)] - r[(2, 0)],
+        r[(1, 0)] - r[(0, 1)],
+    );
+    let s = 0.5 * w.norm(); // sin θ
+    let c = (0.5 * (r.trace() - 1.0)).clamp(-1.0, 1.0); // cos θ
+    let theta = s.atan2(c);
+    if s > 1e-6 || c > 0.0 {
+        // θ/(2 sin θ) → 1/2 as θ → 0.
+        let k = if s < 1e-12 { 0.5 } else { 0.5 * theta / s };
+        return w * k;
+    }
+    // θ close to π: R ≈ 2 n nᵀ − I; take the column with the largest diagonal entry.
+    let d = Vector3::new(r[(0, 0)], r[(1, 1)], r[(2, 2)]);
+    let i = d.imax();
+    let mut n = Vector3::zeros();
+    let ni = ((d[i] + 1.0) * 0.5).max(0.0).sqrt();
+    n[i] = ni;
+    for j in 0..3 {
+        if j != i {
+            n[j] = 0.25 * (r[(i, j)] + r[(j, i)]) / ni.max(1e-300);
+        }
+    }
+    // Orient n with the (small) skew part so that the sign is continuous.
+    if n.dot(&w) < 0.0 {
+        n = -n;
+    }
+    n.normalize() * theta
+}
+
+#[cfg(test)]
+mod log_tests {
+    use super::rotation_log;
+    use nalgebra::{Rotation3, Vector3};
+    use proptest::prelude::*;
+
+    proptest! {
+        #[test]
+        fn rotation_log_inverts_exp_for_every_angle(ax in proptest::collection::vec(-1.0..1.0f64, 3), th in 0.0..(std::f64::consts::PI - 1e-6)) {
+            let n = Vector3::new(ax[0], ax[1], ax[2]);
+            prop_assume!(n.norm() > 1e-3);
+            let v = n.normalize() * th;
+            let r = Rotation3::from_scaled_axis(v).into_inner();
+            let l = rotation_log(&r);
+            prop_assert!((l - v).norm() < 1e-9, "{} vs {}", l, v);
+        }
+    }
+
+    #[test]
+    fn rotation_log_of_a_slightly_non_orthogonal_identity_is_finite_and_small() {
+        let mut r = nalgebra::Matrix3::identity();
+        r[(0, 0)] += 4e-16;
+        r[(1, 1)] += 4e-16;
+        r[(2, 2)] += 4e-16;
+        let l = rotation_log(&r);
+        assert!(l.iter().all(|x| x.is_finite()) && l.norm() < 1e-12);
+    }
+}

@@ -5,7 +5,7 @@
 //! the arm frame A is a link fixed to the base (e.g. `arm_base_link`, the arm's mount).
 //! With `X_WA` depending only on the base coordinates:
 //! ```text
-//!   p_AE = R_WAᵀ (p_WE − p_WA),            R_AE = R_WAᵀ R_WE
+//!   p_AE = R_WAᵀ (p_WE − p_WA) − p_MO,     R_AE = R_WAᵀ R_WE   (p_MO: optional origin offset)
 //!   J_AE[:, arm] = blockdiag(R_WAᵀ, R_WAᵀ) · J_WE[:, arm],   J_AE[:, base] = 0
 //!   J̇_AE v = blockdiag(R_WAᵀ, R_WAᵀ) · J̇_WE(q, v_arm) v_arm   (v_arm: v with base entries 0)
 //! ```
@@ -31,6 +31,9 @@ pub struct MobileTree {
     base: BaseCoordinates,
     kind: ArmTaskKind,
     v_arm: DVector<f64>,
+    /// Origin of the reported arm frame relative to the mount, in mount axes (see
+    /// [`MobileTree::with_arm_origin`]).
+    origin_offset: Vector3<f64>,
 }
 
 impl MobileTree {
@@ -90,6 +93,7 @@ impl MobileTree {
         let data = Data::new(&model);
         Ok(Self {
             v_arm: DVector::zeros(nv),
+            origin_offset: Vector3::zeros(),
             model,
             data,
             ee,
@@ -113,6 +117,25 @@ impl MobileTree {
             },
             ArmTaskKind::Pose,
         )
+    }
+
+    /// Reports p_AE relative to a point `p_MO` (m, in the mount frame's axes) instead of the
+    /// mount origin: `p_AE = R_WAᵀ (p_WE − p_WA) − p_MO`. Jacobians are unchanged.
+    ///
+    /// Use it to match another model's arm-frame convention, e.g. the thesis' spatial model,
+    /// whose arm frame lies on the ground below the mount and ignores the lateral offset:
+    /// for the built-in Ridgeback + UR10 that is `p_MO = (0, −0.01, −0.653)`
+    /// (see [`MobileTree::ridgeback_ur10_spatial_convention`]).
+    pub fn with_arm_origin(mut self, p_MO: Vector3<f64>) -> Self {
+        self.origin_offset = p_MO;
+        self
+    }
+
+    /// [`MobileTree::ridgeback_ur10`] reporting p_AE in the arm frame of the thesis'
+    /// spatial model ([`crate::SpatialModel`]: origin on the ground below the mount, on the
+    /// base's x axis), so the spatial resolvers' splits drive the 9-DoF robot directly.
+    pub fn ridgeback_ur10_spatial_convention() -> Result<Self, MmError> {
+        Ok(Self::ridgeback_ur10()?.with_arm_origin(Vector3::new(0.0, -0.01, -0.653)))
     }
 
     /// The underlying model.
@@ -163,7 +186,7 @@ impl SplitKinematics for MobileTree {
         let X_WE = frame_pose(&self.model, &self.data, self.ee)?;
         let X_WA = frame_pose(&self.model, &self.data, self.mount)?;
         let Rt = X_WA.rotation.transpose();
-        out.p_AE = Rt * (X_WE.translation - X_WA.translation);
+        out.p_AE = Rt * (X_WE.translation - X_WA.translation) - self.origin_offset;
         out.R_AE = Rt * X_WE.rotation;
         let J = self.data.jacobian();
         let base = self.base.as_array();

@@ -15,13 +15,13 @@
 
 use super::task_system::{SolveStatus, TaskSystem};
 use super::wrap_angle;
-use crate::linalg::{mat_t_vec_add, mat_vec};
+use crate::linalg::{mat_t_vec_add, mat_vec, rotation_log};
 use crate::state::{ActuatorCommand, CommandKind, Measurement, Split};
 use crate::task::{ArmTask, ArmTaskKind, SplitKinematics};
 use crate::traits::{Dynamics, MotionController};
 use crate::validate::{check_finite, check_non_negative};
 use crate::MmError;
-use nalgebra::{DMatrix, DVector, Matrix3, Rotation3, Vector3};
+use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 
 /// PD gains of Eq. (4.8) (1/s², 1/s), the same for every row of one task block.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -192,8 +192,7 @@ impl<K: SplitKinematics, D: Dynamics> MotionController for InverseDynamicsContro
                 .or(self.held_orientation.as_ref())
                 .unwrap_or(&self.task.R_AE);
             self.held_orientation.get_or_insert(r_d);
-            let r_err = Rotation3::from_matrix_unchecked(r_d * self.task.R_AE.transpose());
-            let e_r = r_err.scaled_axis();
+            let e_r = rotation_log(&(r_d * self.task.R_AE.transpose()));
             for k in 0..3 {
                 self.sys.rhs[3 + k] =
                     g.arm_kp * e_r[k] - g.arm_kd * self.jv[3 + k] - self.task.dJ_v_AE[3 + k];

@@ -18,12 +18,13 @@
 
 use super::task_system::{SolveStatus, TaskSystem};
 use super::wrap_angle;
+use crate::linalg::rotation_log;
 use crate::state::{ActuatorCommand, CommandKind, Measurement, Split};
 use crate::task::{ArmTask, ArmTaskKind, SplitKinematics};
 use crate::traits::MotionController;
 use crate::validate::{check_finite, check_len, check_non_negative, check_positive};
 use crate::MmError;
-use nalgebra::{DVector, Matrix3, Rotation3, Vector3};
+use nalgebra::{DVector, Matrix3, Vector3};
 
 /// Velocity and acceleration limits per velocity coordinate (rad/s, m/s; rad/s², m/s²).
 #[derive(Debug, Clone, PartialEq)]
@@ -144,8 +145,7 @@ impl<K: SplitKinematics> MotionController for InverseKinematicsController<K> {
         let mut row = npos;
         if kind == ArmTaskKind::Pose {
             let r_d = *self.held_orientation.get_or_insert(self.task.R_AE);
-            let e_r =
-                Rotation3::from_matrix_unchecked(r_d * self.task.R_AE.transpose()).scaled_axis();
+            let e_r = rotation_log(&(r_d * self.task.R_AE.transpose()));
             for j in 0..3 {
                 self.sys.rhs[3 + j] = k * e_r[j];
             }
