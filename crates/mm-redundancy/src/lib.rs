@@ -14,7 +14,7 @@
 //!   [`mm_core::RedundancyResolver`]: [`PlanarAnalyticResolver`] / [`SpatialAnalyticResolver`]
 //!   (Eq. 4.5-4.7 in closed form, errata fixed), [`PlanarQpResolver`] /
 //!   [`SpatialQpResolver`] (Listing 5.1 as a clarabel QP with composable objectives),
-//!   [`SmoothHandover`] (C¹ base/arm handover, beyond the thesis) and [`Bypass`] (§4.4).
+//!   [`SmoothHandover`] / [`PlanarSmoothHandover`] (C¹ base/arm handover, beyond the thesis) and [`Bypass`] (§4.4).
 //! * Small dense QP machinery: [`qp::DenseQp`] on clarabel and the allocation-free
 //!   active-set box-QP solver [`active_set::BoxQp`].
 //!
@@ -49,7 +49,7 @@ pub use projected_gradient::ProjectedGradient;
 pub use pseudo_inverse::WeightedPseudoInverse;
 pub use qp_resolver::{PlanarQpResolver, RhoConstraint, RhoObjective, SpatialQpResolver};
 pub use reduced_gradient::ReducedGradient;
-pub use smooth::SmoothHandover;
+pub use smooth::{PlanarSmoothHandover, SmoothHandover};
 pub use task::{PinvWorkspace, TaskRows};
 pub use velocity::{AccelerationResolver, VelocityResolver};
 pub use velocity_qp::{QpBackend, VelocityQp, VelocityQpConfig};

@@ -2,7 +2,9 @@
 //! the base and arm movements", §6.1.1 / E1 shows the jump and oscillation the hard clamp
 //! of Eq. 4.7 causes when the arm reaches its limit and the base takes over).
 //!
-//! Spatial model, θ fixed by the [`HeadingPolicy`]. The resolver keeps the planned arm base
+//! Spatial model ([`SmoothHandover`]), θ fixed by the [`HeadingPolicy`]; the planar model
+//! ([`PlanarSmoothHandover`]) is the same law in one dimension (`û = +x`, `u = ẋ_WE`,
+//! `ρ = x_WE − x_WA`). The resolver keeps the planned arm base
 //! `p_WA` (horizontal, W) as its state and moves it with the **radial** part of the EE
 //! velocity, weighted by a smooth share `s ∈ [0, 1]`:
 //!
@@ -32,8 +34,9 @@
 use crate::analytic::{ee_reference, spatial_split, Band, HeadingPolicy};
 use mm_core::validate::{check_finite, check_positive};
 use mm_core::{Measurement, MmError, RedundancyResolver, Reference, Split};
-use mm_kinematics::SpatialRhoMap;
-use nalgebra::Vector2;
+use mm_core::{SplitFlags, TaskReference};
+use mm_kinematics::{PlanarRhoMap, SpatialRhoMap};
+use nalgebra::{Vector2, Vector3};
 
 /// Smootherstep `S(x)` clamped to [0, 1] and its derivative.
 fn smootherstep(x: f64) -> (f64, f64) {
@@ -48,6 +51,20 @@ fn smootherstep(x: f64) -> (f64, f64) {
             30.0 * x2 * (1.0 - x) * (1.0 - x),
         )
     }
+}
+
+/// The handover share `s(ρ, u)` of the module docs with its partial derivatives
+/// `(s, ∂s/∂ρ, ∂s/∂u)`, for zone width `width` (m) and blend speed `v_eps` (m/s).
+pub fn share(width: f64, v_eps: f64, rho: f64, u: f64, band: [f64; 2]) -> (f64, f64, f64) {
+    let w = width.min(0.5 * (band[1] - band[0])).max(1e-9);
+    let (sh, dsh) = smootherstep((rho - (band[1] - w)) / w);
+    let (sl, dsl) = smootherstep(((band[0] + w) - rho) / w);
+    let sigma = (u / v_eps).tanh();
+    let dsigma = (1.0 - sigma * sigma) / v_eps;
+    let s = 0.5 * (1.0 + sigma) * sh + 0.5 * (1.0 - sigma) * sl;
+    let ds_drho = 0.5 * (1.0 + sigma) * dsh / w - 0.5 * (1.0 - sigma) * dsl / w;
+    let ds_du = 0.5 * dsigma * (sh - sl);
+    (s, ds_drho, ds_du)
 }
 
 /// Smooth-handover resolver for the spatial model.
@@ -93,15 +110,7 @@ impl SmoothHandover {
     /// The share `s` of the radial EE speed `u` (m/s) the base takes at reach `rho1` (m)
     /// in `band`, with `∂s/∂ρ1` and `∂s/∂u`.
     pub fn share(&self, rho1: f64, u: f64, band: [f64; 2]) -> (f64, f64, f64) {
-        let w = self.width.min(0.5 * (band[1] - band[0])).max(1e-9);
-        let (sh, dsh) = smootherstep((rho1 - (band[1] - w)) / w);
-        let (sl, dsl) = smootherstep(((band[0] + w) - rho1) / w);
-        let sigma = (u / self.v_eps).tanh();
-        let dsigma = (1.0 - sigma * sigma) / self.v_eps;
-        let s = 0.5 * (1.0 + sigma) * sh + 0.5 * (1.0 - sigma) * sl;
-        let ds_drho = 0.5 * (1.0 + sigma) * dsh / w - 0.5 * (1.0 - sigma) * dsl / w;
-        let ds_du = 0.5 * dsigma * (sh - sl);
-        (s, ds_drho, ds_du)
+        share(self.width, self.v_eps, rho1, u, band)
     }
 
     fn interval(&self, z: f64) -> Result<[f64; 2], MmError> {
@@ -176,6 +185,103 @@ impl RedundancyResolver for SmoothHandover {
         self.state = Some((pa, theta));
         spatial_split(&self.map, &r, theta, [rv, pv - va, pacc - aa], band, split)?;
         split.flags.saturated = saturated;
+        Ok(())
+    }
+
+    fn reset(&mut self) {
+        self.state = None;
+    }
+}
+
+/// Smooth-handover resolver for the planar model `q = [q1, q2, x_b]` (same law as
+/// [`SmoothHandover`] in one dimension). Split as [`crate::PlanarAnalyticResolver`].
+#[derive(Debug, Clone)]
+pub struct PlanarSmoothHandover {
+    map: PlanarRhoMap,
+    band: Band,
+    width: f64,
+    v_eps: f64,
+    /// Planned arm-base position x_WA (m).
+    state: Option<f64>,
+}
+
+impl PlanarSmoothHandover {
+    /// A resolver on `map`; `width` (m, > 0) and `v_eps` (m/s, > 0) as in
+    /// [`SmoothHandover::new`].
+    ///
+    /// # Errors
+    /// Non-positive `width` or `v_eps`.
+    pub fn new(map: PlanarRhoMap, band: Band, width: f64, v_eps: f64) -> Result<Self, MmError> {
+        check_positive("width", width)?;
+        check_positive("v_eps", v_eps)?;
+        Ok(Self {
+            map,
+            band,
+            width,
+            v_eps,
+            state: None,
+        })
+    }
+}
+
+impl RedundancyResolver for PlanarSmoothHandover {
+    /// The first call (and the first after `reset`) starts from the measured base position.
+    ///
+    /// # Errors
+    /// As [`SmoothHandover::resolve`].
+    fn resolve(
+        &mut self,
+        _t: f64,
+        dt: f64,
+        reference: &Reference,
+        measurement: &Measurement,
+        split: &mut Split,
+    ) -> Result<(), MmError> {
+        check_positive("dt", dt)?;
+        let r = ee_reference(reference)?;
+        check_finite("base_pose", measurement.base_pose.as_slice())?;
+        let (x, y) = (r.p.x, r.p.y);
+        let band = match self.band {
+            Band::Manipulability => self.map.manipulability_band(y)?,
+            Band::WorkspaceLimits => self.map.rho_bounds(y)?,
+        };
+        let d = self.map.model().d();
+        let xa = self.state.unwrap_or(measurement.base_pose.x + d);
+        let rho0 = x - xa;
+        let u = r.v.x;
+        let (s, ds_drho, ds_du) = share(self.width, self.v_eps, rho0, u, band);
+        let va = s * u;
+        let s_dot = ds_drho * (1.0 - s) * u + ds_du * r.a.x;
+        let aa = s_dot * u + s * r.a.x;
+        let mut xa = xa + va * dt;
+        let mut rho = x - xa;
+        let saturated = rho < band[0] || rho > band[1];
+        if saturated {
+            rho = rho.clamp(band[0], band[1]);
+            xa = x - rho;
+        }
+        self.state = Some(xa);
+        let p_AE = self.map.arm_target(&Vector2::new(x, y), rho)?;
+        let x_b = self.map.base_of_rho(x, rho)?;
+        let mut rec = self.map.rho_record(rho, y)?;
+        rec.band = band;
+        *split = Split {
+            arm: TaskReference {
+                p: Vector3::new(p_AE.x, p_AE.y, 0.0),
+                v: Vector3::new(r.v.x - va, r.v.y, 0.0),
+                a: Vector3::new(r.a.x - aa, r.a.y, 0.0),
+            },
+            base: TaskReference {
+                p: Vector3::new(x_b, 0.0, 0.0),
+                v: Vector3::new(va, 0.0, 0.0),
+                a: Vector3::new(aa, 0.0, 0.0),
+            },
+            rho: rec,
+            flags: SplitFlags {
+                best_effort: false,
+                saturated,
+            },
+        };
         Ok(())
     }
 

@@ -143,3 +143,53 @@ fn smooth_handover_cuts_peak_end_effector_jerk_tenfold_on_e1() {
         s.peak_jerk
     );
 }
+
+#[test]
+fn planar_smooth_handover_has_no_base_velocity_jumps_and_reconstructs_the_target() {
+    use mm_kinematics::analytic_ik::planar_arm_ik;
+    use mm_kinematics::{Elbow, PlanarModel, PlanarRhoMap};
+    use mm_redundancy::{PlanarAnalyticResolver, PlanarSmoothHandover};
+    let pmap = PlanarRhoMap::new(PlanarModel::default(), RhoLimits::thesis_planar()).unwrap();
+    let mut hard =
+        PlanarAnalyticResolver::new(pmap, BaseReference::LastPlanned, Band::Manipulability);
+    let mut smooth = PlanarSmoothHandover::new(pmap, Band::Manipulability, 0.5, 0.1).unwrap();
+    let dt = 0.01;
+    let meas = Measurement::zeros(3, 3);
+    let mut worst = [0.0f64; 2];
+    for (i, r) in [&mut hard as &mut dyn RedundancyResolver, &mut smooth]
+        .into_iter()
+        .enumerate()
+    {
+        let mut split = Split::default();
+        let mut last_v = None::<f64>;
+        for k in 0..3000 {
+            let t = k as f64 * dt;
+            let reference = TaskReference {
+                p: Vector3::new(4.95 - 3.0 * (0.5 * t).cos(), 1.0, 0.0),
+                v: Vector3::new(1.5 * (0.5 * t).sin(), 0.0, 0.0),
+                a: Vector3::new(0.75 * (0.5 * t).cos(), 0.0, 0.0),
+            };
+            r.resolve(t, dt, &Reference::EndEffector(reference), &meas, &mut split)
+                .unwrap();
+            let m = PlanarModel::default();
+            let qa = planar_arm_ik(&m, &split.arm.p.xy(), Elbow::Up).unwrap();
+            let fk = m.fk(&[qa.x, qa.y, split.base.p.x]).unwrap();
+            assert!((fk - reference.p.xy()).norm() < 1e-9);
+            assert!(
+                split.rho.value[0] >= split.rho.band[0] - 1e-12
+                    && split.rho.value[0] <= split.rho.band[1] + 1e-12
+            );
+            assert!((split.arm.v.x + split.base.v.x - reference.v.x).abs() < 1e-12);
+            if let Some(v) = last_v {
+                worst[i] = worst[i].max((split.base.v.x - v).abs());
+            }
+            last_v = Some(split.base.v.x);
+        }
+    }
+    println!(
+        "planar: largest base-velocity step hard {:.4} m/s, smooth {:.4} m/s",
+        worst[0], worst[1]
+    );
+    assert!(worst[0] > 0.5, "the trajectory must force handovers");
+    assert!(worst[0] >= 10.0 * worst[1]);
+}
