@@ -10,7 +10,7 @@ use mm_core::na::{Isometry3, Vector3};
 use mm_core::{Kinematics, MmError};
 use mm_kinematics::robots::ridgeback_ur10;
 use mm_kinematics::tree::TreeKinematics;
-use mm_redundancy::velocity_qp::VelocityQpConfig;
+use mm_redundancy::velocity_qp::{QpBackend, VelocityQpConfig};
 use mm_redundancy::{ObjectiveSet, TaskRows, VelocityQp, VelocityResolver};
 
 fn main() -> Result<(), MmError> {
@@ -24,6 +24,7 @@ fn main() -> Result<(), MmError> {
         acceleration_limits: vec![2.5, 2.5, 1.0, 10.0, 10.0, 10.0, 10.0, 10.0, 10.0],
         dt,
         k0: 0.0,
+        backend: QpBackend::Clarabel,
     };
     let mut qp = VelocityQp::new(
         TreeKinematics::with_ee_name(ridgeback_ur10(), "tool0")?,
