@@ -2,8 +2,10 @@
 
 pub mod environment;
 pub mod integrator;
+pub mod output;
 pub mod plant;
 pub mod rng;
+pub mod run;
 pub mod scenario;
 pub mod sensor;
 pub mod trajectory;

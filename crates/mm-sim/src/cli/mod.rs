@@ -8,6 +8,7 @@ pub mod args;
 pub mod bench;
 pub mod inspect;
 pub mod models;
+pub mod run_scenarios;
 pub mod subject;
 
 use clap::{Parser, Subcommand};
@@ -36,6 +37,12 @@ pub enum Command {
     Inspect(inspect::InspectArgs),
     /// Print one JSON object with the median time per call of each algorithm.
     Bench(bench::BenchArgs),
+    /// Run a scenario file, or every scenario of a folder in parallel; write OUT/NAME/.
+    Run(run_scenarios::RunArgs),
+    /// List the shipped scenarios (or those of a folder) with a one-line description.
+    Scenarios(run_scenarios::ScenariosArgs),
+    /// Validate scenario files (parse and build every block) without running them.
+    Check(run_scenarios::CheckArgs),
 }
 
 /// An error of a subcommand: printed as one line on stderr, exit code 2.
@@ -63,6 +70,9 @@ pub fn dispatch(cli: &Cli) -> Result<(), CliError> {
         Command::Models => models::run(),
         Command::Inspect(a) => inspect::run(a),
         Command::Bench(a) => bench::run(a),
+        Command::Run(a) => run_scenarios::run(a),
+        Command::Scenarios(a) => run_scenarios::list(a),
+        Command::Check(a) => run_scenarios::check(a),
     }
 }
 

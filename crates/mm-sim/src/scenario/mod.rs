@@ -474,7 +474,7 @@ pub enum ForceLawConfig {
 
 /// Composers, Eq. (4.13)-(4.15).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
-#[serde(rename_all = "snake_case")]
+#[serde(deny_unknown_fields, tag = "kind", rename_all = "snake_case")]
 pub enum ComposerConfig {
     /// Parallel composition with both ρ limits (Eq. 4.13-4.15).
     #[default]

@@ -1,0 +1,805 @@
+//! The closed loop: a scenario built into blocks, run step by step, recorded and summarised.
+//!
+//! ```text
+//!  t_k = k · control_dt
+//!  reference  = trajectory.sample(t_k)                      (p_WE, ṗ, p̈ in W)
+//!  f_meas     = sensor.measure(t_k, f_true(plant state))    (noise, bias, drift, delay)
+//!  command    = controller.update(t_k, reference, {q, v, base pose, f_meas})
+//!               (observer → force law → composer → resolver → composer → motion)
+//!  record row k (state at t_k, command, signals)
+//!  plant.step(t_k, control_dt, command)                     (physics substeps)
+//! ```
+//! Building allocates (blocks, buffers, the trace for all steps); the loop itself does not
+//! (the trace is preallocated).
+#![allow(non_snake_case)]
+
+use crate::environment::{Environment, Wall};
+use crate::integrator::Method;
+use crate::output::{Row, Trace};
+use crate::plant::{DynamicPlant, Plant, ServoParams, ServoPlant};
+use crate::scenario::{
+    Axes, ComposerConfig, ForceLawConfig, IntegratorName, LoadedScenario, ModelName, MotionConfig,
+    ObserverConfig, PlantConfig, ResolverConfig, Scenario, ScenarioError, TrajectoryConfig,
+};
+use crate::sensor::{ForceSensor, ForceSensorParams};
+use crate::trajectory::{
+    csv::waypoints_from_csv, letters, Curve, Path, Periodic, PhaseTiming, Trajectory,
+};
+use mm_core::motion::{IdGains, IkLimits, InverseDynamicsController, InverseKinematicsController};
+use mm_core::na::{DVector, Vector3};
+use mm_core::{
+    BaseCoordinates, CommandKind, Composer, ContactObserver, Controller, ControllerInput,
+    ControllerOutput, ForceLaw, Measurement, MmError, MotionController, RedundancyResolver,
+    Reference, SplitKinematics,
+};
+use mm_dynamics::PlanarDynamics;
+use mm_force::{
+    ArmGeometry, BiasEstimation, ContactDirection, LowPass, ParallelComposition, PiDecay,
+    PiDecayParams, PreResolutionComposer, RobustObserver, RobustObserverParams, ThresholdObserver,
+    ThresholdObserverParams,
+};
+use mm_kinematics::{
+    PlanarInertials, PlanarModel, PlanarRhoMap, RhoLimits, SpatialModel, SpatialRhoMap,
+};
+use mm_redundancy::{
+    Band, BaseReference, HeadingPolicy, PlanarAnalyticResolver, SmoothHandover,
+    SpatialAnalyticResolver,
+};
+use std::time::Instant;
+
+/// The controller with boxed blocks, as built from a scenario.
+pub type BoxedController = Controller<
+    Box<dyn RedundancyResolver>,
+    Box<dyn ContactObserver>,
+    Box<dyn ForceLaw>,
+    Box<dyn Composer>,
+    Box<dyn MotionController>,
+>;
+
+/// Which model (for the redundancy parameter of the actual state).
+#[derive(Debug, Clone, Copy)]
+enum RhoOfState {
+    Planar(PlanarRhoMap),
+    Spatial(SpatialRhoMap),
+}
+
+impl RhoOfState {
+    /// Actual ρ (ρ1) of configuration q, m.
+    fn rho(&self, q: &[f64]) -> Result<f64, MmError> {
+        match self {
+            RhoOfState::Planar(m) => Ok(m.rho_of_q(&[q[0], q[1], q[2]])?.1),
+            RhoOfState::Spatial(m) => Ok(m.rho_of_q(&[q[0], q[1], q[2], q[3], q[4], q[5]])?.1[0]),
+        }
+    }
+}
+
+/// A scenario built into runnable blocks.
+pub struct Simulation {
+    /// Scenario name.
+    pub name: String,
+    /// Scenario file (for messages).
+    pub file: String,
+    duration: f64,
+    dt: f64,
+    seed: u64,
+    plant: Box<dyn Plant>,
+    controller: BoxedController,
+    trajectory: Box<dyn Trajectory>,
+    sensor: ForceSensor,
+    base: BaseCoordinates,
+    rho_of_state: RhoOfState,
+    env: Environment,
+    command_kind: CommandKind,
+}
+
+impl std::fmt::Debug for Simulation {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Simulation")
+            .field("name", &self.name)
+            .field("file", &self.file)
+            .field("duration", &self.duration)
+            .field("control_dt", &self.dt)
+            .field("nq", &self.plant.nq())
+            .field("command_kind", &self.command_kind)
+            .finish_non_exhaustive()
+    }
+}
+
+fn v3(a: [f64; 3]) -> Vector3<f64> {
+    Vector3::new(a[0], a[1], a[2])
+}
+
+fn axes(a: Axes) -> Vector3<f64> {
+    v3(a.vector())
+}
+
+/// Builds the trajectory of a scenario; `dir` resolves relative CSV paths.
+///
+/// # Errors
+/// `(key, message)` of the offending setting.
+pub fn build_trajectory(
+    cfg: &TrajectoryConfig,
+    dir: &std::path::Path,
+) -> Result<Box<dyn Trajectory>, (String, String)> {
+    let model = |e: MmError| ("trajectory".to_string(), e.to_string());
+    Ok(match cfg {
+        TrajectoryConfig::Polyline { points, speed } => {
+            let pts: Vec<Vector3<f64>> = points.iter().map(|p| v3(*p)).collect();
+            Box::new(Path::polyline(&pts, *speed, 0.2).map_err(model)?)
+        }
+        TrajectoryConfig::Csv { file, speed } => {
+            let path = dir.join(file);
+            let text = std::fs::read_to_string(&path).map_err(|e| {
+                (
+                    "trajectory.file".to_string(),
+                    format!("{}: {e}", path.display()),
+                )
+            })?;
+            let p = waypoints_from_csv(&text, *speed, 0.2).map_err(|e| {
+                (
+                    "trajectory.file".to_string(),
+                    format!("{}: {e}", path.display()),
+                )
+            })?;
+            Box::new(p)
+        }
+        TrajectoryConfig::Dsl {
+            origin,
+            height,
+            speed,
+            right,
+            up,
+        } => Box::new(
+            letters::dsl(v3(*origin), v3(*right), v3(*up), *height, *speed).map_err(model)?,
+        ),
+        TrajectoryConfig::Circle {
+            center,
+            radius,
+            period,
+            ramp,
+            phase,
+            e1,
+            e2,
+        } => {
+            let curve = Curve::Circle {
+                center: v3(*center),
+                radius: *radius,
+                e1: v3(*e1),
+                e2: v3(*e2),
+            };
+            let timing = PhaseTiming {
+                phi0: *phase,
+                omega: std::f64::consts::TAU / period,
+                ramp: *ramp,
+            };
+            Box::new(Periodic::new(curve, timing, None).map_err(model)?)
+        }
+        TrajectoryConfig::FlattenedEllipse {
+            center,
+            a,
+            b,
+            flatness,
+            period,
+            ramp,
+            phase,
+            e1,
+            e2,
+        } => {
+            let curve = Curve::FlattenedEllipse {
+                center: v3(*center),
+                a: *a,
+                b: *b,
+                flatness: *flatness,
+                e1: v3(*e1),
+                e2: v3(*e2),
+            };
+            let timing = PhaseTiming {
+                phi0: *phase,
+                omega: std::f64::consts::TAU / period,
+                ramp: *ramp,
+            };
+            Box::new(Periodic::new(curve, timing, None).map_err(model)?)
+        }
+        TrajectoryConfig::Sinusoid {
+            origin,
+            wavelength,
+            amplitude,
+            period,
+            ramp,
+        } => {
+            let curve = Curve::Sinusoid {
+                origin: v3(*origin),
+                advance: v3(*wavelength) / std::f64::consts::TAU,
+                amplitude: v3(*amplitude),
+            };
+            let timing = PhaseTiming {
+                phi0: 0.0,
+                omega: std::f64::consts::TAU / period,
+                ramp: *ramp,
+            };
+            Box::new(Periodic::new(curve, timing, None).map_err(model)?)
+        }
+    })
+}
+
+/// Default servo limits of the spatial model: UR10 joint speeds 2.16, 2.16, 3.15 rad/s and
+/// Ridgeback 1.1, 1.1 m/s, 2.0 rad/s (ROBOT.md); accelerations 4 rad/s² for the arm (our
+/// choice; the UR10 datasheet states none) and 2.5 m/s², 1.0 rad/s² for the base.
+const SPATIAL_V_MAX: [f64; 6] = [2.16, 2.16, 3.15, 1.1, 1.1, 2.0];
+const SPATIAL_A_MAX: [f64; 6] = [4.0, 4.0, 4.0, 2.5, 2.5, 1.0];
+
+impl Simulation {
+    /// Builds every block of `loaded`.
+    ///
+    /// # Errors
+    /// [`ScenarioError::Invalid`] naming the key, or [`ScenarioError::Model`] when a block
+    /// rejects its parameters.
+    pub fn build(loaded: &LoadedScenario) -> Result<Self, ScenarioError> {
+        let file = loaded.file();
+        let s: &Scenario = &loaded.scenario;
+        let invalid = |key: &str, message: String| ScenarioError::Invalid {
+            file: file.clone(),
+            key: key.to_string(),
+            message,
+        };
+        let model_err = |error: MmError| ScenarioError::Model {
+            file: file.clone(),
+            error,
+        };
+        let n = match s.model {
+            ModelName::Planar3 => 3,
+            ModelName::Spatial6 => 6,
+        };
+        if s.initial.q.len() != n {
+            return Err(invalid(
+                "initial.q",
+                format!(
+                    "needs {n} values for {:?}, got {}",
+                    s.model,
+                    s.initial.q.len()
+                ),
+            ));
+        }
+        let v0 = s.initial.v.clone().unwrap_or_else(|| vec![0.0; n]);
+        let trajectory =
+            build_trajectory(&s.trajectory, loaded.dir()).map_err(|(k, m)| invalid(&k, m))?;
+        let mut walls = Vec::with_capacity(s.walls.len());
+        for w in &s.walls {
+            walls.push(
+                Wall::new(v3(w.point), v3(w.normal), w.stiffness, w.damping).map_err(model_err)?,
+            );
+        }
+        let env = Environment::new(walls);
+        let sensor_params = ForceSensorParams {
+            noise_std: s.sensor.noise_std,
+            bias: v3(s.sensor.bias),
+            drift_rate: s.sensor.drift_rate,
+            drift_bound: s.sensor.drift_bound,
+            rate_hz: s.sensor.rate_hz,
+            delay_s: s.sensor.delay,
+        };
+        let sensor = ForceSensor::new(sensor_params, s.control_dt, s.seed).map_err(model_err)?;
+        let physics_dt = s.physics_dt.unwrap_or(s.control_dt / 10.0);
+        let method = match s.integrator {
+            IntegratorName::Rk4 => Method::Rk4,
+            IntegratorName::SemiImplicitEuler => Method::SemiImplicitEuler,
+        };
+        let c = &s.controller;
+        let (rho_min, delta, margin) = match c.resolver {
+            ResolverConfig::Analytic {
+                rho_min,
+                delta,
+                margin,
+                ..
+            }
+            | ResolverConfig::Smooth {
+                rho_min,
+                delta,
+                margin,
+                ..
+            } => (rho_min, delta, margin),
+        };
+        let default_limits = match s.model {
+            ModelName::Planar3 => RhoLimits::thesis_planar(),
+            ModelName::Spatial6 => RhoLimits::spatial_default(),
+        };
+        let limits = RhoLimits::new(
+            rho_min.unwrap_or(default_limits.rho_min()),
+            margin.unwrap_or(default_limits.margin()),
+            delta.unwrap_or(default_limits.delta()),
+        )
+        .map_err(model_err)?;
+        let band_of = |b: bool| {
+            if b {
+                Band::Manipulability
+            } else {
+                Band::WorkspaceLimits
+            }
+        };
+        let base_ref_of = |m: bool| {
+            if m {
+                BaseReference::Measured
+            } else {
+                BaseReference::LastPlanned
+            }
+        };
+
+        // Observer and force law.
+        let observer: Box<dyn ContactObserver> = match c.observer {
+            ObserverConfig::None => Box::new(mm_core::NoForceControl),
+            ObserverConfig::Threshold {
+                f_desired,
+                threshold,
+            } => Box::new(
+                ThresholdObserver::new(ThresholdObserverParams {
+                    f_desired: axes(f_desired),
+                    threshold: axes(threshold),
+                })
+                .map_err(model_err)?,
+            ),
+            ObserverConfig::Robust {
+                f_desired,
+                on_threshold,
+                off_threshold,
+                debounce,
+                cutoff_hz,
+                bias_time_constant,
+            } => {
+                let fd = axes(f_desired);
+                let dir = |x: f64| {
+                    if x > 0.0 {
+                        ContactDirection::Positive
+                    } else if x < 0.0 {
+                        ContactDirection::Negative
+                    } else {
+                        ContactDirection::Either
+                    }
+                };
+                Box::new(GatedObserver(
+                    RobustObserver::new(RobustObserverParams {
+                        direction: [dir(fd.x), dir(fd.y), dir(fd.z)],
+                        on_threshold: Vector3::repeat(on_threshold),
+                        off_threshold: Vector3::repeat(off_threshold),
+                        debounce_on: debounce,
+                        debounce_off: debounce,
+                        f_desired: fd,
+                        bias: BiasEstimation {
+                            initial_samples: 10,
+                            time_constant: Some(bias_time_constant),
+                        },
+                        low_pass: LowPass::CutoffHz(cutoff_hz),
+                        max_consecutive_invalid: 5,
+                    })
+                    .map_err(model_err)?,
+                ))
+            }
+        };
+        let force_law: Box<dyn ForceLaw> = match c.force_law {
+            ForceLawConfig::None => Box::new(mm_core::NoForceControl),
+            ForceLawConfig::PiDecay {
+                k_p,
+                k_i,
+                k_d,
+                limit,
+            } => Box::new(
+                PiDecay::new(PiDecayParams {
+                    k_p: axes(k_p),
+                    k_i: axes(k_i),
+                    k_d: axes(k_d),
+                    limit: limit.map_or(Vector3::repeat(f64::INFINITY), axes),
+                })
+                .map_err(model_err)?,
+            ),
+        };
+
+        let (plant, resolver, composer, motion, base, rho_of_state): ModelBlocks = match s.model {
+            ModelName::Planar3 => {
+                let model = PlanarModel::default();
+                let map = PlanarRhoMap::new(model, limits).map_err(model_err)?;
+                let resolver: Box<dyn RedundancyResolver> = match c.resolver {
+                    ResolverConfig::Analytic {
+                        band,
+                        measured_base,
+                        ..
+                    } => Box::new(PlanarAnalyticResolver::new(
+                        map,
+                        base_ref_of(measured_base),
+                        band_of(band),
+                    )),
+                    ResolverConfig::Smooth { .. } => {
+                        return Err(invalid(
+                            "controller.resolver.kind",
+                            "smooth handover needs model = \"spatial6\"".into(),
+                        ))
+                    }
+                };
+                let composer: Box<dyn Composer> = match c.composer {
+                    ComposerConfig::Parallel => Box::new(
+                        ParallelComposition::new(ArmGeometry::Planar(map)).map_err(model_err)?,
+                    ),
+                    ComposerConfig::PreResolution => {
+                        Box::new(PreResolutionComposer::new().map_err(model_err)?)
+                    }
+                };
+                let (plant, motion): (Box<dyn Plant>, Box<dyn MotionController>) =
+                    match (&s.plant, &c.motion) {
+                        (
+                            PlantConfig::Dynamic { gravity },
+                            MotionConfig::InverseDynamics { k_p, k_d, damping },
+                        ) => {
+                            let dynamics =
+                                PlanarDynamics::new(model, PlanarInertials::default(), *gravity)
+                                    .map_err(model_err)?;
+                            let plant = DynamicPlant::new(
+                                model,
+                                dynamics,
+                                env.clone(),
+                                method,
+                                physics_dt,
+                                &s.initial.q,
+                            )
+                            .map_err(model_err)?;
+                            let gains = IdGains {
+                                arm_kp: *k_p,
+                                arm_kd: *k_d,
+                                base_kp: *k_p,
+                                base_kd: *k_d,
+                            };
+                            let ctl =
+                                InverseDynamicsController::new(model, dynamics, gains, *damping)
+                                    .map_err(model_err)?;
+                            (Box::new(plant), Box::new(ctl))
+                        }
+                        (PlantConfig::Servo { .. }, MotionConfig::InverseKinematics { .. }) => {
+                            servo_blocks(s, model, &env, physics_dt, None, &invalid, &model_err)?
+                        }
+                        _ => {
+                            return Err(invalid(
+                                "controller.motion.kind",
+                                "does not match plant.kind".into(),
+                            ))
+                        }
+                    };
+                (
+                    plant,
+                    resolver,
+                    composer,
+                    motion,
+                    model.base_coordinates(),
+                    RhoOfState::Planar(map),
+                )
+            }
+            ModelName::Spatial6 => {
+                let model = SpatialModel::default();
+                let map = SpatialRhoMap::new(model, limits).map_err(model_err)?;
+                let heading = HeadingPolicy::Fixed(s.initial.q[5]);
+                let resolver: Box<dyn RedundancyResolver> = match c.resolver {
+                    ResolverConfig::Analytic {
+                        band,
+                        measured_base,
+                        ..
+                    } => Box::new(
+                        SpatialAnalyticResolver::new(
+                            map,
+                            base_ref_of(measured_base),
+                            heading,
+                            band_of(band),
+                        )
+                        .map_err(model_err)?,
+                    ),
+                    ResolverConfig::Smooth {
+                        band, width, v_eps, ..
+                    } => Box::new(
+                        SmoothHandover::new(map, heading, band_of(band), width, v_eps)
+                            .map_err(model_err)?,
+                    ),
+                };
+                let composer: Box<dyn Composer> = match c.composer {
+                    ComposerConfig::Parallel => Box::new(
+                        ParallelComposition::new(ArmGeometry::Spatial(map)).map_err(model_err)?,
+                    ),
+                    ComposerConfig::PreResolution => {
+                        Box::new(PreResolutionComposer::new().map_err(model_err)?)
+                    }
+                };
+                let (plant, motion) = match (&s.plant, &c.motion) {
+                    (PlantConfig::Servo { .. }, MotionConfig::InverseKinematics { .. }) => {
+                        servo_blocks(s, model, &env, physics_dt, Some((&SPATIAL_V_MAX, &SPATIAL_A_MAX)), &invalid, &model_err)?
+                    }
+                    _ => {
+                        return Err(invalid(
+                            "plant.kind",
+                            "spatial6 runs with plant.kind = \"servo\" and the inverse_kinematics controller (thesis §6)"
+                                .into(),
+                        ))
+                    }
+                };
+                (
+                    plant,
+                    resolver,
+                    composer,
+                    motion,
+                    model.base_coordinates(),
+                    RhoOfState::Spatial(map),
+                )
+            }
+        };
+        let command_kind = match s.plant {
+            PlantConfig::Dynamic { .. } => CommandKind::Torque,
+            PlantConfig::Servo { .. } => CommandKind::Position,
+        };
+        let mut sim = Self {
+            name: loaded.name(),
+            file: file.clone(),
+            duration: s.duration,
+            dt: s.control_dt,
+            seed: s.seed,
+            plant,
+            controller: Controller::new(resolver, observer, force_law, composer, motion),
+            trajectory,
+            sensor,
+            base,
+            rho_of_state,
+            env,
+            command_kind,
+        };
+        sim.plant.set_state(&s.initial.q, &v0).map_err(model_err)?;
+        Ok(sim)
+    }
+
+    /// Number of control steps.
+    pub fn steps(&self) -> usize {
+        (self.duration / self.dt).round() as usize
+    }
+
+    /// Simulated duration, s.
+    pub fn duration(&self) -> f64 {
+        self.duration
+    }
+
+    /// Control period, s.
+    pub fn control_dt(&self) -> f64 {
+        self.dt
+    }
+
+    /// The walls.
+    pub fn environment(&self) -> &Environment {
+        &self.env
+    }
+
+    /// Runs the scenario; `progress(k)` is called every 1000 steps.
+    ///
+    /// # Errors
+    /// [`ScenarioError::Model`] with the failing block's error and the time it failed.
+    pub fn run(&mut self, progress: &mut dyn FnMut(usize)) -> Result<Trace, ScenarioError> {
+        let started = Instant::now();
+        let nq = self.plant.nq();
+        let nv = self.plant.nv();
+        let steps = self.steps();
+        let mut trace = Trace::new(nq, nv, steps);
+        let mut meas = Measurement::zeros(nq, nv);
+        let mut out = ControllerOutput::new(mm_core::CommandKind::Torque, nq, nv);
+        out.command = mm_core::ActuatorCommand::zeros(self.command_kind, nq, nv);
+        self.controller.reset();
+        self.sensor.reset(self.seed);
+        let file = self.file.clone();
+        let err = |error: MmError| ScenarioError::Model {
+            file: file.clone(),
+            error,
+        };
+        let dt = self.dt;
+        for k in 0..steps {
+            let t = k as f64 * dt;
+            let ee_ref = self.trajectory.sample(t).map_err(err)?;
+            let contact = self.plant.contact();
+            meas.force = self.sensor.measure(t, &contact.f_WE).map_err(err)?;
+            meas.joints.q.copy_from(&self.plant.state().q);
+            meas.joints.v.copy_from(&self.plant.state().v);
+            for (j, idx) in self.base.as_array().into_iter().enumerate() {
+                meas.base_pose[j] = idx.map_or(0.0, |i| meas.joints.q[i]);
+            }
+            let reference = Reference::EndEffector(ee_ref);
+            let input = ControllerInput {
+                reference: &reference,
+                measurement: &meas,
+            };
+            if let Err(e) = self.controller.update(t, dt, &input, &mut out) {
+                return Err(ScenarioError::Invalid {
+                    file: self.file.clone(),
+                    key: format!("run at t = {t:.3} s"),
+                    message: e.to_string(),
+                });
+            }
+            let (p_WE, _) = self.plant.ee();
+            let rho = self
+                .rho_of_state
+                .rho(meas.joints.q.as_slice())
+                .map_err(err)?;
+            trace.push(&Row {
+                t,
+                q: meas.joints.q.as_slice(),
+                v: meas.joints.v.as_slice(),
+                u: if out.command.kind == CommandKind::Torque {
+                    out.command.tau.as_slice()
+                } else {
+                    out.command.v.as_slice()
+                },
+                p_WE,
+                p_ref: ee_ref.p,
+                base: meas.base_pose,
+                rho,
+                rho_cmd: out.split.rho.value[0],
+                band: out.split.rho.band,
+                limits: out.split.rho.limits,
+                f_meas: meas.force,
+                f_true: contact.f_WE,
+                f_desired: out.contact.f_desired,
+                p_f: out.p_f,
+                depth: contact.max_depth,
+                in_contact: contact.active > 0,
+                ref_depth: self.env.contact(&ee_ref.p, &Vector3::zeros()).max_depth,
+            });
+            if let Err(e) = self.plant.step(t, dt, &out.command) {
+                return Err(ScenarioError::Invalid {
+                    file: self.file.clone(),
+                    key: format!("plant at t = {t:.3} s"),
+                    message: e.to_string(),
+                });
+            }
+            if (k + 1) % 1000 == 0 {
+                progress(k + 1);
+            }
+        }
+        trace.wall_time_s = started.elapsed().as_secs_f64();
+        trace.dt = dt;
+        Ok(trace)
+    }
+}
+
+type ServoBlocks = (Box<dyn Plant>, Box<dyn MotionController>);
+
+/// The model-dependent blocks of a simulation.
+type ModelBlocks = (
+    Box<dyn Plant>,
+    Box<dyn RedundancyResolver>,
+    Box<dyn Composer>,
+    Box<dyn MotionController>,
+    BaseCoordinates,
+    RhoOfState,
+);
+
+/// The servo plant and the inverse-kinematics controller for `model`; `defaults` are the
+/// model's own velocity/acceleration limits (none: unlimited).
+fn servo_blocks<K>(
+    s: &Scenario,
+    model: K,
+    env: &Environment,
+    physics_dt: f64,
+    defaults: Option<(&[f64], &[f64])>,
+    invalid: &dyn Fn(&str, String) -> ScenarioError,
+    model_err: &dyn Fn(MmError) -> ScenarioError,
+) -> Result<ServoBlocks, ScenarioError>
+where
+    K: mm_core::Kinematics + SplitKinematics + Copy + 'static,
+{
+    let n = mm_core::Kinematics::nv(&model);
+    let (
+        PlantConfig::Servo {
+            v_max,
+            a_max,
+            time_constant,
+            position_gain,
+        },
+        MotionConfig::InverseKinematics {
+            gain,
+            v_max: ik_v,
+            a_max: ik_a,
+            damping,
+        },
+    ) = (&s.plant, &s.controller.motion)
+    else {
+        return Err(invalid(
+            "plant.kind",
+            "servo blocks need plant.kind = \"servo\"".into(),
+        ));
+    };
+    let pick = |key: &str,
+                given: &Option<Vec<f64>>,
+                default: Option<&[f64]>|
+     -> Result<DVector<f64>, ScenarioError> {
+        match (given, default) {
+            (Some(v), _) if v.len() != n => {
+                Err(invalid(key, format!("needs {n} values, got {}", v.len())))
+            }
+            (Some(v), _) => Ok(DVector::from_column_slice(v)),
+            (None, Some(d)) => Ok(DVector::from_column_slice(d)),
+            (None, None) => Ok(DVector::from_element(n, f64::INFINITY)),
+        }
+    };
+    let pv = pick("plant.v_max", v_max, defaults.map(|d| d.0))?;
+    let pa = pick("plant.a_max", a_max, defaults.map(|d| d.1))?;
+    let cv = match ik_v {
+        Some(_) => pick("controller.motion.v_max", ik_v, None)?,
+        None => pv.clone(),
+    };
+    let ca = match ik_a {
+        Some(_) => pick("controller.motion.a_max", ik_a, None)?,
+        None => pa.clone(),
+    };
+    let params = ServoParams {
+        v_max: pv,
+        a_max: pa,
+        time_constant: *time_constant,
+        position_gain: *position_gain,
+    };
+    let plant =
+        ServoPlant::new(model, env.clone(), params, physics_dt, &s.initial.q).map_err(model_err)?;
+    let ctl = InverseKinematicsController::new(
+        model,
+        *gain,
+        IkLimits {
+            v_max: cv,
+            a_max: ca,
+        },
+        *damping,
+    )
+    .map_err(model_err)?;
+    Ok((Box::new(plant), Box::new(ctl)))
+}
+
+/// Runs a loaded scenario and writes `OUT/NAME/{trajectory.csv, summary.json, *.svg}`.
+///
+/// # Errors
+/// Build or run errors of the scenario; output errors as [`ScenarioError::Io`].
+pub fn run_to_dir(
+    loaded: &LoadedScenario,
+    out: &std::path::Path,
+    progress: &mut dyn FnMut(usize),
+) -> Result<crate::output::summary::Summary, ScenarioError> {
+    let mut sim = Simulation::build(loaded)?;
+    let trace = sim.run(progress)?;
+    let summary = crate::output::summary::Summary::of(&sim.name, &trace);
+    let dir = out.join(&sim.name);
+    let io = |message: String| ScenarioError::Io {
+        file: dir.display().to_string(),
+        message,
+    };
+    std::fs::create_dir_all(&dir).map_err(|e| io(e.to_string()))?;
+    let label = match sim.command_kind {
+        CommandKind::Torque => "tau",
+        CommandKind::Position => "v_cmd",
+    };
+    crate::output::csv::write_csv(&dir.join("trajectory.csv"), &trace, label).map_err(io)?;
+    std::fs::write(dir.join("summary.json"), summary.to_json() + "\n")
+        .map_err(|e| io(e.to_string()))?;
+    crate::output::plots::write_plots(&dir, &sim.name, &trace, &sim.env).map_err(io)?;
+    Ok(summary)
+}
+
+/// Passes on the filtered force only on the axes an observer reports in contact (zero on
+/// the others), so that neither the force law nor the `Jᵀ f` feed-forward acts on a drifting
+/// free-space reading (thesis §6.1.2: a ±1 N drift degraded free-space accuracy). Used with
+/// the robust observer (`kind = "robust"`).
+#[derive(Debug, Clone)]
+struct GatedObserver<O>(O);
+
+impl<O: ContactObserver> ContactObserver for GatedObserver<O> {
+    fn observe(
+        &mut self,
+        t: f64,
+        dt: f64,
+        f_measured: &Vector3<f64>,
+        contact: &mut mm_core::ContactState,
+    ) -> Result<(), MmError> {
+        self.0.observe(t, dt, f_measured, contact)?;
+        for i in 0..3 {
+            if !contact.in_contact[i] {
+                contact.f_filtered[i] = 0.0;
+            }
+        }
+        Ok(())
+    }
+    fn reset(&mut self) {
+        self.0.reset();
+    }
+}
