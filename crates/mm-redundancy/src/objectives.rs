@@ -89,7 +89,7 @@ impl ObjectiveSet {
     }
 }
 
-/// Manipulability `w(q) = sqrt(det(J Jᵀ))` of the task Jacobian (thesis §2.1.2, [27];
+/// Manipulability `w(q) = sqrt(det(J Jᵀ))` of the task Jacobian (thesis §2.1.2, after its ref. 27;
 /// for the planar 2-link arm it reduces to Eq. 4.5 `l1 l2 |sin q2|`).
 ///
 /// Gradient: `∂w/∂q_k = w · tr((J Jᵀ)⁻¹ (∂J/∂q_k) Jᵀ)`. The columns of `∂J/∂q_k` are the

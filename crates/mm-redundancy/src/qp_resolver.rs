@@ -74,7 +74,7 @@ pub enum RhoObjective {
 pub struct RhoConstraint {
     /// Row `a`.
     pub a: Vector2<f64>,
-    /// Lower bound (may be `-inf`... use a large finite number; must be finite).
+    /// Lower bound (finite; use a large negative number for "none").
     pub lo: f64,
     /// Upper bound (finite, ≥ lo).
     pub hi: f64,

@@ -1,4 +1,4 @@
-//! Reduced gradient (thesis Eq. 2.10, after [7]).
+//! Reduced gradient (thesis Eq. 2.10, after the thesis' ref. 7).
 //!
 //! The joints are split into `m` "arm" joints `q_a`, whose task-Jacobian minor `J_a`
 //! (m × m) must be non-singular, and the remaining "base" joints `q_b`:
