@@ -32,16 +32,18 @@ fn planar_control_law_equals_hand_computation_from_the_closed_forms() {
     let q: [f64; 3] = [0.4, 1.1, 2.0];
     let v: [f64; 3] = [0.3, -0.2, 0.5];
     let f = Vector3::new(5.0, -2.0, 0.0);
-    let mut split = Split::default();
-    split.arm = TaskReference {
-        p: Vector3::new(4.0, 2.5, 0.0),
-        v: Vector3::new(0.1, 0.2, 0.0),
-        a: Vector3::new(0.3, -0.1, 0.0),
-    };
-    split.base = TaskReference {
-        p: Vector3::new(2.2, 0.0, 0.0),
-        v: Vector3::new(0.4, 0.0, 0.0),
-        a: Vector3::new(0.1, 0.0, 0.0),
+    let split = Split {
+        arm: TaskReference {
+            p: Vector3::new(4.0, 2.5, 0.0),
+            v: Vector3::new(0.1, 0.2, 0.0),
+            a: Vector3::new(0.3, -0.1, 0.0),
+        },
+        base: TaskReference {
+            p: Vector3::new(2.2, 0.0, 0.0),
+            v: Vector3::new(0.4, 0.0, 0.0),
+            a: Vector3::new(0.1, 0.0, 0.0),
+        },
+        ..Default::default()
     };
 
     // Hand computation: Eq. 3.1-3.3, 4.8, 2.11, 3.7-3.11 (errata), 4.2.
