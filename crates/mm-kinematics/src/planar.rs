@@ -22,6 +22,12 @@
 //!   column `[1, 0]ᵀ` for x_b; angular velocity `ω_WE = (q̇1 + q̇2) z_W`.
 //! * Eq. (4.5): manipulability `w = |det J| = l1 l2 |sin q2|`.
 //!
+//! Appendix A, Table A.1 (row 0: `a = d`, then `(q1, l1)`, `(q2, l2)`, all α = 0) is the
+//! same chain: the arm base sits at the offset d along x from the base reference point.
+//! The helpers [`PlanarModel::arm_fk`], [`PlanarModel::arm_jacobian`],
+//! [`PlanarModel::arm_base_W`] and [`PlanarModel::manipulability`] validate their input and
+//! therefore return `Result` (a NaN angle is an error, not a NaN output).
+//!
 //! Real-time safe: yes — every method works on fixed-size vectors and matrices and
 //! allocates nothing.
 #![allow(non_snake_case)]

@@ -40,6 +40,12 @@
 //! * Eq. (3.14): the 3 × 3 arm Jacobian ∂p_AE/∂(q1, q2, q3).
 //! * Eq. (3.15): `p_WE = p_WA + R_z(θ) p_AE`.
 //!
+//! Appendix A, Table A.2 prints α = 0 in every row, `a1 = l1` and an extra fixed 90° row;
+//! read literally as a DH table it does not produce Eq. (3.13) (the shoulder-lift axis must
+//! be horizontal, i.e. a twist of 90° after the pan joint, and l1 is a vertical offset `d1`).
+//! We follow Eq. (3.13), which Appendix A.0.2 also gives as its result; its signs fix the
+//! conventions above (positive q2, q3 raise the EE).
+//!
 //! Real-time safe: yes — fixed-size vectors and matrices only.
 #![allow(non_snake_case)]
 
