@@ -192,3 +192,16 @@ fn non_finite_targets_and_bad_links_are_errors() {
     )
     .is_err());
 }
+
+#[test]
+fn spatial_target_inside_the_inner_shell_reports_its_distance() {
+    // UR10: l2 − l3 = 0.0397 m; a target 0.02 m in front of the shoulder is too close.
+    let m = SpatialModel::default();
+    let p_AE = Vector3::new(0.02 * 0.6, 0.02 * 0.8, m.l1());
+    match spatial_arm_ik(&m, &p_AE, Elbow::Down) {
+        Err(MmError::Unreachable { distance }) => {
+            assert!((distance - (m.inner_reach() - 0.02)).abs() < 1e-12)
+        }
+        other => panic!("expected Unreachable, got {other:?}"),
+    }
+}
