@@ -347,9 +347,10 @@ impl RedundancyResolver for SpatialAnalyticResolver {
         let pv = Vector2::new(r.v.x, r.v.y);
         let pa = Vector2::new(r.a.x, r.a.y);
         let mut rbar = p - pa_bar;
-        let n = rbar.norm();
-        if n < 1e-9 {
-            // EE exactly above the arm base: any direction is optimal; take the heading.
+        let degenerate = rbar.norm() < 1e-9;
+        if degenerate {
+            // EE (almost) exactly above the arm base: every direction is optimal; take the
+            // heading, and hold the direction still (ρ̇3 = 0) instead of dividing by ~0.
             rbar = Vector2::new(theta.cos(), theta.sin()) * 1e-9;
         }
         let n = rbar.norm();
@@ -364,8 +365,15 @@ impl RedundancyResolver for SpatialAnalyticResolver {
             let r1dd = d2 * r.v.z * r.v.z + d1 * r.a.z;
             // ρ3 of r̄ (arm base held): ρ̇3 = (r̄ × ṗ)/|r̄|², ρ̈3 = (r̄ × p̈)/|r̄|² − 2 ρ̇3 (r̄·ṗ)/|r̄|².
             let cross = |a: Vector2<f64>, b: Vector2<f64>| a.x * b.y - a.y * b.x;
-            let w3 = cross(rbar, pv) / (n * n);
-            let w3d = cross(rbar, pa) / (n * n) - 2.0 * w3 * rbar.dot(&pv) / (n * n);
+            let (w3, w3d) = if degenerate {
+                (0.0, 0.0)
+            } else {
+                let w3 = cross(rbar, pv) / (n * n);
+                (
+                    w3,
+                    cross(rbar, pa) / (n * n) - 2.0 * w3 * rbar.dot(&pv) / (n * n),
+                )
+            };
             let rv = u * b;
             let rv_d = u * r1d + w * (b * w3);
             let rv_dd = u * (r1dd - b * w3 * w3) + w * (2.0 * r1d * w3 + b * w3d);
