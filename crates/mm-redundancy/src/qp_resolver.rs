@@ -442,7 +442,9 @@ impl RedundancyResolver for SpatialQpResolver {
         let sol = self.qp.solution();
         let mut rv = Vector2::new(sol[0], sol[1]);
         let n = rv.norm();
-        if n > band[1] {
+        // The polish of DenseQp skips an active cone; the interior-point answer then lies up
+        // to ~1e-6 inside the circle: snap it radially onto the circle |r| = ρ_hi.
+        if n > band[1] - 1e-6 {
             rv *= band[1] / n;
         }
         // Base from r, then backward differences for the derivatives.

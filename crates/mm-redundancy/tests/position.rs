@@ -523,3 +523,132 @@ fn bypass_passes_separate_references_and_rejects_end_effector_ones() {
         Err(MmError::Unsupported(_))
     ));
 }
+
+#[test]
+fn qp_and_analytic_agree_along_a_trajectory_with_last_planned_base() {
+    // The stateful case: both remember their last planned base; the QP must follow the same
+    // base path as the closed form (Eq. 4.7 errata) through many handovers.
+    let mut an = SpatialAnalyticResolver::new(
+        spatial_map(),
+        BaseReference::LastPlanned,
+        HeadingPolicy::Free,
+        Band::Manipulability,
+    )
+    .unwrap();
+    let mut qp = SpatialQpResolver::thesis(
+        spatial_map(),
+        BaseReference::LastPlanned,
+        HeadingPolicy::Free,
+    )
+    .unwrap();
+    let mut pan = PlanarAnalyticResolver::new(
+        planar_map(),
+        BaseReference::LastPlanned,
+        Band::Manipulability,
+    );
+    let mut pqp = PlanarQpResolver::thesis(planar_map(), BaseReference::LastPlanned).unwrap();
+    let m = meas(Vector3::new(0.0, 0.0, 0.4));
+    let (mut s1, mut s2) = (Split::default(), Split::default());
+    for k in 0..1000 {
+        let t = 0.01 * k as f64;
+        let p = Vector3::new(
+            1.0 + 0.8 * (0.7 * t).sin(),
+            0.6 * (0.4 * t).sin(),
+            0.8 + 0.2 * t.cos(),
+        );
+        an.resolve(
+            t,
+            0.01,
+            &ee(p, Vector3::zeros(), Vector3::zeros()),
+            &m,
+            &mut s1,
+        )
+        .unwrap();
+        qp.resolve(
+            t,
+            0.01,
+            &ee(p, Vector3::zeros(), Vector3::zeros()),
+            &m,
+            &mut s2,
+        )
+        .unwrap();
+        assert!(
+            (s1.base.p - s2.base.p).norm() < 1e-6,
+            "t={t}: {} vs {} {:?} {:?}",
+            s1.base.p,
+            s2.base.p,
+            s1.rho,
+            s2.rho
+        );
+        let pp = Vector3::new(
+            5.0 + 3.0 * (0.7 * t).sin(),
+            1.0 + 2.0 * (0.3 * t).cos(),
+            0.0,
+        );
+        pan.resolve(
+            t,
+            0.01,
+            &ee(pp, Vector3::zeros(), Vector3::zeros()),
+            &m,
+            &mut s1,
+        )
+        .unwrap();
+        pqp.resolve(
+            t,
+            0.01,
+            &ee(pp, Vector3::zeros(), Vector3::zeros()),
+            &m,
+            &mut s2,
+        )
+        .unwrap();
+        assert!(
+            (s1.base.p - s2.base.p).norm() < 1e-6,
+            "planar t={t}: {} vs {} rho {:?} {:?}",
+            s1.base.p,
+            s2.base.p,
+            s1.rho,
+            s2.rho
+        );
+    }
+}
+
+#[test]
+fn smooth_handover_keeps_the_base_still_deep_inside_the_band() {
+    // Far (> w) from the band's edges the smooth resolver is the thesis' resolver: the base
+    // does not move and the arm takes the whole EE motion.
+    let map = spatial_map();
+    let z = 0.9;
+    let band = map.manipulability_band(z).unwrap();
+    let mid = 0.5 * (band[0] + band[1]);
+    let w = 0.05;
+    let mut r = SmoothHandover::new(
+        map,
+        HeadingPolicy::Fixed(0.0),
+        Band::Manipulability,
+        w,
+        0.05,
+    )
+    .unwrap();
+    let d = SpatialModel::default().d();
+    let mut s = Split::default();
+    for k in 0..300 {
+        let t = 0.01 * k as f64;
+        // Radial excursion ±(half band − 2w) around the middle, plus tangential motion.
+        let amp = 0.5 * (band[1] - band[0]) - 2.0 * w;
+        let p = Vector3::new(d + mid + amp * t.sin(), 0.3 * t.sin(), z);
+        let v = Vector3::new(amp * t.cos(), 0.3 * t.cos(), 0.0);
+        r.resolve(
+            t,
+            0.01,
+            &ee(p, v, Vector3::zeros()),
+            &meas(Vector3::zeros()),
+            &mut s,
+        )
+        .unwrap();
+        assert!(
+            s.base.p.norm() < 1e-12 && s.base.v.norm() < 1e-12,
+            "t={t}: base {}",
+            s.base.p
+        );
+    }
+}
