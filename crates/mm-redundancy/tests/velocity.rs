@@ -421,3 +421,35 @@ fn pseudo_inverse_works_on_the_nine_dof_tree() {
         assert!((got[i] - xd[i]).abs() < 1e-9, "{got:?}");
     }
 }
+
+#[test]
+fn projected_gradient_on_the_nine_dof_tree_tracks_task_and_its_gradient_is_exact() {
+    let model = mm_kinematics::robots::ridgeback_ur10();
+    let ee = model.frame_id("tool0").expect("tool0 frame");
+    let tree = || mm_kinematics::tree::TreeKinematics::new(model.clone(), ee).unwrap();
+    let nv = tree().nv();
+    let q: Vec<f64> = (0..nv)
+        .map(|i| 0.4 * ((i as f64) * 2.3).cos() - 0.1)
+        .collect();
+    let task = TaskRows::position();
+    // Exact manipulability gradient on the URDF tree (polarised J̇v) = central differences.
+    let mut k = tree();
+    let mut obj = Manipulability::new(nv);
+    let mut g = vec![0.0; nv];
+    obj.evaluate(&mut k, &task, &q, &mut g).unwrap();
+    let fd = fd_gradient(&mut obj, &mut k, &task, &q);
+    for i in 0..nv {
+        assert!((g[i] - fd[i]).abs() < 1e-6, "{g:?} vs {fd:?}");
+    }
+    let set = ObjectiveSet::new(nv)
+        .with(1.0, Manipulability::new(nv))
+        .unwrap();
+    let mut r = ProjectedGradient::new(tree(), task, &vec![1.0; nv], 0.0, set, 1.0).unwrap();
+    let mut qd = vec![0.0; nv];
+    let xd = [0.2, -0.1, 0.05];
+    r.solve(&q, &xd, &mut qd).unwrap();
+    let got = task_of(&jac(r.model_mut(), &q), &task, &qd);
+    for i in 0..3 {
+        assert!((got[i] - xd[i]).abs() < 1e-9);
+    }
+}
