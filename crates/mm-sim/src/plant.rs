@@ -102,22 +102,34 @@ impl<K: Kinematics, D: Dynamics> SecondOrderSystem for RigidBodySystem<K, D> {
         v: &[f64],
         a: &mut [f64],
     ) -> Result<(), MmError> {
-        let (_, _, contact) = ee_and_contact(
-            &mut self.kin,
-            &self.env,
-            q,
-            v,
-            &mut self.x_we,
-            &mut self.jac,
-        )?;
+        // The Jacobian is needed only while a wall is penetrated (for ṗ_WE and Jᵀ f).
+        self.kin.ee_pose(q, &mut self.x_we)?;
+        let p = self.x_we.translation.vector;
+        let touching = self.env.walls().iter().any(|w| w.depth(&p) > 0.0);
+        let f_WE = if touching {
+            ee_and_contact(
+                &mut self.kin,
+                &self.env,
+                q,
+                v,
+                &mut self.x_we,
+                &mut self.jac,
+            )?
+            .2
+            .f_WE
+        } else {
+            Vector3::zeros()
+        };
         self.dynamics.mass_matrix(q, &mut self.m)?;
         self.dynamics.coriolis(q, v, &mut self.c)?;
         self.dynamics.gravity(q, &mut self.g)?;
         let n = a.len();
         for j in 0..n {
             let mut jt_f = 0.0;
-            for r in 0..3 {
-                jt_f += self.jac[(r, j)] * contact.f_WE[r];
+            if touching {
+                for r in 0..3 {
+                    jt_f += self.jac[(r, j)] * f_WE[r];
+                }
             }
             self.rhs[j] = self.tau[j] - self.c[j] - self.g[j] - jt_f;
         }
