@@ -1,8 +1,16 @@
 //! FK, frame Jacobian, J̇v and DLS IK of URDF trees: UR10, 9-DoF Ridgeback + UR10, and
 //! serial chains of 6 to 60 joints.
+//!
+//! Every benchmark runs twice: with criterion's wall-clock measurement (groups `fk`, …)
+//! and with the calling thread's CPU time (groups `cpu/fk`, …, `CLOCK_THREAD_CPUTIME_ID`),
+//! which does not count the time the thread is descheduled — on a shared, loaded 2-core
+//! machine that is the number that compares across runs.
 #![allow(non_snake_case)]
+// The CPU-time clock is read through libc (an FFI call); nothing else here is unsafe.
+#![allow(unsafe_code)]
 
-use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
+use criterion::measurement::{Measurement, ValueFormatter};
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use mm_kinematics::robots::{ridgeback_ur10, ur10};
 use mm_kinematics::tree::{
     fk, fk_frame, frame_jacobian, frame_jdot_v, solve_ik, Data, IkOptions, IkTarget, Model,
@@ -45,8 +53,76 @@ fn q_of(m: &Model) -> (Vec<f64>, Vec<f64>) {
     (q, v)
 }
 
-fn bench(c: &mut Criterion) {
-    let mut g = c.benchmark_group("sin_cos");
+/// Thread CPU time in ns (`clock_gettime(CLOCK_THREAD_CPUTIME_ID)`).
+struct ThreadCpu;
+
+fn thread_cpu_ns() -> u64 {
+    let mut ts = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: `ts` is a valid, writable timespec; the clock id is a constant.
+    let rc = unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) };
+    assert_eq!(rc, 0, "clock_gettime(CLOCK_THREAD_CPUTIME_ID) failed");
+    ts.tv_sec as u64 * 1_000_000_000 + ts.tv_nsec as u64
+}
+
+struct NsFormatter;
+
+impl ValueFormatter for NsFormatter {
+    fn scale_values(&self, typical: f64, values: &mut [f64]) -> &'static str {
+        let (d, unit) = if typical < 1e3 {
+            (1.0, "ns")
+        } else if typical < 1e6 {
+            (1e3, "µs")
+        } else {
+            (1e6, "ms")
+        };
+        values.iter_mut().for_each(|v| *v /= d);
+        unit
+    }
+    fn scale_throughputs(&self, _: f64, _: &Throughput, values: &mut [f64]) -> &'static str {
+        values.iter_mut().for_each(|v| *v = 1e9 / *v);
+        "elem/s"
+    }
+    fn scale_for_machines(&self, _: &mut [f64]) -> &'static str {
+        "ns"
+    }
+}
+
+impl Measurement for ThreadCpu {
+    type Intermediate = u64;
+    type Value = u64;
+    fn start(&self) -> u64 {
+        thread_cpu_ns()
+    }
+    fn end(&self, start: u64) -> u64 {
+        thread_cpu_ns() - start
+    }
+    fn add(&self, a: &u64, b: &u64) -> u64 {
+        a + b
+    }
+    fn zero(&self) -> u64 {
+        0
+    }
+    fn to_f64(&self, v: &u64) -> f64 {
+        *v as f64
+    }
+    fn formatter(&self) -> &dyn ValueFormatter {
+        &NsFormatter
+    }
+}
+
+fn wall(c: &mut Criterion) {
+    bench(c, "");
+}
+
+fn cpu(c: &mut Criterion<ThreadCpu>) {
+    bench(c, "cpu/");
+}
+
+fn bench<M: Measurement>(c: &mut Criterion<M>, prefix: &str) {
+    let mut g = c.benchmark_group(format!("{prefix}sin_cos"));
     let xs: Vec<f64> = (0..64).map(|k| -3.0 + 0.1 * k as f64).collect();
     g.bench_function("algebra_sin_cos_x64", |b| {
         b.iter(|| {
@@ -70,7 +146,7 @@ fn bench(c: &mut Criterion) {
     });
     g.finish();
     let ms = models();
-    let mut g = c.benchmark_group("fk");
+    let mut g = c.benchmark_group(format!("{prefix}fk"));
     for (name, m) in &ms {
         let mut d = Data::new(m);
         let (q, _) = q_of(m);
@@ -81,7 +157,7 @@ fn bench(c: &mut Criterion) {
         });
     }
     g.finish();
-    let mut g = c.benchmark_group("fk_frame");
+    let mut g = c.benchmark_group(format!("{prefix}fk_frame"));
     for (name, m) in &ms {
         let mut d = Data::new(m);
         let (q, _) = q_of(m);
@@ -91,7 +167,7 @@ fn bench(c: &mut Criterion) {
         });
     }
     g.finish();
-    let mut g = c.benchmark_group("frame_jacobian");
+    let mut g = c.benchmark_group(format!("{prefix}frame_jacobian"));
     for (name, m) in &ms {
         let mut d = Data::new(m);
         let (q, _) = q_of(m);
@@ -103,7 +179,7 @@ fn bench(c: &mut Criterion) {
         });
     }
     g.finish();
-    let mut g = c.benchmark_group("frame_jdot_v");
+    let mut g = c.benchmark_group(format!("{prefix}frame_jdot_v"));
     for (name, m) in &ms {
         let mut d = Data::new(m);
         let (q, v) = q_of(m);
@@ -113,7 +189,7 @@ fn bench(c: &mut Criterion) {
         });
     }
     g.finish();
-    let mut g = c.benchmark_group("ik_pose");
+    let mut g = c.benchmark_group(format!("{prefix}ik_pose"));
     for (name, m) in ms.iter().take(2) {
         let mut d = Data::new(m);
         let (q, _) = q_of(m);
@@ -132,5 +208,10 @@ fn bench(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench);
-criterion_main!(benches);
+criterion_group!(benches, wall);
+criterion_group! {
+    name = benches_cpu;
+    config = Criterion::default().with_measurement(ThreadCpu);
+    targets = cpu
+}
+criterion_main!(benches, benches_cpu);

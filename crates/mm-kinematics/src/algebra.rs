@@ -50,7 +50,12 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
     const PIO2_1: f64 = 1.570_796_326_734_125_614_17;
     const PIO2_2: f64 = 6.077_100_506_303_965_976_6e-11;
     const PIO2_3: f64 = 2.022_266_248_711_166_455_8e-21;
-    let k = (x * INV_PIO2).round();
+    // Round to the nearest integer with the 1.5·2⁵² trick (no libm call); the low bits
+    // of `t` are the quadrant.
+    const SHIFTER: f64 = 6_755_399_441_055_744.0;
+    let t = x * INV_PIO2 + SHIFTER;
+    let quadrant = t.to_bits() & 3;
+    let k = t - SHIFTER;
     let r = ((x - k * PIO2_1) - k * PIO2_2) - k * PIO2_3;
     let z = r * r;
     const S1: f64 = -1.666_666_666_666_663_243_48e-1;
@@ -71,7 +76,7 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
     let hz = 0.5 * z;
     let w = 1.0 - hz;
     let c = w + (((1.0 - w) - hz) + z * z * pc);
-    match (k as i64) & 3 {
+    match quadrant {
         0 => (s, c),
         1 => (c, -s),
         2 => (-s, -c),

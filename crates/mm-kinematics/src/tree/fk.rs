@@ -34,12 +34,18 @@ pub(crate) fn fk_placements(model: &Model, X_WB: &mut [Transform], q: &[f64]) {
     let kin = &model.kin[..];
     let X_WB = &mut X_WB[..kin.len()];
     for (i, k) in kin.iter().enumerate() {
-        let X_PB = joint_placement(&k.X_PJ, &k.joint, k.axis_kind, q[k.idx_q as usize]);
-        X_WB[i] = if k.parent == NO_PARENT {
-            X_PB
+        // X_WJ = X_WP · X_PJ (fixed part), then X_WB = X_WJ · X_J(q) (joint part).
+        let X_WJ = if k.parent == NO_PARENT {
+            k.X_PJ
         } else {
-            X_WB[k.parent as usize].compose(&X_PB)
+            let X_WP = &X_WB[k.parent as usize];
+            if k.rot_identity {
+                Transform::new(X_WP.rotation, X_WP.act_point(&k.X_PJ.translation))
+            } else {
+                X_WP.compose(&k.X_PJ)
+            }
         };
+        X_WB[i] = joint_placement(&X_WJ, &k.joint, k.axis_kind, q[k.idx_q as usize]);
     }
 }
 

@@ -196,6 +196,8 @@ pub(crate) struct KinJoint {
     pub(crate) parent: u32,
     pub(crate) idx_q: u32,
     pub(crate) idx_v: u32,
+    /// `X_PJ.rotation` is exactly the identity (URDF `rpy="0 0 0"`): FK skips a 3×3 product.
+    pub(crate) rot_identity: bool,
 }
 
 /// `KinJoint::parent` of a body attached to the root.
@@ -210,6 +212,7 @@ impl KinJoint {
             parent: b.parent.map_or(NO_PARENT, |p| p as u32),
             idx_q: b.idx_q as u32,
             idx_v: b.idx_v as u32,
+            rot_identity: b.X_PJ.rotation == Matrix3::identity(),
         }
     }
 }
