@@ -8,18 +8,21 @@
 //!   [`ProjectedGradient`] (Eq. 2.7-2.9) with the [`objectives`] manipulability, joint
 //!   range and obstacle clearance, [`ReducedGradient`] (Eq. 2.10),
 //!   [`ProjectedAcceleration`] (Eq. 2.11-2.13) and [`VelocityQp`] (weighted QP with joint
-//!   velocity/acceleration limits, clarabel); any of them becomes a
+//!   velocity/acceleration limits; clarabel or the allocation-free active-set backend);
+//!   any of them becomes a
 //!   [`mm_core::RedundancyResolver`] through [`IntegratingResolver`] (closed-loop IK).
 //! * Position-level resolvers on the redundancy parameters ρ (thesis §4.1), implementing
 //!   [`mm_core::RedundancyResolver`]: [`PlanarAnalyticResolver`] / [`SpatialAnalyticResolver`]
 //!   (Eq. 4.5-4.7 in closed form, errata fixed), [`PlanarQpResolver`] /
 //!   [`SpatialQpResolver`] (Listing 5.1 as a clarabel QP with composable objectives),
-//!   [`SmoothHandover`] / [`PlanarSmoothHandover`] (C¹ base/arm handover, beyond the thesis) and [`Bypass`] (§4.4).
+//!   [`SmoothHandover`] / [`PlanarSmoothHandover`] (C¹ base/arm handover, beyond the
+//!   thesis) and [`Bypass`] (§4.4).
 //! * Small dense QP machinery: [`qp::DenseQp`] on clarabel and the allocation-free
 //!   active-set box-QP solver [`active_set::BoxQp`].
 //!
 //! Real-time safety: every resolver except the clarabel-based ones allocates nothing per call
 //! after construction (`tests/allocations.rs` proves it); those allocate once per call.
+//! Times per call: `benches/README.md`.
 
 pub mod acceleration;
 pub mod active_set;
