@@ -458,3 +458,60 @@ fn planar_tree_dynamics_is_usable_as_trait_object_in_thesis_order() {
     let g1 = 9.81 * (p.m1 * p.c1 + p.m2 * (l1 + p.c2));
     assert!((g[0] - g1).abs() < 1e-12 && g[2].abs() < 1e-12, "{g}");
 }
+
+#[test]
+fn permutation_reorders_mass_matrix_coriolis_gravity_and_dynamics() {
+    // Ridgeback + UR10 stored base-first [x_b, y_b, θ, arm…], used arm-first [arm…, x_b, y_b, θ].
+    let model = mm_kinematics::robots::ridgeback_ur10();
+    let n = model.nv();
+    let perm: Vec<usize> = (3..n).chain(0..3).collect();
+    let mut plain = TreeDynamics::new(model.clone(), DEFAULT_GRAVITY_W).unwrap();
+    let mut thesis = TreeDynamics::new(model, DEFAULT_GRAVITY_W)
+        .unwrap()
+        .with_permutation(&perm)
+        .unwrap();
+    let q_user = vec_seeded(3, n, -2.0, 2.0);
+    let v_user = vec_seeded(4, n, -1.0, 1.0);
+    let mut q_tree = vec![0.0; n];
+    let mut v_tree = vec![0.0; n];
+    for k in 0..n {
+        q_tree[perm[k]] = q_user[k];
+        v_tree[perm[k]] = v_user[k];
+    }
+    let (mut mt, mut mu) = (DMatrix::zeros(n, n), DMatrix::zeros(n, n));
+    plain.mass_matrix(&q_tree, &mut mt).unwrap();
+    thesis.mass_matrix(&q_user, &mut mu).unwrap();
+    let (mut ct, mut cu, mut gt, mut gu) = (
+        DVector::zeros(n),
+        DVector::zeros(n),
+        DVector::zeros(n),
+        DVector::zeros(n),
+    );
+    plain.coriolis(&q_tree, &v_tree, &mut ct).unwrap();
+    thesis.coriolis(&q_user, &v_user, &mut cu).unwrap();
+    plain.gravity(&q_tree, &mut gt).unwrap();
+    thesis.gravity(&q_user, &mut gu).unwrap();
+    for r in 0..n {
+        assert_eq!(cu[r], ct[perm[r]]);
+        assert_eq!(gu[r], gt[perm[r]]);
+        for c in 0..n {
+            assert_eq!(mu[(r, c)], mt[(perm[r], perm[c])]);
+        }
+    }
+    // Base x (user index n − 3) carries the whole mass.
+    assert!(
+        (mu[(n - 3, n - 3)] - thesis.model().total_mass() + thesis.model().root_inertia().mass)
+            .abs()
+            < 1e-9
+    );
+    let mut qdd = DVector::zeros(n);
+    let tau = vec_seeded(5, n, -10.0, 10.0);
+    thesis
+        .forward_dynamics(&q_user, &v_user, &tau, &mut qdd)
+        .unwrap();
+    let mut back = DVector::zeros(n);
+    thesis
+        .inverse_dynamics(&q_user, &v_user, qdd.as_slice(), &mut back)
+        .unwrap();
+    assert!(max_diff_v(&back, &DVector::from_vec(tau)) < 1e-9);
+}
