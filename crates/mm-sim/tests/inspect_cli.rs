@@ -592,3 +592,158 @@ fn planar3_other_links_keep_the_thesis_coordinate_order() {
     // link2 turns with the elbow joint (its origin sits on the elbow axis).
     assert_close(&J[5], &[1.0, 1.0, 0.0], 1e-12, "J row ω_z");
 }
+
+// ---- a branched URDF against finite differences and the laws of dynamics ------------------
+
+/// Two branches; revolute about a non-unit, non-aligned axis, continuous, prismatic, fixed
+/// joints with rpy origins, inertials with rpy origins; `hand` is one of two leaves.
+const BRANCHED: &str = r#"<?xml version="1.0"?>
+<robot name="branched">
+  <link name="root"/>
+  <link name="a"><inertial><origin xyz="0.1 0.0 0.2" rpy="0.3 -0.2 0.5"/><mass value="2.0"/>
+    <inertia ixx="0.12" ixy="0.01" ixz="-0.02" iyy="0.10" iyz="0.015" izz="0.08"/></inertial></link>
+  <link name="b"><inertial><origin xyz="0.0 0.15 0.0" rpy="1.0 0.4 -0.7"/><mass value="1.2"/>
+    <inertia ixx="0.05" ixy="0.0" ixz="0.004" iyy="0.06" iyz="0.0" izz="0.04"/></inertial></link>
+  <link name="c"><inertial><origin xyz="0.2 0 0"/><mass value="0.8"/>
+    <inertia ixx="0.02" ixy="0" ixz="0" iyy="0.03" iyz="0" izz="0.03"/></inertial></link>
+  <link name="hand"><inertial><origin xyz="0 0 0.05" rpy="0.2 0.1 0"/><mass value="0.5"/>
+    <inertia ixx="0.004" ixy="0.0005" ixz="0" iyy="0.005" iyz="0" izz="0.003"/></inertial></link>
+  <link name="side"><inertial><mass value="0.7"/>
+    <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial></link>
+  <joint name="ja" type="revolute"><parent link="root"/><child link="a"/>
+    <origin xyz="0 0 0.3" rpy="0.1 0.2 0.3"/><axis xyz="0.3 -0.5 2.0"/>
+    <limit lower="-3" upper="3" effort="10" velocity="1"/></joint>
+  <joint name="jb" type="continuous"><parent link="a"/><child link="b"/>
+    <origin xyz="0.4 0.1 0" rpy="-0.5 0.3 0.2"/><axis xyz="1 0 0"/></joint>
+  <joint name="jc" type="prismatic"><parent link="b"/><child link="c"/>
+    <origin xyz="0 0.3 0.1" rpy="0 0.6 0"/><axis xyz="0.6 0.8 0"/>
+    <limit lower="-1" upper="1" effort="10" velocity="1"/></joint>
+  <joint name="jh" type="fixed"><parent link="c"/><child link="hand"/>
+    <origin xyz="0.25 0 0" rpy="0.4 -0.3 1.2"/></joint>
+  <joint name="js" type="revolute"><parent link="a"/><child link="side"/>
+    <origin xyz="-0.2 0 0.1"/><axis xyz="0 -1 0"/>
+    <limit lower="-3" upper="3" effort="10" velocity="1"/></joint>
+</robot>
+"#;
+
+fn branched(path: &str, q: &[f64], v: &[f64], extra: &[&str]) -> Value {
+    let (qs, vs) = (format!("--q={}", csv(q)), format!("--v={}", csv(v)));
+    let mut args = vec!["inspect", path, "--ee", "hand", qs.as_str(), vs.as_str()];
+    args.extend_from_slice(extra);
+    ok_json(&args)
+}
+
+#[test]
+fn branched_urdf_jacobian_and_jdot_v_equal_finite_differences() {
+    let p = temp_urdf("branched_fd.urdf", BRANCHED);
+    let path = p.to_str().unwrap();
+    let q = [0.4, -1.1, 0.3, 0.8];
+    let v = [0.7, -0.4, 0.5, 1.1];
+    let r = branched(path, &q, &v, &[]);
+    assert_eq!(r["joints"], serde_json::json!(["ja", "jb", "jc", "js"]));
+    let J = mat_of(&r["J_WE"]);
+    let h = 1e-6;
+    for i in 0..4 {
+        let (mut qp, mut qm) = (q, q);
+        qp[i] += h;
+        qm[i] -= h;
+        let (rp, rm) = (branched(path, &qp, &v, &[]), branched(path, &qm, &v, &[]));
+        let (pp, pm) = (vec_of(&rp["p_WE"]), vec_of(&rm["p_WE"]));
+        for k in 0..3 {
+            let fd = (pp[k] - pm[k]) / (2.0 * h);
+            assert!(
+                (J[k][i] - fd).abs() < 1e-7,
+                "J[{k}][{i}] {} vs fd {fd}",
+                J[k][i]
+            );
+        }
+        // [ω]× = Ṙ Rᵀ, Ṙ by central differences.
+        let (Rp, Rm, R) = (mat_of(&rp["R_WE"]), mat_of(&rm["R_WE"]), mat_of(&r["R_WE"]));
+        let W = |a: usize, b: usize| -> f64 {
+            (0..3)
+                .map(|c| (Rp[a][c] - Rm[a][c]) / (2.0 * h) * R[b][c])
+                .sum()
+        };
+        let w = [W(2, 1), W(0, 2), W(1, 0)];
+        for k in 0..3 {
+            assert!(
+                (J[3 + k][i] - w[k]).abs() < 1e-7,
+                "Jω[{k}][{i}] {} vs fd {}",
+                J[3 + k][i],
+                w[k]
+            );
+        }
+    }
+    // J̇ v = d/dt (J v) along q + t v.
+    let qp: Vec<f64> = (0..4).map(|i| q[i] + h * v[i]).collect();
+    let qm: Vec<f64> = (0..4).map(|i| q[i] - h * v[i]).collect();
+    let (Jp, Jm) = (
+        mat_of(&branched(path, &qp, &v, &[])["J_WE"]),
+        mat_of(&branched(path, &qm, &v, &[])["J_WE"]),
+    );
+    let dJ_v = vec_of(&r["dJ_v"]);
+    for k in 0..6 {
+        let fd: f64 = (0..4)
+            .map(|i| (Jp[k][i] - Jm[k][i]) / (2.0 * h) * v[i])
+            .sum();
+        assert!(
+            (dJ_v[k] - fd).abs() < 1e-6,
+            "dJ_v[{k}] {} vs fd {fd}",
+            dJ_v[k]
+        );
+    }
+    std::fs::remove_file(p).ok();
+}
+
+#[test]
+fn branched_urdf_dynamics_obey_the_equation_of_motion() {
+    let p = temp_urdf("branched_dyn.urdf", BRANCHED);
+    let path = p.to_str().unwrap();
+    let q = [-0.6, 2.0, -0.2, 0.9];
+    let v = [1.2, 0.3, -0.8, 0.4];
+    let a = [0.5, -1.5, 2.0, -0.3];
+    let tau_in = [3.0, -1.0, 4.0, 0.5];
+    let (as_, ts) = (
+        format!("--a={}", csv(&a)),
+        format!("--tau={}", csv(&tau_in)),
+    );
+    let r = branched(path, &q, &v, &[as_.as_str(), ts.as_str()]);
+    let M = mat_of(&r["M"]);
+    let (C, G, tau, qdd) = (
+        vec_of(&r["C"]),
+        vec_of(&r["G"]),
+        vec_of(&r["tau"]),
+        vec_of(&r["qdd"]),
+    );
+    for i in 0..4 {
+        assert!(M[i][i] > 0.0);
+        for j in 0..4 {
+            assert!((M[i][j] - M[j][i]).abs() < 1e-14, "M symmetric");
+        }
+        let Ma: f64 = (0..4).map(|j| M[i][j] * a[j]).sum();
+        assert!(
+            (tau[i] - (Ma + C[i] + G[i])).abs() < 1e-10,
+            "tau = M a + C + G"
+        );
+        let Mq: f64 = (0..4).map(|j| M[i][j] * qdd[j]).sum();
+        assert!(
+            (Mq + C[i] + G[i] - tau_in[i]).abs() < 1e-10,
+            "M qdd + C + G = tau_in"
+        );
+    }
+    // C(q, v) v is quadratic in v; G is linear in the gravity vector and C does not see it.
+    let v2: Vec<f64> = v.iter().map(|x| 2.0 * x).collect();
+    let r2 = branched(path, &q, &v2, &["--gravity", "0,0,9.81"]);
+    let (C2, G2) = (vec_of(&r2["C"]), vec_of(&r2["G"]));
+    for i in 0..4 {
+        assert!(
+            (C2[i] - 4.0 * C[i]).abs() < 1e-10 * (1.0 + C[i].abs()),
+            "C(2v) = 4 C(v)"
+        );
+        assert!(
+            (G2[i] + G[i]).abs() < 1e-12 * (1.0 + G[i].abs()),
+            "G(-g) = -G(g)"
+        );
+    }
+    std::fs::remove_file(p).ok();
+}
