@@ -2,6 +2,7 @@
 """Cross-check `mm-sim inspect` against Pinocchio, field by field.
 
     crosscheck.py [--bin PATH] [--n N] [--states K] [--seed S] [--tol T] [--keep DIR]
+                  [--max-links L]
 
 For N random URDF trees (scripts/random_urdf.py) and the shipped models, with K
 random states each (q, v, a, tau, a random EE link, default or random gravity),
@@ -161,6 +162,7 @@ def main():
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--tol", type=float, default=1e-9)
     ap.add_argument("--keep", help="directory to keep the generated URDFs in")
+    ap.add_argument("--max-links", type=int, default=14, help="largest random tree (links)")
     args = ap.parse_args()
     rng = random.Random(args.seed)
     stats, failures = {}, []
@@ -169,7 +171,7 @@ def main():
 
     for i in range(args.n):
         seed = args.seed * 100003 + i
-        n_links = rng.randint(2, 14)
+        n_links = rng.randint(2, max(2, args.max_links))
         xml, leaves = random_urdf.generate(seed, n_links)
         path = os.path.join(tmp, f"random_{seed}.urdf")
         with open(path, "w") as f:
