@@ -1,4 +1,14 @@
 //! `mm-sim`: see the crate description.
+//!
+//! Simulator building blocks:
+//! * [`environment`]: compliant walls (soft contact, Eq. 3.12); [`sensor`]: a force sensor
+//!   with noise, bias, bounded drift, sample rate and delay, seeded by [`rng`];
+//! * [`trajectory`]: C² end-effector references (min-jerk paths, "DSL", flattened ellipse,
+//!   sinusoid, circle, CSV waypoints);
+//! * [`integrator`] and [`plant`]: the rigid-body plant of Eq. 5.1 (RK4 / semi-implicit
+//!   Euler, physics substeps) and a kinematic servo plant;
+//! * [`scenario`]: the TOML schema (`docs/scenarios.md`); [`run`]: the closed loop;
+//!   [`output`]: trace, `trajectory.csv`, `summary.json`, SVG plots.
 
 pub mod environment;
 pub mod integrator;

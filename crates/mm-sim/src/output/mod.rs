@@ -172,6 +172,10 @@ impl Trace {
     }
 
     /// Index of a task-space column by name (see [`Trace::columns`]).
+    ///
+    /// # Panics
+    /// If `name` is not one of the task-space column names (a programming error: the names
+    /// are fixed).
     pub fn col(&self, name: &str) -> usize {
         let base = 1 + self.nq + 2 * self.nv;
         base + TAIL
