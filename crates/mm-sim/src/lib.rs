@@ -10,6 +10,7 @@
 //! * [`scenario`]: the TOML schema (`docs/scenarios.md`); [`run`]: the closed loop;
 //!   [`output`]: trace, `trajectory.csv`, `summary.json`, SVG plots.
 
+pub mod controllers;
 pub mod environment;
 pub mod integrator;
 pub mod output;

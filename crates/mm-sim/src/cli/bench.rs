@@ -13,7 +13,8 @@
 //! `fk_ns` world placements of all bodies ([`mm_kinematics::tree::fk`]); `jacobian_ns`
 //! FK + the EE frame Jacobian ([`mm_kinematics::tree::frame_jacobian`]); `rnea_ns`
 //! inverse dynamics; `crba_ns` mass matrix; `aba_ns` forward dynamics. `control_step_ns`
-//! is `null` until a controller for the model is wired into the CLI.
+//! is one full controller update with the thesis blocks ([`mm_sim::controllers`]) on
+//! `planar3`, `spatial6` and `ridgeback_ur10`, `null` for other models.
 //!
 //! Build with `--release` before quoting numbers.
 
@@ -144,7 +145,7 @@ pub fn bench(subject: &Subject, n: usize) -> Result<BenchReport, CliError> {
         rnea_ns,
         crba_ns,
         aba_ns,
-        control_step_ns: None,
+        control_step_ns: mm_sim::controllers::control_step_ns(&subject.name, n).map_err(err)?,
     })
 }
 
