@@ -36,6 +36,7 @@ pub(crate) enum Subspace {
 }
 
 impl Subspace {
+    /// The subspace of `joint` (an axis-aligned fast path when the axis is ±e_k).
     pub(crate) fn of(joint: &Joint) -> Self {
         let axis = joint.axis();
         let aligned =
@@ -88,10 +89,22 @@ impl Subspace {
         }
     }
 
-    /// `v × (S · qd)`, the velocity-product acceleration of the joint.
+    /// `v × (S · qd)`, the velocity-product acceleration of the joint; for a unit axis
+    /// `e_k` only the two non-zero components of each cross product are formed.
     #[inline(always)]
     pub(crate) fn cross_from(&self, v: &Motion, qd: f64) -> Motion {
-        v.cross_motion(&self.motion(qd))
+        match *self {
+            // (ω, u) × (w e_k, 0) = (ω × w e_k, u × w e_k)
+            Subspace::RevoluteAxis(k, s) => {
+                let w = s * qd;
+                Motion::new(cross_unit(&v.angular, k, w), cross_unit(&v.linear, k, w))
+            }
+            // (ω, u) × (0, w e_k) = (0, ω × w e_k)
+            Subspace::PrismaticAxis(k, s) => {
+                Motion::new(Vector3::zeros(), cross_unit(&v.angular, k, s * qd))
+            }
+            Subspace::General(_) => v.cross_motion(&self.motion(qd)),
+        }
     }
 
     /// `A S` for a 6×6 matrix `A` (a column pick for axis-aligned joints).
@@ -102,6 +115,16 @@ impl Subspace {
             Subspace::PrismaticAxis(k, s) => a.column(3 + k) * s,
             Subspace::General(m) => a * m.to_vector6(),
         }
+    }
+}
+
+/// `a × (w e_k)` for the unit vector `e_k` of axis `k`.
+#[inline(always)]
+fn cross_unit(a: &Vector3<f64>, k: usize, w: f64) -> Vector3<f64> {
+    match k {
+        0 => Vector3::new(0.0, a.z * w, -a.y * w),
+        1 => Vector3::new(-a.z * w, 0.0, a.x * w),
+        _ => Vector3::new(a.y * w, -a.x * w, 0.0),
     }
 }
 
