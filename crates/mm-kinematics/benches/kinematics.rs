@@ -47,6 +47,18 @@ fn models() -> Vec<(String, Model)> {
     v
 }
 
+/// `n` configurations with entries uniform in [-π, π) (deterministic).
+fn random_states(nq: usize, n: usize) -> Vec<Vec<f64>> {
+    let mut rng = mm_kinematics::testing::SplitMix::new(7);
+    (0..n)
+        .map(|_| {
+            (0..nq)
+                .map(|_| rng.uniform(-std::f64::consts::PI, std::f64::consts::PI))
+                .collect()
+        })
+        .collect()
+}
+
 fn q_of(m: &Model) -> (Vec<f64>, Vec<f64>) {
     let q = (0..m.nq()).map(|k| 0.3 + 0.17 * k as f64).collect();
     let v = (0..m.nv()).map(|k| 0.5 - 0.11 * k as f64).collect();
@@ -153,6 +165,35 @@ fn bench<M: Measurement>(c: &mut Criterion<M>, prefix: &str) {
         g.bench_with_input(BenchmarkId::from_parameter(name), &q, |b, q| {
             b.iter(|| {
                 fk(m, &mut d, black_box(q)).unwrap();
+            })
+        });
+    }
+    g.finish();
+    // As Pinocchio's comparison bench (benches/pinocchio/bench.cpp) does: a different
+    // configuration on every call, cycling through 1024 precomputed random states.
+    let mut g = c.benchmark_group(format!("{prefix}fk_states"));
+    for (name, m) in ms.iter().take(2) {
+        let mut d = Data::new(m);
+        let states = random_states(m.nq(), 1024);
+        let mut i = 0usize;
+        g.bench_function(BenchmarkId::from_parameter(name), |b| {
+            b.iter(|| {
+                i = (i + 1) & 1023;
+                fk(m, &mut d, black_box(&states[i])).unwrap();
+            })
+        });
+    }
+    g.finish();
+    let mut g = c.benchmark_group(format!("{prefix}frame_jacobian_states"));
+    for (name, m) in ms.iter().take(2) {
+        let mut d = Data::new(m);
+        let states = random_states(m.nq(), 1024);
+        let f = m.default_ee().unwrap();
+        let mut i = 0usize;
+        g.bench_function(BenchmarkId::from_parameter(name), |b| {
+            b.iter(|| {
+                i = (i + 1) & 1023;
+                frame_jacobian(m, &mut d, black_box(&states[i]), f).unwrap()[(0, 0)]
             })
         });
     }
