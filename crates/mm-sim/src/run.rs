@@ -42,8 +42,8 @@ use mm_kinematics::{
     PlanarInertials, PlanarModel, PlanarRhoMap, RhoLimits, SpatialModel, SpatialRhoMap,
 };
 use mm_redundancy::{
-    Band, BaseReference, HeadingPolicy, PlanarAnalyticResolver, SmoothHandover,
-    SpatialAnalyticResolver,
+    Band, BaseReference, HeadingPolicy, PlanarAnalyticResolver, PlanarSmoothHandover,
+    SmoothHandover, SpatialAnalyticResolver,
 };
 use std::time::Instant;
 
@@ -406,12 +406,12 @@ impl Simulation {
                         base_ref_of(measured_base),
                         band_of(band),
                     )),
-                    ResolverConfig::Smooth { .. } => {
-                        return Err(invalid(
-                            "controller.resolver.kind",
-                            "smooth handover needs model = \"spatial6\"".into(),
-                        ))
-                    }
+                    ResolverConfig::Smooth {
+                        band, width, v_eps, ..
+                    } => Box::new(
+                        PlanarSmoothHandover::new(map, band_of(band), width, v_eps)
+                            .map_err(model_err)?,
+                    ),
                 };
                 let composer: Box<dyn Composer> = match c.composer {
                     ComposerConfig::Parallel => Box::new(

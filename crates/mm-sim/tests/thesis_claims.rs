@@ -198,3 +198,35 @@ fn e2_robust_observer_keeps_free_space_error_within_a_millimetre_the_thesis_obse
     assert!(e_robust <= 1e-3, "robust observer: {e_robust}");
     assert!(e_thesis > 5e-3, "thesis observer: {e_thesis}");
 }
+
+#[test]
+fn planar_smooth_handover_lowers_the_peak_jerk_of_the_dsl_split() {
+    // Beyond the thesis (§7.1): the same DSL run with a C¹ handover zone of 0.5 m inside the
+    // band edges instead of the hard clamp of Eq. 4.7.
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/fig5_10_dsl_band.toml");
+    let mut loaded = scenario::load(&path).unwrap();
+    loaded.scenario.controller.resolver = scenario::ResolverConfig::Smooth {
+        band: true,
+        width: 0.5,
+        v_eps: 0.01,
+        rho_min: Some(1.0),
+        delta: Some(1.5),
+        margin: None,
+    };
+    let mut sim = Simulation::build(&loaded).unwrap();
+    let smooth = Summary::of("smooth", &sim.run(&mut |_| {}).unwrap());
+    let (_, hard) = run("fig5_10_dsl_band");
+    assert!(
+        smooth.ee_rms_error_free_m < 1e-4,
+        "{}",
+        smooth.ee_rms_error_free_m
+    );
+    // Measured 8.5 m/s³ vs 31.7 m/s³ (the reference's own minimum-jerk strokes set the floor).
+    assert!(
+        smooth.ee_peak_jerk_m_s3 * 2.0 < hard.ee_peak_jerk_m_s3,
+        "{} vs {}",
+        smooth.ee_peak_jerk_m_s3,
+        hard.ee_peak_jerk_m_s3
+    );
+}

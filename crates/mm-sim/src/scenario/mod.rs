@@ -360,7 +360,7 @@ pub enum ResolverConfig {
         #[serde(default)]
         margin: Option<f64>,
     },
-    /// Smooth base/arm handover (spatial model only).
+    /// Smooth base/arm handover (beyond the thesis, §7.1).
     Smooth {
         /// Keep ρ1 in the manipulability band (default true).
         #[serde(default = "yes")]
