@@ -83,7 +83,15 @@ impl ForceSensor {
         params.validate()?;
         check_positive("control_dt", call_dt)?;
         let period = params.rate_hz.map_or(call_dt, |r| 1.0 / r);
-        let delay_samples = (params.delay_s / period).round() as usize;
+        let delay = (params.delay_s / period).round();
+        if delay > 1e6 {
+            return Err(MmError::InvalidParameter {
+                name: "sensor.delay_s",
+                value: params.delay_s,
+                reason: "longer than 1e6 sample periods",
+            });
+        }
+        let delay_samples = delay as usize;
         Ok(Self {
             params,
             period,
@@ -329,6 +337,11 @@ mod tests {
             assert!(ForceSensor::new(p, DT, 0).is_err(), "{p:?}");
         }
         assert!(ForceSensor::new(ForceSensorParams::default(), 0.0, 0).is_err());
+        let long = ForceSensorParams {
+            delay_s: 1e9,
+            ..Default::default()
+        };
+        assert!(ForceSensor::new(long, DT, 0).is_err());
         let mut s = ForceSensor::new(ForceSensorParams::default(), DT, 0).unwrap();
         assert!(s.measure(0.0, &Vector3::new(f64::NAN, 0.0, 0.0)).is_err());
         assert!(s.measure(f64::INFINITY, &Vector3::zeros()).is_err());

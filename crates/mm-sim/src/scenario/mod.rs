@@ -640,8 +640,11 @@ pub fn validate(file: &str, s: &Scenario) -> Result<(), ScenarioError> {
             ));
         }
     }
-    if s.duration / s.control_dt > 1e8 {
-        return Err(bad("duration", "more than 1e8 control steps".to_string()));
+    if s.duration / s.control_dt > 5e6 {
+        return Err(bad(
+            "duration",
+            "more than 5e6 control steps (the trace of every step is kept in memory)".to_string(),
+        ));
     }
     if let Some(name) = &s.name {
         if name.is_empty() || name.contains(['/', '\\']) || name == "." || name == ".." {
