@@ -820,6 +820,12 @@ kind = "inverse_dynamics"
         )
         .unwrap_err();
         assert!(e.to_string().contains("physics_dt"), "{e}");
+        let e = parse(
+            "x.toml",
+            &MINIMAL.replace("duration = 1.0", "duration = 1e9"),
+        )
+        .unwrap_err();
+        assert!(e.to_string().contains("duration: more than 5e6"), "{e}");
         let walls =
             format!("{MINIMAL}\n[[walls]]\npoint = [1.0, 0.0, 0.0]\nnormal = [0.0, 0.0, 0.0]\n");
         let e = parse("x.toml", &walls).unwrap_err();
