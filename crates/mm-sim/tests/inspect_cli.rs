@@ -561,7 +561,9 @@ fn bench_prints_every_key_with_positive_times() {
         let t = r[k].as_f64().unwrap();
         assert!(t > 0.0 && t.is_finite(), "{k} = {t}");
     }
-    assert!(r["control_step_ns"].is_null());
+    // The thesis controller is timed on the built-in planar model.
+    let c = r["control_step_ns"].as_f64().unwrap();
+    assert!(c > 0.0 && c.is_finite(), "control_step_ns = {c}");
     let e = err_line(&["bench", "ur10", "--n", "0"]);
     assert!(e.contains("--n"), "{e}");
 }

@@ -11,7 +11,7 @@ static ALLOC: mm_core::testing::CountingAlloc = mm_core::testing::CountingAlloc;
 
 fn allocations_of_run(name: &str, duration: f64) -> usize {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("scenarios")
+        .join("../../scenarios")
         .join(format!("{name}.toml"));
     let mut loaded = scenario::load(&path).unwrap();
     loaded.scenario.duration = duration;

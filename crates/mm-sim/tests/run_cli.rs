@@ -12,7 +12,7 @@ fn mm_sim(args: &[&str]) -> Output {
 }
 
 fn scenarios() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios")
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios")
 }
 
 fn tmp(name: &str) -> PathBuf {

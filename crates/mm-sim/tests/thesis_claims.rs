@@ -9,7 +9,7 @@ use mm_sim::scenario;
 
 fn run(name: &str) -> (Trace, Summary) {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("scenarios")
+        .join("../../scenarios")
         .join(format!("{name}.toml"));
     let loaded = scenario::load(&path).unwrap_or_else(|e| panic!("{e}"));
     let mut sim = Simulation::build(&loaded).unwrap_or_else(|e| panic!("{e}"));
@@ -204,7 +204,7 @@ fn planar_smooth_handover_lowers_the_peak_jerk_of_the_dsl_split() {
     // Beyond the thesis (§7.1): the same DSL run with a C¹ handover zone of 0.5 m inside the
     // band edges instead of the hard clamp of Eq. 4.7.
     let path =
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/fig5_10_dsl_band.toml");
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/fig5_10_dsl_band.toml");
     let mut loaded = scenario::load(&path).unwrap();
     loaded.scenario.controller.resolver = scenario::ResolverConfig::Smooth {
         band: true,

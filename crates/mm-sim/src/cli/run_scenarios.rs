@@ -117,7 +117,7 @@ pub struct ScenariosArgs {
 
 /// The folder of the shipped scenarios.
 pub fn shipped_dir() -> PathBuf {
-    PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios"))
+    PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenarios"))
 }
 
 /// `NAME  description` lines of the scenarios in `dir`.

@@ -2,7 +2,7 @@
 //!
 //! Every table rejects unknown keys (`#[serde(deny_unknown_fields)]`); errors name the file
 //! and the line:column (syntax, schema) or the dotted key (ranges, consistency). The keys,
-//! units and defaults are documented in `crates/mm-sim/docs/scenarios.md`; each field's doc
+//! units and defaults are documented in `docs/scenarios.md`; each field's doc
 //! here says the same.
 
 pub mod error;
