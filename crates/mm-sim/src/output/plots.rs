@@ -118,6 +118,10 @@ pub fn write_plots(dir: &Path, name: &str, trace: &Trace, env: &Environment) -> 
     let mut wall_lines: Vec<(Vec<f64>, Vec<f64>)> = Vec::new();
     let (a0, a1) = range(ee[ia].iter().chain(rf[ia].iter()).copied());
     let (b0, b1) = range(ee[ib].iter().chain(rf[ib].iter()).copied());
+    // Draw walls across the path's extent plus a margin, so a wall crossing a straight
+    // path (zero extent in one axis) is still a visible segment.
+    let pad = 0.25 * (a1 - a0).max(b1 - b0).max(1e-3);
+    let (a0, a1, b0, b1) = (a0 - pad, a1 + pad, b0 - pad, b1 + pad);
     for w in env.walls() {
         let n = w.normal();
         let p = w.point();
