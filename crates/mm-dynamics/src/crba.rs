@@ -1,74 +1,176 @@
 //! Composite-rigid-body algorithm for the joint-space mass matrix M(q)
-//! (Featherstone 2008, Table 6.2), exploiting the tree: only the entries of a body and
-//! its ancestors are computed, all others are zero.
+//! (Featherstone 2008, Table 6.2), in world-aligned coordinates as Pinocchio's
+//! `crba(…, Convention::WORLD)`, exploiting the tree: only the entries of a body and its
+//! ancestors are computed, all others are zero.
+//!
+//! **Frame.** Every spatial quantity is expressed in the axes of W about a reference point
+//! `o` = the origin at `q` of the first body with non-zero inertia (for a mobile
+//! manipulator: the base, behind its massless x/y/yaw intermediate bodies). Not the world
+//! origin: a mobile base 1000 m away would otherwise carry terms of size m·|p|² ≈ 1e6 into
+//! the inertias and lose digits of M to cancellation. Motion vectors are `[ω; v_o]`, force
+//! vectors `[n_o; f]`.
+//!
+//! **Algorithm.**
+//! 1. Forward kinematics ([`mm_kinematics::tree::fk`]) gives `X_WB_i = (R_i, p_i)`.
+//! 2. Each body inertia (mass `m`, COM `c_B`, `I_c,B` about the COM, in B) is expressed
+//!    about `o`: `c = R_i c_B + (p_i − o)`, first moment `h = m c`,
+//!    `I_o = R_i I_c,B R_iᵀ + m (|c|² 1 − c cᵀ)`. In this form composite inertias **add**
+//!    without any transform: `Ic_parent += Ic_i`, leaves to root.
+//! 3. The motion subspace of joint i in W about `o`: revolute `S_i = [a; r × a]`,
+//!    prismatic `S_i = [0; a]` with `a` the world axis (`R_i` times the body-frame axis; a
+//!    column of `R_i` for axis-aligned joints) and `r = p_i − o` the joint origin.
+//! 4. `F_i = Ic_i S_i` (one spatial force), and `M_ij = S_jᵀ F_i` for `j = i` and every
+//!    ancestor j of i: a 6-vector dot product per entry, no transform.
 //!
 //! Real-time safe: yes.
 #![allow(non_snake_case)]
 
-use crate::data::DynamicsData;
+use crate::data::{DynamicsData, Subspace};
 use mm_core::MmError;
 use mm_kinematics::algebra::{Force, Inertia, Motion, Transform};
-use mm_kinematics::tree::Model;
+use mm_kinematics::tree::{fk, Model};
 use nalgebra::{DMatrix, Matrix3, Vector3};
 
-/// A rigid-body inertia stored about the frame origin — mass `m`, first moment `h = m c`
-/// and rotational inertia `I_O` about the origin — so that composite inertias add
-/// entrywise (no division by the mass, massless bodies need no special case).
-/// Private to the CRBA; conversions use [`Inertia`] of `mm_kinematics::algebra`.
+/// A symmetric 3×3 matrix by its six independent entries.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct OriginInertia {
-    m: f64,
-    h: Vector3<f64>,
-    I_O: Matrix3<f64>,
+pub(crate) struct Sym3 {
+    xx: f64,
+    yy: f64,
+    zz: f64,
+    xy: f64,
+    xz: f64,
+    yz: f64,
 }
 
-impl OriginInertia {
-    pub(crate) fn zero() -> Self {
-        Self {
-            m: 0.0,
-            h: Vector3::zeros(),
-            I_O: Matrix3::zeros(),
-        }
-    }
+impl Sym3 {
+    const ZERO: Self = Self {
+        xx: 0.0,
+        yy: 0.0,
+        zz: 0.0,
+        xy: 0.0,
+        xz: 0.0,
+        yz: 0.0,
+    };
 
-    pub(crate) fn from_inertia(i: &Inertia) -> Self {
-        Self {
-            m: i.mass,
-            h: i.com * i.mass,
-            I_O: i.rot_inertia_origin(),
-        }
-    }
-
-    /// The momentum `[I_O ω + h × v; m v − h × ω]` of a motion `(ω, v)`.
+    /// `A w`.
     #[inline(always)]
-    fn act_motion(&self, x: &Motion) -> Force {
-        Force::new(
-            self.I_O * x.angular + self.h.cross(&x.linear),
-            x.linear * self.m - self.h.cross(&x.angular),
+    fn mul(&self, w: &Vector3<f64>) -> Vector3<f64> {
+        Vector3::new(
+            self.xx * w.x + self.xy * w.y + self.xz * w.z,
+            self.xy * w.x + self.yy * w.y + self.yz * w.z,
+            self.xz * w.x + self.yz * w.y + self.zz * w.z,
         )
     }
 
-    /// `self += X* I X⁻¹` for `I` given in the child frame B and `X = X_PB`:
-    /// `h_P = R h + m p`, `I_O,P = R I_O Rᵀ − (p (Rh)ᵀ + (Rh) pᵀ) + 2 (Rh·p) 1 − m (p pᵀ − |p|² 1)`.
+    /// `R A Rᵀ` for a symmetric `A` given as a full matrix (only the six entries of the
+    /// result that are independent are formed).
     #[inline(always)]
-    fn add_from_child(&mut self, X: &Transform, child: &OriginInertia) {
-        let R = &X.rotation;
-        let p = &X.translation;
-        let rh = R * child.h;
-        let I_rot = R * child.I_O * R.transpose();
-        let cross_terms = p * rh.transpose() + rh * p.transpose();
-        let pp = p * p.transpose();
-        let diag = 2.0 * rh.dot(p) + child.m * p.dot(p);
-        self.m += child.m;
-        self.h += rh + p * child.m;
-        self.I_O += I_rot - cross_terms - pp * child.m + Matrix3::from_diagonal_element(diag);
+    fn rotated(R: &Matrix3<f64>, A: &Matrix3<f64>) -> Self {
+        let B = R * A; // B Rᵀ: entry (r, s) = row r of B · row s of R
+        let e = |r: usize, s: usize| {
+            B[(r, 0)] * R[(s, 0)] + B[(r, 1)] * R[(s, 1)] + B[(r, 2)] * R[(s, 2)]
+        };
+        Self {
+            xx: e(0, 0),
+            yy: e(1, 1),
+            zz: e(2, 2),
+            xy: e(0, 1),
+            xz: e(0, 2),
+            yz: e(1, 2),
+        }
+    }
+}
+
+/// A rigid-body inertia about a point `o` with world axes — mass `m`, first moment
+/// `h = m (c − o)` and rotational inertia `I_o` about `o` — so that composite inertias add
+/// entrywise (no division by the mass, massless bodies need no special case).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct PointInertia {
+    m: f64,
+    h: Vector3<f64>,
+    I_o: Sym3,
+}
+
+impl PointInertia {
+    pub(crate) const ZERO: Self = Self {
+        m: 0.0,
+        h: Vector3::new(0.0, 0.0, 0.0),
+        I_o: Sym3::ZERO,
+    };
+
+    /// The inertia `body` (given in frame B) of a body placed at `R_WB`, with B's origin at
+    /// `r` from the reference point: `c = R c_B + r`, `h = m c`,
+    /// `I_o = R I_c Rᵀ + m (|c|² 1 − c cᵀ)`.
+    #[inline(always)]
+    fn placed(body: &Inertia, R: &Matrix3<f64>, r: &Vector3<f64>) -> Self {
+        let m = body.mass;
+        let c = R * body.com + r;
+        let mut I_o = Sym3::rotated(R, &body.rot_inertia_com);
+        let (mx, my, mz) = (m * c.x, m * c.y, m * c.z);
+        I_o.xx += my * c.y + mz * c.z;
+        I_o.yy += mx * c.x + mz * c.z;
+        I_o.zz += mx * c.x + my * c.y;
+        I_o.xy -= mx * c.y;
+        I_o.xz -= mx * c.z;
+        I_o.yz -= my * c.z;
+        Self {
+            m,
+            h: Vector3::new(mx, my, mz),
+            I_o,
+        }
+    }
+
+    /// `self += other` (both about the same point, same axes).
+    #[inline(always)]
+    fn add(&mut self, o: &PointInertia) {
+        self.m += o.m;
+        self.h += o.h;
+        self.I_o.xx += o.I_o.xx;
+        self.I_o.yy += o.I_o.yy;
+        self.I_o.zz += o.I_o.zz;
+        self.I_o.xy += o.I_o.xy;
+        self.I_o.xz += o.I_o.xz;
+        self.I_o.yz += o.I_o.yz;
+    }
+
+    /// The momentum `[I_o ω + h × v; m v − h × ω]` of a motion `(ω, v)`.
+    #[inline(always)]
+    fn act_motion(&self, x: &Motion) -> Force {
+        Force::new(
+            self.I_o.mul(&x.angular) + self.h.cross(&x.linear),
+            x.linear * self.m - self.h.cross(&x.angular),
+        )
+    }
+}
+
+/// Whether an inertia is exactly zero (a massless intermediate body: its world inertia
+/// need not be formed).
+pub(crate) fn is_empty(i: &Inertia) -> bool {
+    i.mass == 0.0 && i.rot_inertia_com == Matrix3::zeros()
+}
+
+/// The motion subspace of a joint with body-frame subspace `S` at the world placement
+/// `X_WB`, in W axes about the point `o` with `r = p_WB − o`: `[R ω_S; R v_S + r × R ω_S]`.
+#[inline(always)]
+fn world_subspace(S: &Subspace, R: &Matrix3<f64>, r: &Vector3<f64>) -> Motion {
+    match *S {
+        Subspace::RevoluteAxis(k, s) => {
+            let a = R.column(k) * s;
+            Motion::new(a, r.cross(&a))
+        }
+        Subspace::PrismaticAxis(k, s) => Motion::new(Vector3::zeros(), R.column(k) * s),
+        Subspace::General(m) => {
+            let w = R * m.angular;
+            Motion::new(w, R * m.linear + r.cross(&w))
+        }
     }
 }
 
 /// Mass matrix `M(q)` (nv × nv, symmetric positive definite; thesis Eq. 2.17), returned as
 /// `data.mass_matrix()`; both triangles are filled.
 ///
-/// Cost: O(Σ_i depth(i)) spatial transforms, i.e. O(n d) for n bodies of depth ≤ d.
+/// Cost: one FK pass and one inertia rotation per body, then one 6-vector dot product
+/// per (body, ancestor) pair: O(n) transforms plus O(Σ_i depth(i)) dot products.
 ///
 /// # Errors
 /// [`MmError::DimensionMismatch`] / [`MmError::NonFinite`] on bad `q`.
@@ -78,37 +180,72 @@ pub fn crba<'d>(
     q: &[f64],
 ) -> Result<&'d DMatrix<f64>, MmError> {
     data.check_q(model, q)?;
-    composite(model, data, q);
+    composite(model, data, q)?;
     Ok(&data.M)
 }
 
-/// The CRBA sweeps into `data.M` (inputs already checked).
+/// The CRBA sweeps into `data.M` (sizes of `data` already checked against `model`).
+///
+/// # Errors
+/// As [`fk`] on a bad `q` (never after [`DynamicsData::check_q`]).
 #[inline]
-pub(crate) fn composite(model: &Model, data: &mut DynamicsData, q: &[f64]) {
+pub(crate) fn composite(model: &Model, data: &mut DynamicsData, q: &[f64]) -> Result<(), MmError> {
+    let DynamicsData {
+        kin,
+        S,
+        parent,
+        inertia_B,
+        inertia_empty,
+        Ic,
+        S_W,
+        crba_ref,
+        M,
+        nv,
+        ..
+    } = data;
+    let X_WB: &[Transform] = fk(model, kin, q)?;
+    let n = X_WB.len();
+    let nv = *nv;
+    let o = match X_WB.get(*crba_ref) {
+        Some(x) => x.translation,
+        None => return Ok(()),
+    };
+    let (S, parent, inertia_B, inertia_empty) =
+        (&S[..n], &parent[..n], &inertia_B[..n], &inertia_empty[..n]);
+    let (Ic, S_W) = (&mut Ic[..n], &mut S_W[..n]);
+    // Root → leaves: world subspaces and body inertias about o.
+    for i in 0..n {
+        let X = &X_WB[i];
+        let r = X.translation - o;
+        S_W[i] = world_subspace(&S[i], &X.rotation, &r);
+        Ic[i] = if inertia_empty[i] {
+            PointInertia::ZERO
+        } else {
+            PointInertia::placed(&inertia_B[i], &X.rotation, &r)
+        };
+    }
+    // Leaves → root: composites by addition, one force per body, dot products with the
+    // ancestors' subspaces.
+    M.fill(0.0);
+    let Ms = M.as_mut_slice();
     let bodies = model.bodies();
-    for (i, b) in bodies.iter().enumerate() {
-        data.X_PB[i] = b.parent_placement(q[b.idx_q()]);
-        data.Ic[i] = data.I_origin[i];
-    }
-    data.M.fill(0.0);
-    for i in (0..bodies.len()).rev() {
-        let Si = data.S[i];
+    for i in (0..n).rev() {
+        let F = Ic[i].act_motion(&S_W[i]);
         let iv = bodies[i].idx_v();
-        let mut F = data.Ic[i].act_motion(&Si.motion(1.0));
-        data.M[(iv, iv)] = Si.dot_force(&F);
-        let mut j = i;
-        while data.parent[j] != usize::MAX {
-            F = data.X_PB[j].act_force(&F);
-            j = data.parent[j];
+        Ms[iv * nv + iv] = S_W[i].dot(&F);
+        let mut j = parent[i];
+        while j != usize::MAX {
             let jv = bodies[j].idx_v();
-            let m = data.S[j].dot_force(&F);
-            data.M[(iv, jv)] = m;
-            data.M[(jv, iv)] = m;
+            let m = S_W[j].dot(&F);
+            Ms[iv * nv + jv] = m;
+            Ms[jv * nv + iv] = m;
+            j = parent[j];
         }
-        let p = data.parent[i];
+        let p = parent[i];
         if p != usize::MAX {
-            let child = data.Ic[i];
-            data.Ic[p].add_from_child(&data.X_PB[i], &child);
+            let child = Ic[i];
+            Ic[p].add(&child);
         }
     }
+    Ok(())
 }

@@ -13,10 +13,10 @@
 //! frame W; the planar model uses (0, −9.81, 0).
 #![allow(non_snake_case)]
 
-use crate::crba::OriginInertia;
+use crate::crba::{is_empty, PointInertia};
 use mm_core::validate::{check_finite, check_len, check_vec};
 use mm_core::MmError;
-use mm_kinematics::algebra::{Force, Motion, Transform};
+use mm_kinematics::algebra::{Force, Inertia, Motion, Transform};
 use mm_kinematics::tree::{Joint, Model};
 use nalgebra::{DMatrix, DVector, Matrix6, Vector3, Vector6};
 
@@ -154,12 +154,21 @@ pub struct DynamicsData {
     pub(crate) force: Vec<Force>,
     /// External wrenches on each body, in its frame (robot on environment).
     pub(crate) f_ext: Vec<Force>,
-    /// Body inertias about the body origins (constant, from the model).
-    pub(crate) I_origin: Vec<OriginInertia>,
+    /// Body inertias in the body frames (constant, copied from the model for tight loops).
+    pub(crate) inertia_B: Vec<Inertia>,
+    /// Whether a body inertia is exactly zero (massless intermediate body; constant).
+    pub(crate) inertia_empty: Vec<bool>,
     /// Body inertias as 6×6 matrices (constant, from the model).
     pub(crate) I6_body: Vec<Matrix6<f64>>,
-    /// Composite rigid-body inertias (CRBA), in body frames.
-    pub(crate) Ic: Vec<OriginInertia>,
+    /// Composite rigid-body inertias (CRBA), world axes, about the CRBA reference point (`crba_ref`).
+    pub(crate) Ic: Vec<PointInertia>,
+    /// Motion subspaces in world axes about the origin of body 0 (CRBA).
+    pub(crate) S_W: Vec<Motion>,
+    /// The body whose origin is the reference point of the CRBA: the first body with
+    /// non-zero inertia (0 if there is none).
+    pub(crate) crba_ref: usize,
+    /// Workspace of the forward kinematics (`mm_kinematics::tree::fk`; CRBA).
+    pub(crate) kin: mm_kinematics::tree::Data,
     /// 6×6 articulated inertias (ABA), world-frame composite inertias (Coriolis matrix).
     pub(crate) inertia6: Vec<Matrix6<f64>>,
     /// Velocity-product accelerations `c_i` (ABA).
@@ -209,17 +218,25 @@ impl DynamicsData {
             acc: vec![Motion::zero(); n],
             force: vec![Force::zero(); n],
             f_ext: vec![Force::zero(); n],
-            I_origin: model
+            inertia_B: model.bodies().iter().map(|b| *b.inertia()).collect(),
+            inertia_empty: model
                 .bodies()
                 .iter()
-                .map(|b| OriginInertia::from_inertia(b.inertia()))
+                .map(|b| is_empty(b.inertia()))
                 .collect(),
             I6_body: model
                 .bodies()
                 .iter()
                 .map(|b| b.inertia().to_matrix())
                 .collect(),
-            Ic: vec![OriginInertia::zero(); n],
+            Ic: vec![PointInertia::ZERO; n],
+            S_W: vec![Motion::zero(); n],
+            crba_ref: model
+                .bodies()
+                .iter()
+                .position(|b| !is_empty(b.inertia()))
+                .unwrap_or(0),
+            kin: mm_kinematics::tree::Data::new(model),
             inertia6: vec![Matrix6::zeros(); n],
             c: vec![Motion::zero(); n],
             U: vec![Vector6::zeros(); n],

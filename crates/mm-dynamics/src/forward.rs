@@ -38,7 +38,7 @@ pub fn forward_dynamics_crba<'d>(
     for k in 0..data.nv {
         data.qdd[k] = tau[k] - data.tau[k];
     }
-    composite(model, data, q);
+    composite(model, data, q)?;
     factor_ltdl(model, data)?;
     solve_ltdl(model, data);
     Ok(&data.qdd)

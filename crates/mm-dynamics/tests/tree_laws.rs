@@ -515,3 +515,48 @@ fn permutation_reorders_mass_matrix_coriolis_gravity_and_dynamics() {
         .unwrap();
     assert!(max_diff_v(&back, &DVector::from_vec(tau)) < 1e-9);
 }
+
+/// M does not depend on the position of a mobile base (prismatic x/y joints at the root):
+/// at 1000 m from the world origin it equals M at the origin, and the RNEA columns, to
+/// rounding, i.e. the world-aligned CRBA loses no digits far from the origin.
+#[test]
+fn mass_matrix_is_invariant_to_base_translation_far_from_origin() {
+    let ridgeback = mm_kinematics::robots::ridgeback_ur10();
+    let names: Vec<&str> = ridgeback.joint_names().collect();
+    assert_eq!(
+        &names[..2],
+        &["base_x_joint", "base_y_joint"],
+        "coordinate order"
+    );
+    let planar = common::models().pop().unwrap().1;
+    for (model, moved) in [(ridgeback, &[0usize, 1][..]), (planar, &[0usize][..])] {
+        let n = model.nv();
+        let mut d = DynamicsData::new(&model);
+        for seed in 0..4 {
+            let (mut q, _, _) = states(&model, 31 * seed + 5);
+            for &k in moved {
+                q[k] = 0.0;
+            }
+            let m0 = crba(&model, &mut d, &q).unwrap().clone();
+            for (k, &c) in moved.iter().zip(&[1000.0, -1000.0]) {
+                q[*k] = c;
+            }
+            let m = crba(&model, &mut d, &q).unwrap().clone();
+            let err = max_diff(&m, &m0) / m0.amax();
+            assert!(
+                err < 1e-13,
+                "{}: M(x = 1000) − M(x = 0): {err:e}",
+                model.name()
+            );
+            let zero = vec![0.0; n];
+            let g = rnea(&model, &mut d, &q, &zero, &zero).unwrap().clone();
+            for k in 0..n {
+                let mut e = zero.clone();
+                e[k] = 1.0;
+                let col = rnea(&model, &mut d, &q, &zero, &e).unwrap() - &g;
+                let err = (col - m.column(k)).amax() / m.amax();
+                assert!(err < 1e-9, "{}: column {k}: {err:e}", model.name());
+            }
+        }
+    }
+}
