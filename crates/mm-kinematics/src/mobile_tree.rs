@@ -17,9 +17,10 @@ use crate::tree::fk::frame_pose;
 use crate::tree::jacobian::frame_jacobian;
 use crate::tree::jdot::frame_jdot_v;
 use crate::tree::{Data, FrameId, Model};
+use mm_core::validate::check_len;
 use mm_core::validate::check_vec;
-use mm_core::{ArmTask, ArmTaskKind, BaseCoordinates, MmError, SplitKinematics};
-use nalgebra::{DVector, Vector3};
+use mm_core::{ArmTask, ArmTaskKind, BaseCoordinates, Kinematics, MmError, SplitKinematics};
+use nalgebra::{DMatrix, DVector, Isometry3, Vector3, Vector6};
 
 /// A URDF tree with an end-effector frame, an arm-mount frame and base coordinates.
 #[derive(Debug, Clone)]
@@ -103,6 +104,39 @@ impl MobileTree {
         })
     }
 
+    /// The base coordinates of the movable joints named `x`, `y`, `theta` (any may be
+    /// `None`).
+    ///
+    /// # Errors
+    /// [`MmError::InvalidParameter`] if a name is not a movable joint of `model`.
+    pub fn base_coordinates_of(
+        model: &Model,
+        x: Option<&str>,
+        y: Option<&str>,
+        theta: Option<&str>,
+    ) -> Result<BaseCoordinates, MmError> {
+        let find = |name: Option<&str>| -> Result<Option<usize>, MmError> {
+            match name {
+                None => Ok(None),
+                Some(n) => model
+                    .bodies()
+                    .iter()
+                    .find(|b| b.joint_name() == n)
+                    .map(|b| Some(b.idx_v()))
+                    .ok_or(MmError::InvalidParameter {
+                        name: "base joint",
+                        value: f64::NAN,
+                        reason: "no movable joint of that name in the model",
+                    }),
+            }
+        };
+        Ok(BaseCoordinates {
+            x: find(x)?,
+            y: find(y)?,
+            theta: find(theta)?,
+        })
+    }
+
     /// The built-in 9-DoF UR10 on a Ridgeback (`robots::ridgeback_ur10`): EE `tool0`, arm
     /// frame `arm_base_link`, base `q[0..3] = (x_b, y_b, θ)`, full-pose arm task.
     pub fn ridgeback_ur10() -> Result<Self, MmError> {
@@ -151,6 +185,33 @@ impl MobileTree {
     /// The arm frame A.
     pub fn mount(&self) -> FrameId {
         self.mount
+    }
+}
+
+/// The end-effector kinematics of the whole tree (world frame), as for
+/// [`crate::tree::TreeKinematics`].
+impl Kinematics for MobileTree {
+    fn nq(&self) -> usize {
+        self.model.nq()
+    }
+    fn nv(&self) -> usize {
+        self.model.nv()
+    }
+    fn ee_pose(&mut self, q: &[f64], x_we: &mut Isometry3<f64>) -> Result<(), MmError> {
+        let X = crate::tree::fk::fk_frame(&self.model, &mut self.data, q, self.ee)?;
+        *x_we = X.to_isometry();
+        Ok(())
+    }
+    fn ee_jacobian(&mut self, q: &[f64], j_we: &mut DMatrix<f64>) -> Result<(), MmError> {
+        check_len("j_we rows", j_we.nrows(), 6)?;
+        check_len("j_we cols", j_we.ncols(), self.model.nv())?;
+        let J = frame_jacobian(&self.model, &mut self.data, q, self.ee)?;
+        j_we.copy_from(J);
+        Ok(())
+    }
+    fn ee_jdot_v(&mut self, q: &[f64], v: &[f64], dj_v: &mut Vector6<f64>) -> Result<(), MmError> {
+        *dj_v = *frame_jdot_v(&self.model, &mut self.data, q, v, self.ee)?;
+        Ok(())
     }
 }
 
@@ -217,7 +278,7 @@ impl SplitKinematics for MobileTree {
         )?;
         let l = Rt * Vector3::new(dj[0], dj[1], dj[2]);
         let a = Rt * Vector3::new(dj[3], dj[4], dj[5]);
-        out.dJ_v_AE = nalgebra::Vector6::new(l.x, l.y, l.z, a.x, a.y, a.z);
+        out.dJ_v_AE = Vector6::new(l.x, l.y, l.z, a.x, a.y, a.z);
         Ok(())
     }
 }

@@ -130,3 +130,43 @@ fn non_square_task_and_moving_mount_are_rejected() {
     )
     .is_err());
 }
+
+#[test]
+fn whole_tree_kinematics_equal_tree_kinematics_of_the_same_ee() {
+    use mm_core::na::{DMatrix, Isometry3, Vector6};
+    use mm_core::Kinematics;
+    let mut m = MobileTree::ridgeback_ur10().unwrap();
+    let mut t = mm_kinematics::tree::TreeKinematics::with_ee_name(
+        mm_kinematics::robots::ridgeback_ur10(),
+        "tool0",
+    )
+    .unwrap();
+    let q = [0.4, -0.3, 0.7, 0.1, -1.1, 1.3, -0.2, 0.9, 0.3];
+    let v = [0.3; 9];
+    let (mut x1, mut x2) = (Isometry3::identity(), Isometry3::identity());
+    m.ee_pose(&q, &mut x1).unwrap();
+    t.ee_pose(&q, &mut x2).unwrap();
+    assert!((x1.to_homogeneous() - x2.to_homogeneous()).amax() < 1e-15);
+    let (mut j1, mut j2) = (DMatrix::zeros(6, 9), DMatrix::zeros(6, 9));
+    m.ee_jacobian(&q, &mut j1).unwrap();
+    t.ee_jacobian(&q, &mut j2).unwrap();
+    assert!((j1 - j2).amax() < 1e-15);
+    let (mut a1, mut a2) = (Vector6::zeros(), Vector6::zeros());
+    m.ee_jdot_v(&q, &v, &mut a1).unwrap();
+    t.ee_jdot_v(&q, &v, &mut a2).unwrap();
+    assert!((a1 - a2).amax() < 1e-15);
+}
+
+#[test]
+fn base_coordinates_are_found_by_joint_name() {
+    let model = mm_kinematics::robots::ridgeback_ur10();
+    let b = MobileTree::base_coordinates_of(
+        &model,
+        Some("base_x_joint"),
+        Some("base_y_joint"),
+        Some("base_theta_joint"),
+    )
+    .unwrap();
+    assert_eq!((b.x, b.y, b.theta), (Some(0), Some(1), Some(2)));
+    assert!(MobileTree::base_coordinates_of(&model, Some("nope"), None, None).is_err());
+}
