@@ -38,8 +38,9 @@ pub fn skew(a: &Vector3<f64>) -> Matrix3<f64> {
 /// `(sin x, cos x)` in one call, accurate to about 1 ulp (fdlibm's kernel polynomials on
 /// `[-π/4, π/4]` after a three-part Cody-Waite reduction by π/2).
 ///
-/// For `|x| ≥ 1e5` (and NaN/inf) it falls back to [`f64::sin_cos`]. About 3× faster than
-/// `f64::sin_cos`, which calls `sin` and `cos` separately; FK uses it for every joint.
+/// For `|x| ≥ 1e5` (and NaN/inf) it falls back to [`f64::sin_cos`]. About 1.4× faster than
+/// `f64::sin_cos` here (which calls `sin` and `cos` separately; see benches/README.md);
+/// FK uses it for every revolute joint.
 #[inline]
 #[allow(clippy::excessive_precision)] // fdlibm's constants, digit for digit
 pub fn sin_cos(x: f64) -> (f64, f64) {

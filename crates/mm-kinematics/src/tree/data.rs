@@ -8,7 +8,7 @@ use nalgebra::{DMatrix, DVector};
 /// Workspace of the kinematic algorithms of one [`Model`] (allocated in [`Data::new`],
 /// never resized afterwards).
 ///
-/// After [`crate::tree::fk`] the body placements `X_WB[i]` are valid for the `q` passed.
+/// After [`crate::tree::fk()`] the body placements `X_WB[i]` are valid for the `q` passed.
 #[derive(Debug, Clone)]
 pub struct Data {
     /// World placement `X_WB` of each body frame (len `nbodies`), valid after `fk`.
@@ -43,12 +43,12 @@ impl Data {
         }
     }
 
-    /// World placements `X_WB` of all bodies (valid after [`crate::tree::fk`]).
+    /// World placements `X_WB` of all bodies (valid after [`crate::tree::fk()`]).
     pub fn body_placements(&self) -> &[Transform] {
         &self.X_WB
     }
 
-    /// World placement `X_WB` of body `i` (valid after [`crate::tree::fk`]).
+    /// World placement `X_WB` of body `i` (valid after [`crate::tree::fk()`]).
     pub fn body_placement(&self, i: usize) -> &Transform {
         &self.X_WB[i]
     }
