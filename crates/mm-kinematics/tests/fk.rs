@@ -204,3 +204,32 @@ proptest! {
         }
     }
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+    /// The per-body API that dynamics builds on agrees with FK:
+    /// `X_WB[i] = X_WB[parent] · parent_placement(q_i)` and
+    /// `parent_placement(q) = placement · joint.transform(q)`.
+    #[test]
+    fn body_parent_placement_composes_to_fk_on_random_trees(
+        m in mm_kinematics::testing::arb_model(12),
+        qs in proptest::collection::vec(-3.0..3.0f64, 12),
+    ) {
+        let q = &qs[..m.nq()];
+        let mut d = Data::new(&m);
+        fk(&m, &mut d, q).unwrap();
+        for (i, b) in m.bodies().iter().enumerate() {
+            let qi = q[b.idx_q()];
+            let X_PB = b.parent_placement(qi);
+            let by_joint = b.placement().compose(&b.joint().transform(qi));
+            prop_assert!(mm_kinematics::testing::max_abs_diff(&X_PB.rotation, &by_joint.rotation) < 1e-14);
+            prop_assert!(mm_kinematics::testing::max_abs_diff(&X_PB.translation, &by_joint.translation) < 1e-14);
+            let X = match b.parent() {
+                None => X_PB,
+                Some(p) => d.body_placement(p).compose(&X_PB),
+            };
+            prop_assert!(mm_kinematics::testing::max_abs_diff(&X.rotation, &d.body_placement(i).rotation) < 1e-13);
+            prop_assert!(mm_kinematics::testing::max_abs_diff(&X.translation, &d.body_placement(i).translation) < 1e-13);
+        }
+    }
+}

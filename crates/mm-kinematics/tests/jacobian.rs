@@ -110,3 +110,35 @@ proptest! {
         check_all_frames(&m, q)?;
     }
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+    /// Column k of J_WF is body k's motion subspace S_k moved to the world (X_WB · S_k),
+    /// read at the frame origin, rows reordered to [linear; angular].
+    #[test]
+    fn jacobian_columns_are_motion_subspaces_moved_to_the_frame_origin(
+        m in arb_model(10),
+        qs in proptest::collection::vec(-2.0..2.0f64, 10),
+    ) {
+        let q = &qs[..m.nq()];
+        let mut d = Data::new(&m);
+        for f in 0..m.frames().len() {
+            let J = frame_jacobian(&m, &mut d, q, FrameId(f)).unwrap().clone();
+            let p = mm_kinematics::tree::frame_pose(&m, &d, FrameId(f)).unwrap().translation;
+            let body = m.frames()[f].body();
+            for (k, b) in m.bodies().iter().enumerate() {
+                let on_path = body.is_some_and(|fb| m.is_ancestor(k, fb));
+                let s = d.body_placement(k).act_motion(&b.joint().motion_subspace());
+                let (lin, ang) = if on_path {
+                    (s.linear_at(&p), s.angular)
+                } else {
+                    (Vector3::zeros(), Vector3::zeros())
+                };
+                for r in 0..3 {
+                    prop_assert!((J[(r, b.idx_v())] - lin[r]).abs() < 1e-12);
+                    prop_assert!((J[(r + 3, b.idx_v())] - ang[r]).abs() < 1e-12);
+                }
+            }
+        }
+    }
+}
