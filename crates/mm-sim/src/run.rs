@@ -19,7 +19,8 @@ use crate::output::{Row, Trace};
 use crate::plant::{DynamicPlant, Plant, ServoParams, ServoPlant};
 use crate::scenario::{
     Axes, ComposerConfig, ForceLawConfig, IntegratorName, LoadedScenario, ModelName, MotionConfig,
-    ObserverConfig, PlantConfig, ResolverConfig, Scenario, ScenarioError, TrajectoryConfig,
+    ObserverConfig, PlantConfig, ResolverConfig, RobotConfig, Scenario, ScenarioError,
+    TrajectoryConfig,
 };
 use crate::sensor::{ForceSensor, ForceSensorParams};
 use crate::trajectory::{
@@ -28,16 +29,18 @@ use crate::trajectory::{
 use mm_core::motion::{IdGains, IkLimits, InverseDynamicsController, InverseKinematicsController};
 use mm_core::na::{DVector, Vector3};
 use mm_core::{
-    BaseCoordinates, CommandKind, Composer, ContactObserver, Controller, ControllerInput,
-    ControllerOutput, ForceLaw, Measurement, MmError, MotionController, RedundancyResolver,
-    Reference, SplitKinematics,
+    ArmTask, ArmTaskKind, BaseCoordinates, CommandKind, Composer, ContactObserver, Controller,
+    ControllerInput, ControllerOutput, ForceLaw, Measurement, MmError, MotionController,
+    RedundancyResolver, Reference, SplitKinematics,
 };
-use mm_dynamics::PlanarDynamics;
+use mm_dynamics::{PlanarDynamics, TreeDynamics};
 use mm_force::{
     ArmGeometry, BiasEstimation, ContactDirection, LowPass, ParallelComposition, PiDecay,
     PiDecayParams, PreResolutionComposer, RobustObserver, RobustObserverParams, ThresholdObserver,
     ThresholdObserverParams,
 };
+use mm_kinematics::tree::Model as TreeModel;
+use mm_kinematics::MobileTree;
 use mm_kinematics::{
     PlanarInertials, PlanarModel, PlanarRhoMap, RhoLimits, SpatialModel, SpatialRhoMap,
 };
@@ -57,18 +60,26 @@ pub type BoxedController = Controller<
 >;
 
 /// Which model (for the redundancy parameter of the actual state).
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone)]
 enum RhoOfState {
     Planar(PlanarRhoMap),
     Spatial(SpatialRhoMap),
+    /// A URDF mobile manipulator: ρ1 = horizontal distance of the EE from the resolver's
+    /// arm-frame origin (buffers preallocated).
+    Tree(Box<(MobileTree, ArmTask, Vec<f64>)>),
 }
 
 impl RhoOfState {
     /// Actual ρ (ρ1) of configuration q, m.
-    fn rho(&self, q: &[f64]) -> Result<f64, MmError> {
+    fn rho(&mut self, q: &[f64]) -> Result<f64, MmError> {
         match self {
             RhoOfState::Planar(m) => Ok(m.rho_of_q(&[q[0], q[1], q[2]])?.1),
             RhoOfState::Spatial(m) => Ok(m.rho_of_q(&[q[0], q[1], q[2], q[3], q[4], q[5]])?.1[0]),
+            RhoOfState::Tree(b) => {
+                let (kin, task, zeros) = &mut **b;
+                kin.arm_task(q, zeros, task)?;
+                Ok(task.p_AE.x.hypot(task.p_AE.y))
+            }
         }
     }
 }
@@ -246,9 +257,31 @@ impl Simulation {
             file: file.clone(),
             error,
         };
-        let n = match s.model {
-            ModelName::Planar3 => 3,
-            ModelName::Spatial6 => 6,
+        // URDF mobile manipulators (built-in 9-DoF robot or a user file).
+        let tree_robot: Option<(TreeModel, RobotConfig)> = match s.model {
+            ModelName::RidgebackUr10 => Some((
+                mm_kinematics::robots::ridgeback_ur10(),
+                s.robot.clone().unwrap_or_default(),
+            )),
+            ModelName::Urdf => {
+                let r = s.robot.clone().unwrap_or_default();
+                let Some(f) = r.file.as_ref() else {
+                    return Err(invalid(
+                        "robot.file",
+                        "model = \"urdf\" needs the URDF file".into(),
+                    ));
+                };
+                let model = TreeModel::from_urdf_file(loaded.dir().join(f))
+                    .map_err(|e| invalid("robot.file", e.to_string()))?;
+                Some((model, r))
+            }
+            ModelName::Planar3 | ModelName::Spatial6 => None,
+        };
+        let n = match (&s.model, &tree_robot) {
+            (ModelName::Planar3, _) => 3,
+            (ModelName::Spatial6, _) => 6,
+            (_, Some((m, _))) => m.nv(),
+            (_, None) => 0,
         };
         if s.initial.q.len() != n {
             return Err(invalid(
@@ -301,7 +334,7 @@ impl Simulation {
         };
         let default_limits = match s.model {
             ModelName::Planar3 => RhoLimits::thesis_planar(),
-            ModelName::Spatial6 => RhoLimits::spatial_default(),
+            _ => RhoLimits::spatial_default(),
         };
         let limits = RhoLimits::new(
             rho_min.unwrap_or(default_limits.rho_min()),
@@ -523,6 +556,14 @@ impl Simulation {
                     RhoOfState::Spatial(map),
                 )
             }
+            ModelName::RidgebackUr10 | ModelName::Urdf => {
+                let Some((tree, r)) = tree_robot else {
+                    return Err(invalid("model", "the URDF robot did not load".into()));
+                };
+                tree_blocks(
+                    s, tree, &r, limits, c, &env, method, physics_dt, &invalid, &model_err,
+                )?
+            }
         };
         let command_kind = match s.plant {
             PlantConfig::Dynamic { .. } => CommandKind::Torque,
@@ -680,7 +721,7 @@ fn servo_blocks<K>(
     model_err: &dyn Fn(MmError) -> ScenarioError,
 ) -> Result<ServoBlocks, ScenarioError>
 where
-    K: mm_core::Kinematics + SplitKinematics + Copy + 'static,
+    K: mm_core::Kinematics + SplitKinematics + Clone + 'static,
 {
     let n = mm_core::Kinematics::nv(&model);
     let (
@@ -732,8 +773,8 @@ where
         time_constant: *time_constant,
         position_gain: *position_gain,
     };
-    let plant =
-        ServoPlant::new(model, env.clone(), params, physics_dt, &s.initial.q).map_err(model_err)?;
+    let plant = ServoPlant::new(model.clone(), env.clone(), params, physics_dt, &s.initial.q)
+        .map_err(model_err)?;
     let ctl = InverseKinematicsController::new(
         model,
         *gain,
@@ -745,6 +786,144 @@ where
     )
     .map_err(model_err)?;
     Ok((Box::new(plant), Box::new(ctl)))
+}
+
+/// The UR10/Ridgeback velocity limits in the built-in 9-DoF order [x, y, θ, q1 … q6].
+const RIDGEBACK_V_MAX: [f64; 9] = [1.1, 1.1, 2.0, 2.16, 2.16, 3.15, 3.2, 3.2, 3.2];
+/// Acceleration limits in the same order.
+const RIDGEBACK_A_MAX: [f64; 9] = [2.5, 2.5, 1.0, 4.0, 4.0, 4.0, 4.0, 4.0, 4.0];
+
+/// The model-dependent blocks of a URDF mobile manipulator: the thesis' spatial resolver
+/// and composer with the arm geometry of `r`, and the whole-body split task of
+/// [`MobileTree`] (servo plant + inverse kinematics, or rigid-body plant + inverse dynamics
+/// with the tree's dynamics and gravity along −z).
+#[allow(clippy::too_many_arguments)]
+fn tree_blocks(
+    s: &Scenario,
+    tree: TreeModel,
+    r: &RobotConfig,
+    limits: RhoLimits,
+    c: &crate::scenario::ControllerConfig,
+    env: &Environment,
+    method: Method,
+    physics_dt: f64,
+    invalid: &dyn Fn(&str, String) -> ScenarioError,
+    model_err: &dyn Fn(MmError) -> ScenarioError,
+) -> Result<ModelBlocks, ScenarioError> {
+    let [jx, jy, jt] = &r.base_joints;
+    let base = MobileTree::base_coordinates_of(&tree, Some(jx), Some(jy), Some(jt))
+        .map_err(|e| invalid("robot.base_joints", e.to_string()))?;
+    let n_arm = tree.nv() - 3;
+    let kind =
+        match n_arm {
+            3 => ArmTaskKind::Position,
+            6 => ArmTaskKind::Pose,
+            k => return Err(invalid(
+                "model",
+                format!(
+                    "the arm needs 3 or 6 joints besides the base's x, y, yaw; this robot has {k}"
+                ),
+            )),
+        };
+    let d = SpatialModel::default();
+    let geometry = SpatialModel::new(
+        r.l1.unwrap_or(d.l1()),
+        r.l2.unwrap_or(d.l2()),
+        r.l3.unwrap_or(d.l3()),
+        r.d.unwrap_or(d.d()),
+    )
+    .map_err(model_err)?;
+    let map = SpatialRhoMap::new(geometry, limits).map_err(model_err)?;
+    let kin = MobileTree::new(tree.clone(), &r.ee, &r.arm_mount, base, kind)
+        .map_err(|e| invalid("robot", e.to_string()))?
+        .with_arm_origin(Vector3::from(r.arm_origin));
+    let theta0 = base.theta.map_or(0.0, |i| s.initial.q[i]);
+    let heading = HeadingPolicy::Fixed(theta0);
+    let band_of = |b: bool| {
+        if b {
+            Band::Manipulability
+        } else {
+            Band::WorkspaceLimits
+        }
+    };
+    let resolver: Box<dyn RedundancyResolver> = match c.resolver {
+        ResolverConfig::Analytic {
+            band,
+            measured_base,
+            ..
+        } => Box::new(
+            SpatialAnalyticResolver::new(
+                map,
+                if measured_base {
+                    BaseReference::Measured
+                } else {
+                    BaseReference::LastPlanned
+                },
+                heading,
+                band_of(band),
+            )
+            .map_err(model_err)?,
+        ),
+        ResolverConfig::Smooth {
+            band, width, v_eps, ..
+        } => Box::new(
+            SmoothHandover::new(map, heading, band_of(band), width, v_eps).map_err(model_err)?,
+        ),
+    };
+    let composer: Box<dyn Composer> = match c.composer {
+        ComposerConfig::Parallel => {
+            Box::new(ParallelComposition::new(ArmGeometry::Spatial(map)).map_err(model_err)?)
+        }
+        ComposerConfig::PreResolution => Box::new(PreResolutionComposer::new().map_err(model_err)?),
+    };
+    let builtin_limits = (n_arm == 6
+        && base
+            == BaseCoordinates {
+                x: Some(0),
+                y: Some(1),
+                theta: Some(2),
+            })
+    .then_some((&RIDGEBACK_V_MAX[..], &RIDGEBACK_A_MAX[..]));
+    let (plant, motion): (Box<dyn Plant>, Box<dyn MotionController>) = match (&s.plant, &c.motion) {
+        (PlantConfig::Servo { .. }, MotionConfig::InverseKinematics { .. }) => {
+            servo_blocks(s, kin.clone(), env, physics_dt, builtin_limits, invalid, model_err)?
+        }
+        (PlantConfig::Dynamic { gravity }, MotionConfig::InverseDynamics { k_p, k_d, damping }) => {
+            let g = Vector3::new(0.0, 0.0, -*gravity);
+            let plant = DynamicPlant::new(
+                kin.clone(),
+                TreeDynamics::new(tree.clone(), g).map_err(model_err)?,
+                env.clone(),
+                method,
+                physics_dt,
+                &s.initial.q,
+            )
+            .map_err(model_err)?;
+            let gains = IdGains {
+                arm_kp: *k_p,
+                arm_kd: *k_d,
+                base_kp: *k_p,
+                base_kd: *k_d,
+            };
+            let ctl = InverseDynamicsController::new(
+                kin.clone(),
+                TreeDynamics::new(tree, g).map_err(model_err)?,
+                gains,
+                *damping,
+            )
+            .map_err(model_err)?;
+            (Box::new(plant), Box::new(ctl))
+        }
+        _ => {
+            return Err(invalid(
+                "controller.motion.kind",
+                "does not match plant.kind (servo needs inverse_kinematics, dynamic needs inverse_dynamics)".into(),
+            ))
+        }
+    };
+    let nv = kin.nv();
+    let rho = RhoOfState::Tree(Box::new((kin, ArmTask::zeros(nv), vec![0.0; nv])));
+    Ok((plant, resolver, composer, motion, base, rho))
 }
 
 /// Runs a loaded scenario and writes `OUT/NAME/{trajectory.csv, summary.json, *.svg}`.

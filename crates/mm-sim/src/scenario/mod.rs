@@ -21,8 +21,14 @@ pub struct Scenario {
     pub name: Option<String>,
     /// One-line description (listed by `mm-sim scenarios`).
     pub description: String,
-    /// The robot: `"planar3"` (thesis §3.1) or `"spatial6"` (thesis §3.2, UR10 + Ridgeback).
+    /// The robot: `"planar3"` (thesis §3.1), `"spatial6"` (thesis §3.2, UR10 + Ridgeback),
+    /// `"ridgeback_ur10"` (the full 9-DoF robot) or `"urdf"` (a mobile manipulator from a
+    /// URDF file, described by the `[robot]` table).
     pub model: ModelName,
+    /// The URDF mobile manipulator (`model = "urdf"`; optional overrides for
+    /// `"ridgeback_ur10"`).
+    #[serde(default)]
+    pub robot: Option<RobotConfig>,
     /// Simulated time, s (> 0).
     pub duration: f64,
     /// Control period, s (> 0); the thesis simulated with 0.01 s.
@@ -66,6 +72,83 @@ pub enum ModelName {
     Planar3,
     /// The thesis' spatial 6-DoF model, q = [q1, q2, q3, x_b, y_b, θ] (UR10 + Ridgeback).
     Spatial6,
+    /// The built-in 9-DoF UR10 on a Ridgeback, q = [x_b, y_b, θ, q1 … q6], full-pose arm task.
+    RidgebackUr10,
+    /// A URDF mobile manipulator (`[robot]` table).
+    Urdf,
+}
+
+/// A URDF mobile manipulator: the base written as joints (x, y, yaw), an arm mounted on it.
+///
+/// The spatial resolvers and composers of the thesis (§3.2) split the end-effector task with
+/// the arm geometry `l1, l2, l3, d`; the motion controller then tracks
+/// `[EE in the arm frame; base pose]` on the full tree (`mm_kinematics::MobileTree`).
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RobotConfig {
+    /// URDF file, relative to the scenario file (required for `model = "urdf"`; ignored
+    /// otherwise: `ridgeback_ur10` uses the built-in file).
+    #[serde(default)]
+    pub file: Option<String>,
+    /// End-effector link (default `tool0`).
+    #[serde(default = "default_ee")]
+    pub ee: String,
+    /// Link of the arm mount, the arm frame A (default `arm_base_link`).
+    #[serde(default = "default_mount")]
+    pub arm_mount: String,
+    /// Names of the base's x, y and yaw joints (default the built-in robot's).
+    #[serde(default = "default_base_joints")]
+    pub base_joints: [String; 3],
+    /// Origin of the resolver's arm frame relative to the mount, in mount axes, m
+    /// (default `[0, −0.01, −0.653]`: on the ground below the Ridgeback's mount, as the
+    /// thesis' spatial model).
+    #[serde(default = "default_arm_origin")]
+    pub arm_origin: [f64; 3],
+    /// Shoulder height above the ground, m (resolver geometry; default 0.7803).
+    #[serde(default)]
+    pub l1: Option<f64>,
+    /// Upper-arm length, m (default 0.612).
+    #[serde(default)]
+    pub l2: Option<f64>,
+    /// Forearm length, m (default 0.5723).
+    #[serde(default)]
+    pub l3: Option<f64>,
+    /// Mount offset along the base's x axis, m (default 0.27).
+    #[serde(default)]
+    pub d: Option<f64>,
+}
+
+fn default_ee() -> String {
+    "tool0".into()
+}
+fn default_mount() -> String {
+    "arm_base_link".into()
+}
+fn default_base_joints() -> [String; 3] {
+    [
+        "base_x_joint".into(),
+        "base_y_joint".into(),
+        "base_theta_joint".into(),
+    ]
+}
+fn default_arm_origin() -> [f64; 3] {
+    [0.0, -0.01, -0.653]
+}
+
+impl Default for RobotConfig {
+    fn default() -> Self {
+        Self {
+            file: None,
+            ee: default_ee(),
+            arm_mount: default_mount(),
+            base_joints: default_base_joints(),
+            arm_origin: default_arm_origin(),
+            l1: None,
+            l2: None,
+            l3: None,
+            d: None,
+        }
+    }
 }
 
 /// Integration scheme.
@@ -631,6 +714,38 @@ pub fn validate(file: &str, s: &Scenario) -> Result<(), ScenarioError> {
     };
     positive("duration", s.duration)?;
     positive("control_dt", s.control_dt)?;
+    match (&s.model, &s.robot) {
+        (ModelName::Urdf, None) => {
+            return Err(bad(
+                "robot",
+                "model = \"urdf\" needs a [robot] table with `file`".to_string(),
+            ))
+        }
+        (ModelName::Urdf, Some(r)) if r.file.is_none() => {
+            return Err(bad(
+                "robot.file",
+                "model = \"urdf\" needs the URDF file".to_string(),
+            ))
+        }
+        (ModelName::Planar3 | ModelName::Spatial6, Some(_)) => {
+            return Err(bad(
+                "robot",
+                "only for model = \"urdf\" or \"ridgeback_ur10\"".to_string(),
+            ))
+        }
+        _ => {}
+    }
+    if let Some(r) = &s.robot {
+        finite("robot.arm_origin", &r.arm_origin)?;
+        for (key, v) in [("robot.l1", r.l1), ("robot.l2", r.l2), ("robot.l3", r.l3)] {
+            if let Some(v) = v {
+                positive(key, v)?;
+            }
+        }
+        if let Some(d) = r.d {
+            finite("robot.d", &[d])?;
+        }
+    }
     if let Some(h) = s.physics_dt {
         positive("physics_dt", h)?;
         if h > s.control_dt * (1.0 + 1e-9) {
