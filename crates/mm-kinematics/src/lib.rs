@@ -1,4 +1,9 @@
-//! `mm-kinematics`: see the crate description.
+//! # mm-kinematics
+//!
+//! Kinematic models of mobile manipulators, allocation-free after construction
+//! (Model/Data split): the thesis' closed-form models and any URDF kinematic tree, with a
+//! mobile base written as URDF joints. Conventions: SI units, `J_WE` 6 × nv with the linear
+//! rows first, both halves in world coordinates (see `mm_core::notation`).
 //!
 //! * [`algebra`]: spatial algebra (transforms, [angular; linear] motion/force vectors,
 //!   spatial inertia) on static nalgebra types.
