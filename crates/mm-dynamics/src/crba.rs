@@ -62,11 +62,21 @@ impl Sym3 {
         )
     }
 
-    /// `R A Rᵀ` for a symmetric `A` given as a full matrix (only the six entries of the
-    /// result that are independent are formed).
+    /// `R A Rᵀ` for a symmetric `A` given as a full matrix (only the six independent
+    /// entries of the result are formed); `diagonal`: `A` is diagonal (9 instead of 27
+    /// products for `R A`).
     #[inline(always)]
-    fn rotated(R: &Matrix3<f64>, A: &Matrix3<f64>) -> Self {
-        let B = R * A; // B Rᵀ: entry (r, s) = row r of B · row s of R
+    fn rotated(R: &Matrix3<f64>, A: &Matrix3<f64>, diagonal: bool) -> Self {
+        let B = if diagonal {
+            Matrix3::from_columns(&[
+                R.column(0) * A[(0, 0)],
+                R.column(1) * A[(1, 1)],
+                R.column(2) * A[(2, 2)],
+            ])
+        } else {
+            R * A
+        };
+        // B Rᵀ: entry (r, s) = row r of B · row s of R.
         let e = |r: usize, s: usize| {
             B[(r, 0)] * R[(s, 0)] + B[(r, 1)] * R[(s, 1)] + B[(r, 2)] * R[(s, 2)]
         };
@@ -77,6 +87,36 @@ impl Sym3 {
             xy: e(0, 1),
             xz: e(0, 2),
             yz: e(1, 2),
+        }
+    }
+}
+
+/// How a body inertia enters the CRBA (constant, classified in [`DynamicsData::new`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum InertiaKind {
+    /// Exactly zero (a massless intermediate body): its world inertia is not formed.
+    Empty,
+    /// Rotational inertia about the COM diagonal in the body frame.
+    Diagonal,
+    /// Any other inertia.
+    Full,
+}
+
+impl InertiaKind {
+    pub(crate) fn of(i: &Inertia) -> Self {
+        let I = &i.rot_inertia_com;
+        let diagonal = I[(0, 1)] == 0.0
+            && I[(0, 2)] == 0.0
+            && I[(1, 2)] == 0.0
+            && I[(1, 0)] == 0.0
+            && I[(2, 0)] == 0.0
+            && I[(2, 1)] == 0.0;
+        if i.mass == 0.0 && diagonal && I.diagonal() == Vector3::zeros() {
+            InertiaKind::Empty
+        } else if diagonal {
+            InertiaKind::Diagonal
+        } else {
+            InertiaKind::Full
         }
     }
 }
@@ -102,10 +142,10 @@ impl PointInertia {
     /// `r` from the reference point: `c = R c_B + r`, `h = m c`,
     /// `I_o = R I_c Rᵀ + m (|c|² 1 − c cᵀ)`.
     #[inline(always)]
-    fn placed(body: &Inertia, R: &Matrix3<f64>, r: &Vector3<f64>) -> Self {
+    fn placed(body: &Inertia, diagonal: bool, R: &Matrix3<f64>, r: &Vector3<f64>) -> Self {
         let m = body.mass;
         let c = R * body.com + r;
-        let mut I_o = Sym3::rotated(R, &body.rot_inertia_com);
+        let mut I_o = Sym3::rotated(R, &body.rot_inertia_com, diagonal);
         let (mx, my, mz) = (m * c.x, m * c.y, m * c.z);
         I_o.xx += my * c.y + mz * c.z;
         I_o.yy += mx * c.x + mz * c.z;
@@ -141,12 +181,6 @@ impl PointInertia {
             x.linear * self.m - self.h.cross(&x.angular),
         )
     }
-}
-
-/// Whether an inertia is exactly zero (a massless intermediate body: its world inertia
-/// need not be formed).
-pub(crate) fn is_empty(i: &Inertia) -> bool {
-    i.mass == 0.0 && i.rot_inertia_com == Matrix3::zeros()
 }
 
 /// The motion subspace of a joint with body-frame subspace `S` at the world placement
@@ -195,10 +229,12 @@ pub(crate) fn composite(model: &Model, data: &mut DynamicsData, q: &[f64]) -> Re
         S,
         parent,
         inertia_B,
-        inertia_empty,
+        inertia_kind,
         Ic,
         S_W,
         crba_ref,
+        idx_v,
+        chain,
         M,
         nv,
         ..
@@ -210,32 +246,34 @@ pub(crate) fn composite(model: &Model, data: &mut DynamicsData, q: &[f64]) -> Re
         Some(x) => x.translation,
         None => return Ok(()),
     };
-    let (S, parent, inertia_B, inertia_empty) =
-        (&S[..n], &parent[..n], &inertia_B[..n], &inertia_empty[..n]);
+    let (S, parent, inertia_B, inertia_kind) =
+        (&S[..n], &parent[..n], &inertia_B[..n], &inertia_kind[..n]);
     let (Ic, S_W) = (&mut Ic[..n], &mut S_W[..n]);
     // Root → leaves: world subspaces and body inertias about o.
     for i in 0..n {
         let X = &X_WB[i];
         let r = X.translation - o;
         S_W[i] = world_subspace(&S[i], &X.rotation, &r);
-        Ic[i] = if inertia_empty[i] {
-            PointInertia::ZERO
-        } else {
-            PointInertia::placed(&inertia_B[i], &X.rotation, &r)
+        Ic[i] = match inertia_kind[i] {
+            InertiaKind::Empty => PointInertia::ZERO,
+            InertiaKind::Diagonal => PointInertia::placed(&inertia_B[i], true, &X.rotation, &r),
+            InertiaKind::Full => PointInertia::placed(&inertia_B[i], false, &X.rotation, &r),
         };
     }
     // Leaves → root: composites by addition, one force per body, dot products with the
     // ancestors' subspaces.
-    M.fill(0.0);
+    if !*chain {
+        M.fill(0.0); // entries of bodies on different branches
+    }
     let Ms = M.as_mut_slice();
-    let bodies = model.bodies();
+    let idx_v = &idx_v[..n];
     for i in (0..n).rev() {
         let F = Ic[i].act_motion(&S_W[i]);
-        let iv = bodies[i].idx_v();
+        let iv = idx_v[i];
         Ms[iv * nv + iv] = S_W[i].dot(&F);
         let mut j = parent[i];
         while j != usize::MAX {
-            let jv = bodies[j].idx_v();
+            let jv = idx_v[j];
             let m = S_W[j].dot(&F);
             Ms[iv * nv + jv] = m;
             Ms[jv * nv + iv] = m;

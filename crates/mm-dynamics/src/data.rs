@@ -13,7 +13,7 @@
 //! frame W; the planar model uses (0, −9.81, 0).
 #![allow(non_snake_case)]
 
-use crate::crba::{is_empty, PointInertia};
+use crate::crba::{InertiaKind, PointInertia};
 use mm_core::validate::{check_finite, check_len, check_vec};
 use mm_core::MmError;
 use mm_kinematics::algebra::{Force, Inertia, Motion, Transform};
@@ -156,8 +156,8 @@ pub struct DynamicsData {
     pub(crate) f_ext: Vec<Force>,
     /// Body inertias in the body frames (constant, copied from the model for tight loops).
     pub(crate) inertia_B: Vec<Inertia>,
-    /// Whether a body inertia is exactly zero (massless intermediate body; constant).
-    pub(crate) inertia_empty: Vec<bool>,
+    /// How each body inertia enters the CRBA (zero / diagonal / full; constant).
+    pub(crate) inertia_kind: Vec<InertiaKind>,
     /// Body inertias as 6×6 matrices (constant, from the model).
     pub(crate) I6_body: Vec<Matrix6<f64>>,
     /// Composite rigid-body inertias (CRBA), world axes, about the CRBA reference point (`crba_ref`).
@@ -167,6 +167,11 @@ pub struct DynamicsData {
     /// The body whose origin is the reference point of the CRBA: the first body with
     /// non-zero inertia (0 if there is none).
     pub(crate) crba_ref: usize,
+    /// Velocity index of each body, copied for tight loops.
+    pub(crate) idx_v: Vec<usize>,
+    /// The bodies form one serial chain (body i's parent is i − 1): every entry of M is a
+    /// (body, ancestor) entry, so the CRBA need not zero M first.
+    pub(crate) chain: bool,
     /// Workspace of the forward kinematics (`mm_kinematics::tree::fk`; CRBA).
     pub(crate) kin: mm_kinematics::tree::Data,
     /// 6×6 articulated inertias (ABA), world-frame composite inertias (Coriolis matrix).
@@ -219,10 +224,10 @@ impl DynamicsData {
             force: vec![Force::zero(); n],
             f_ext: vec![Force::zero(); n],
             inertia_B: model.bodies().iter().map(|b| *b.inertia()).collect(),
-            inertia_empty: model
+            inertia_kind: model
                 .bodies()
                 .iter()
-                .map(|b| is_empty(b.inertia()))
+                .map(|b| InertiaKind::of(b.inertia()))
                 .collect(),
             I6_body: model
                 .bodies()
@@ -234,8 +239,14 @@ impl DynamicsData {
             crba_ref: model
                 .bodies()
                 .iter()
-                .position(|b| !is_empty(b.inertia()))
+                .position(|b| InertiaKind::of(b.inertia()) != InertiaKind::Empty)
                 .unwrap_or(0),
+            idx_v: model.bodies().iter().map(|b| b.idx_v()).collect(),
+            chain: model
+                .bodies()
+                .iter()
+                .enumerate()
+                .all(|(i, b)| b.parent() == i.checked_sub(1)),
             kin: mm_kinematics::tree::Data::new(model),
             inertia6: vec![Matrix6::zeros(); n],
             c: vec![Motion::zero(); n],
