@@ -814,17 +814,18 @@ fn tree_blocks(
     let base = MobileTree::base_coordinates_of(&tree, Some(jx), Some(jy), Some(jt))
         .map_err(|e| invalid("robot.base_joints", e.to_string()))?;
     let n_arm = tree.nv() - 3;
-    let kind =
-        match n_arm {
-            3 => ArmTaskKind::Position,
-            6 => ArmTaskKind::Pose,
-            k => return Err(invalid(
+    let kind = match n_arm {
+        3 => ArmTaskKind::Position,
+        6 => ArmTaskKind::Pose,
+        k => {
+            return Err(invalid(
                 "model",
                 format!(
                     "the arm needs 3 or 6 joints besides the base's x, y, yaw; this robot has {k}"
                 ),
-            )),
-        };
+            ))
+        }
+    };
     let d = SpatialModel::default();
     let geometry = SpatialModel::new(
         r.l1.unwrap_or(d.l1()),

@@ -203,8 +203,8 @@ fn e2_robust_observer_keeps_free_space_error_within_a_millimetre_the_thesis_obse
 fn planar_smooth_handover_lowers_the_peak_jerk_of_the_dsl_split() {
     // Beyond the thesis (§7.1): the same DSL run with a C¹ handover zone of 0.5 m inside the
     // band edges instead of the hard clamp of Eq. 4.7.
-    let path =
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/fig5_10_dsl_band.toml");
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../scenarios/fig5_10_dsl_band.toml");
     let mut loaded = scenario::load(&path).unwrap();
     loaded.scenario.controller.resolver = scenario::ResolverConfig::Smooth {
         band: true,
