@@ -33,11 +33,14 @@ pub fn lu_solve_in_place(a: &mut DMatrix<f64>, b: &mut DVector<f64>) -> Result<f
         });
     }
     let mut min_pivot = f64::INFINITY;
+    // Column-major storage: entry (i, j) at `i + j n` (slice indexing, see cholesky_in_place).
+    let a = a.as_mut_slice();
+    let b = b.as_mut_slice();
     for k in 0..n {
         let mut p = k;
-        let mut best = a[(k, k)].abs();
+        let mut best = a[k + k * n].abs();
         for i in (k + 1)..n {
-            let v = a[(i, k)].abs();
+            let v = a[i + k * n].abs();
             if v > best {
                 best = v;
                 p = i;
@@ -51,27 +54,29 @@ pub fn lu_solve_in_place(a: &mut DMatrix<f64>, b: &mut DVector<f64>) -> Result<f
         }
         min_pivot = min_pivot.min(best);
         if p != k {
-            a.swap_rows(p, k);
-            b.swap_rows(p, k);
+            for j in 0..n {
+                a.swap(p + j * n, k + j * n);
+            }
+            b.swap(p, k);
         }
-        let pivot = a[(k, k)];
+        let pivot = a[k + k * n];
         for i in (k + 1)..n {
-            let f = a[(i, k)] / pivot;
+            let f = a[i + k * n] / pivot;
             if f != 0.0 {
                 for j in (k + 1)..n {
-                    a[(i, j)] -= f * a[(k, j)];
+                    a[i + j * n] -= f * a[k + j * n];
                 }
                 b[i] -= f * b[k];
             }
-            a[(i, k)] = f;
+            a[i + k * n] = f;
         }
     }
     for k in (0..n).rev() {
         let mut s = b[k];
         for j in (k + 1)..n {
-            s -= a[(k, j)] * b[j];
+            s -= a[k + j * n] * b[j];
         }
-        b[k] = s / a[(k, k)];
+        b[k] = s / a[k + k * n];
     }
     Ok(min_pivot)
 }
@@ -83,10 +88,14 @@ pub fn lu_solve_in_place(a: &mut DMatrix<f64>, b: &mut DVector<f64>) -> Result<f
 /// [`MmError::Singular`] if `A` is not (numerically) positive definite.
 pub fn cholesky_in_place(a: &mut DMatrix<f64>) -> Result<(), MmError> {
     let n = a.nrows();
+    // Column-major storage: entry (i, j) at `i + j n`; plain slice indexing is much cheaper
+    // than `DMatrix` element indexing for the 3×3 … 9×9 systems of the loop.
+    let a = a.as_mut_slice();
     for j in 0..n {
-        let mut d = a[(j, j)];
+        let mut d = a[j + j * n];
         for k in 0..j {
-            d -= a[(j, k)] * a[(j, k)];
+            let ajk = a[j + k * n];
+            d -= ajk * ajk;
         }
         if !(d > 0.0 && d.is_finite()) {
             return Err(MmError::Singular {
@@ -95,13 +104,13 @@ pub fn cholesky_in_place(a: &mut DMatrix<f64>) -> Result<(), MmError> {
             });
         }
         let d = d.sqrt();
-        a[(j, j)] = d;
+        a[j + j * n] = d;
         for i in (j + 1)..n {
-            let mut s = a[(i, j)];
+            let mut s = a[i + j * n];
             for k in 0..j {
-                s -= a[(i, k)] * a[(j, k)];
+                s -= a[i + k * n] * a[j + k * n];
             }
-            a[(i, j)] = s / d;
+            a[i + j * n] = s / d;
         }
     }
     Ok(())
@@ -110,19 +119,21 @@ pub fn cholesky_in_place(a: &mut DMatrix<f64>) -> Result<(), MmError> {
 /// Solves `L Lᵀ x = b` in place with the factor from [`cholesky_in_place`].
 pub fn cholesky_solve_in_place(l: &DMatrix<f64>, b: &mut DVector<f64>) {
     let n = l.nrows();
+    let l = l.as_slice();
+    let b = b.as_mut_slice();
     for i in 0..n {
         let mut s = b[i];
         for k in 0..i {
-            s -= l[(i, k)] * b[k];
+            s -= l[i + k * n] * b[k];
         }
-        b[i] = s / l[(i, i)];
+        b[i] = s / l[i + i * n];
     }
     for i in (0..n).rev() {
         let mut s = b[i];
         for k in (i + 1)..n {
-            s -= l[(k, i)] * b[k];
+            s -= l[k + i * n] * b[k];
         }
-        b[i] = s / l[(i, i)];
+        b[i] = s / l[i + i * n];
     }
 }
 
@@ -131,12 +142,10 @@ pub fn mat_vec(a: &DMatrix<f64>, x: &[f64], y: &mut [f64]) {
     let (m, n) = a.shape();
     debug_assert!(x.len() == n && y.len() == m);
     y.iter_mut().for_each(|v| *v = 0.0);
-    for j in 0..n {
-        let xj = x[j];
+    for (col, &xj) in a.as_slice().chunks_exact(m.max(1)).zip(x).take(n) {
         if xj != 0.0 {
-            let col = a.column(j);
-            for i in 0..m {
-                y[i] += col[i] * xj;
+            for (yi, &aij) in y.iter_mut().zip(col) {
+                *yi += aij * xj;
             }
         }
     }
@@ -146,13 +155,17 @@ pub fn mat_vec(a: &DMatrix<f64>, x: &[f64], y: &mut [f64]) {
 pub fn mat_t_vec_add(a: &DMatrix<f64>, x: &[f64], y: &mut [f64]) {
     let (m, n) = a.shape();
     debug_assert!(x.len() == m && y.len() == n);
-    for j in 0..n {
-        let col = a.column(j);
+    for (col, yj) in a
+        .as_slice()
+        .chunks_exact(m.max(1))
+        .zip(y.iter_mut())
+        .take(n)
+    {
         let mut s = 0.0;
-        for i in 0..m {
-            s += col[i] * x[i];
+        for (&aij, &xi) in col.iter().zip(x) {
+            s += aij * xi;
         }
-        y[j] += s;
+        *yj += s;
     }
 }
 

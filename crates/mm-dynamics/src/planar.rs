@@ -32,6 +32,9 @@
 //! shift the COMs by constants); `h` enters only the potential energy.
 //!
 //! Real-time safe: yes — every method works on fixed-size 3-vectors and 3×3 matrices.
+//! The [`Dynamics`] methods remember the sines and cosines of the last `q` they saw, so
+//! `mass_matrix`, `coriolis` and `gravity` at the same `q` (one integrator stage, one control
+//! step) evaluate them once; the results are bit-for-bit those of a fresh evaluation.
 #![allow(non_snake_case)]
 
 use mm_core::validate::{check_len, check_non_negative, check_vec};
@@ -48,11 +51,49 @@ pub const STANDARD_GRAVITY: f64 = 9.81;
 /// Geometry from [`PlanarModel`] (l1; h only for the potential energy), mass properties from
 /// [`PlanarInertials`] (the thesis gives none: defaults m0 = 10 kg, m1 = m2 = 5 kg,
 /// c_i = l_i / 2, I_i = m_i l_i² / 12), gravity `g` (m/s², along −y_W; default 9.81).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy)]
 pub struct PlanarDynamics {
     model: PlanarModel,
     p: PlanarInertials,
     g: f64,
+    /// Sines and cosines at the last `q` seen by a [`Dynamics`] method (a cache, not part of
+    /// the model: ignored by `PartialEq`).
+    trig: Option<([u64; 2], Trig)>,
+}
+
+impl PartialEq for PlanarDynamics {
+    /// Equal models: geometry, mass properties and gravity (the trigonometric cache is
+    /// ignored).
+    fn eq(&self, other: &Self) -> bool {
+        self.model == other.model && self.p == other.p && self.g == other.g
+    }
+}
+
+/// `sin`/`cos` of `q1`, `q2` and `q1 + q2` (rad), the only trigonometric terms of M, C, G.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Trig {
+    s1: f64,
+    c1: f64,
+    s2: f64,
+    c2: f64,
+    s12: f64,
+    c12: f64,
+}
+
+impl Trig {
+    fn of(q1: f64, q2: f64) -> Self {
+        let (s1, c1) = q1.sin_cos();
+        let (s2, c2) = q2.sin_cos();
+        let (s12, c12) = (q1 + q2).sin_cos();
+        Self {
+            s1,
+            c1,
+            s2,
+            c2,
+            s12,
+            c12,
+        }
+    }
 }
 
 impl Default for PlanarDynamics {
@@ -63,6 +104,7 @@ impl Default for PlanarDynamics {
             model: PlanarModel::default(),
             p: PlanarInertials::default(),
             g: STANDARD_GRAVITY,
+            trig: None,
         }
     }
 }
@@ -81,6 +123,7 @@ impl PlanarDynamics {
             model,
             p: inertials,
             g,
+            trig: None,
         })
     }
 
@@ -101,8 +144,12 @@ impl PlanarDynamics {
 
     /// Mass matrix M(q), Eq. (3.11) (M23 as in the errata), kg·m² / kg·m / kg.
     pub fn mass_matrix3(&self, q: &Vector3<f64>) -> Matrix3<f64> {
+        self.mass_matrix_at(&Trig::of(q[0], q[1]))
+    }
+
+    fn mass_matrix_at(&self, t: &Trig) -> Matrix3<f64> {
         let p = &self.p;
-        let (s1, s12, c2q) = (q[0].sin(), (q[0] + q[1]).sin(), q[1].cos());
+        let (s1, s12, c2q) = (t.s1, t.s12, t.c2);
         let a = p.m1 * p.c1 + p.m2 * self.model.l1();
         let b = p.m2 * p.c2;
         let m11 = p.i1
@@ -136,8 +183,12 @@ impl PlanarDynamics {
 
     /// Coriolis and centrifugal vector C(q, q̇) q̇, Eq. (3.11), N·m / N.
     pub fn coriolis3(&self, q: &Vector3<f64>, qd: &Vector3<f64>) -> Vector3<f64> {
+        self.coriolis_at(&Trig::of(q[0], q[1]), qd)
+    }
+
+    fn coriolis_at(&self, t: &Trig, qd: &Vector3<f64>) -> Vector3<f64> {
         let p = &self.p;
-        let (c1q, c12, s2q) = (q[0].cos(), (q[0] + q[1]).cos(), q[1].sin());
+        let (c1q, c12, s2q) = (t.c1, t.c12, t.s2);
         let a = p.m1 * p.c1 + p.m2 * self.model.l1();
         let b = p.m2 * p.c2;
         let k = p.m2 * self.model.l1() * p.c2 * s2q;
@@ -165,8 +216,12 @@ impl PlanarDynamics {
 
     /// Gravity vector G(q) = ∂E_pot/∂q, Eq. (3.11), N·m / N.
     pub fn gravity3(&self, q: &Vector3<f64>) -> Vector3<f64> {
+        self.gravity_at(&Trig::of(q[0], q[1]))
+    }
+
+    fn gravity_at(&self, t: &Trig) -> Vector3<f64> {
         let p = &self.p;
-        let (c1q, c12) = (q[0].cos(), (q[0] + q[1]).cos());
+        let (c1q, c12) = (t.c1, t.c12);
         let a = p.m1 * p.c1 + p.m2 * self.model.l1();
         let b = p.m2 * p.c2;
         Vector3::new(self.g * (a * c1q + b * c12), self.g * b * c12, 0.0)
@@ -232,6 +287,22 @@ fn vec3(what: &'static str, x: &[f64]) -> Result<Vector3<f64>, MmError> {
     Ok(Vector3::new(x[0], x[1], x[2]))
 }
 
+impl PlanarDynamics {
+    /// The trigonometric terms at `q` (checked, length 3), from the cache when `q1`, `q2`
+    /// are bit-for-bit those of the previous call.
+    fn trig_cached(&mut self, q: &Vector3<f64>) -> Trig {
+        let key = [q[0].to_bits(), q[1].to_bits()];
+        match self.trig {
+            Some((k, t)) if k == key => t,
+            _ => {
+                let t = Trig::of(q[0], q[1]);
+                self.trig = Some((key, t));
+                t
+            }
+        }
+    }
+}
+
 impl Dynamics for PlanarDynamics {
     fn nv(&self) -> usize {
         3
@@ -242,7 +313,8 @@ impl Dynamics for PlanarDynamics {
         let q = vec3("q", q)?;
         check_len("m.rows", m.nrows(), 3)?;
         check_len("m.cols", m.ncols(), 3)?;
-        m.copy_from(&self.mass_matrix3(&q));
+        let t = self.trig_cached(&q);
+        m.copy_from(&self.mass_matrix_at(&t));
         Ok(())
     }
 
@@ -250,14 +322,16 @@ impl Dynamics for PlanarDynamics {
         let q = vec3("q", q)?;
         let v = vec3("v", v)?;
         check_len("c", c.len(), 3)?;
-        c.copy_from(&self.coriolis3(&q, &v));
+        let t = self.trig_cached(&q);
+        c.copy_from(&self.coriolis_at(&t, &v));
         Ok(())
     }
 
     fn gravity(&mut self, q: &[f64], g: &mut DVector<f64>) -> Result<(), MmError> {
         let q = vec3("q", q)?;
         check_len("g", g.len(), 3)?;
-        g.copy_from(&self.gravity3(&q));
+        let t = self.trig_cached(&q);
+        g.copy_from(&self.gravity_at(&t));
         Ok(())
     }
 }
@@ -275,6 +349,32 @@ mod tests {
         assert_eq!((p.c1, p.c2), (1.75, 1.75));
         assert!((p.i1 - 5.0 * 3.5 * 3.5 / 12.0).abs() < 1e-15);
         assert_eq!(d.g(), 9.81);
+    }
+
+    #[test]
+    fn trait_methods_with_the_trig_cache_equal_fresh_evaluations_bit_for_bit() {
+        let mut d = PlanarDynamics::default();
+        let fresh = PlanarDynamics::default();
+        let qs = [
+            [0.3, -1.2, 0.5],
+            [0.3, -1.2, 2.0],
+            [-2.0, 0.7, 0.5],
+            [0.3, -1.2, 0.5],
+        ];
+        let v = [0.4, -0.9, 0.2];
+        let mut m = DMatrix::zeros(3, 3);
+        let (mut c, mut g) = (DVector::zeros(3), DVector::zeros(3));
+        for q in qs {
+            let q3 = Vector3::from(q);
+            let v3 = Vector3::from(v);
+            d.mass_matrix(&q, &mut m).unwrap();
+            d.coriolis(&q, &v, &mut c).unwrap();
+            d.gravity(&q, &mut g).unwrap();
+            assert_eq!(m.as_slice(), fresh.mass_matrix3(&q3).as_slice());
+            assert_eq!(c.as_slice(), fresh.coriolis3(&q3, &v3).as_slice());
+            assert_eq!(g.as_slice(), fresh.gravity3(&q3).as_slice());
+        }
+        assert_eq!(d, fresh);
     }
 
     #[test]

@@ -305,14 +305,20 @@ impl PlanarModel {
     }
 
     pub(crate) fn arm_fk_unchecked(&self, q1: f64, q2: f64) -> Vector2<f64> {
-        let (s1, c1) = q1.sin_cos();
-        let (s12, c12) = (q1 + q2).sin_cos();
+        self.arm_fk_at(&ArmTrig::of(q1, q2))
+    }
+
+    fn arm_fk_at(&self, t: &ArmTrig) -> Vector2<f64> {
+        let ArmTrig { s1, c1, s12, c12 } = *t;
         Vector2::new(self.l1 * c1 + self.l2 * c12, self.l1 * s1 + self.l2 * s12)
     }
 
     pub(crate) fn arm_jacobian_unchecked(&self, q1: f64, q2: f64) -> Matrix2<f64> {
-        let (s1, c1) = q1.sin_cos();
-        let (s12, c12) = (q1 + q2).sin_cos();
+        self.arm_jacobian_at(&ArmTrig::of(q1, q2))
+    }
+
+    fn arm_jacobian_at(&self, t: &ArmTrig) -> Matrix2<f64> {
+        let ArmTrig { s1, c1, s12, c12 } = *t;
         Matrix2::new(
             -self.l1 * s1 - self.l2 * s12,
             -self.l2 * s12,
@@ -327,14 +333,35 @@ impl PlanarModel {
     }
 
     fn jdot_v_unchecked(&self, q: &[f64; 3], v: &[f64; 3]) -> Vector2<f64> {
-        let (s1, c1) = q[0].sin_cos();
-        let (s12, c12) = (q[0] + q[1]).sin_cos();
+        self.jdot_v_at(&ArmTrig::of(q[0], q[1]), v)
+    }
+
+    fn jdot_v_at(&self, t: &ArmTrig, v: &[f64; 3]) -> Vector2<f64> {
+        let ArmTrig { s1, c1, s12, c12 } = *t;
         let w1 = v[0] * v[0];
         let w12 = (v[0] + v[1]) * (v[0] + v[1]);
         Vector2::new(
             -self.l1 * c1 * w1 - self.l2 * c12 * w12,
             -self.l1 * s1 * w1 - self.l2 * s12 * w12,
         )
+    }
+}
+
+/// `sin`/`cos` of `q1` and `q1 + q2` (rad): every trigonometric term of Eq. (3.1)-(3.3),
+/// computed once per evaluation and shared by FK, Jacobian and `J̇ v`.
+#[derive(Debug, Clone, Copy)]
+struct ArmTrig {
+    s1: f64,
+    c1: f64,
+    s12: f64,
+    c12: f64,
+}
+
+impl ArmTrig {
+    fn of(q1: f64, q2: f64) -> Self {
+        let (s1, c1) = q1.sin_cos();
+        let (s12, c12) = (q1 + q2).sin_cos();
+        Self { s1, c1, s12, c12 }
     }
 }
 
@@ -432,9 +459,10 @@ impl SplitKinematics for PlanarModel {
         check_len("out.J_AE.ncols", out.J_AE.ncols(), 3)?;
         check_len("out.J_WE_lin.nrows", out.J_WE_lin.nrows(), 3)?;
         check_len("out.J_WE_lin.ncols", out.J_WE_lin.ncols(), 3)?;
-        let p = self.arm_fk_unchecked(q[0], q[1]);
-        let ja = self.arm_jacobian_unchecked(q[0], q[1]);
-        let a = self.jdot_v_unchecked(q, v);
+        let trig = ArmTrig::of(q[0], q[1]);
+        let p = self.arm_fk_at(&trig);
+        let ja = self.arm_jacobian_at(&trig);
+        let a = self.jdot_v_at(&trig, v);
         out.p_AE = Vector3::new(p.x, p.y, 0.0);
         out.R_AE = *UnitQuaternion::from_axis_angle(&Vector3::z_axis(), q[0] + q[1])
             .to_rotation_matrix()

@@ -102,10 +102,13 @@ impl<K: Kinematics, D: Dynamics> SecondOrderSystem for RigidBodySystem<K, D> {
         v: &[f64],
         a: &mut [f64],
     ) -> Result<(), MmError> {
-        // The Jacobian is needed only while a wall is penetrated (for ṗ_WE and Jᵀ f).
-        self.kin.ee_pose(q, &mut self.x_we)?;
-        let p = self.x_we.translation.vector;
-        let touching = self.env.walls().iter().any(|w| w.depth(&p) > 0.0);
+        // The Jacobian is needed only while a wall is penetrated (for ṗ_WE and Jᵀ f), the
+        // end-effector pose only if there are walls.
+        let touching = !self.env.walls().is_empty() && {
+            self.kin.ee_pose(q, &mut self.x_we)?;
+            let p = self.x_we.translation.vector;
+            self.env.walls().iter().any(|w| w.depth(&p) > 0.0)
+        };
         let f_WE = if touching {
             ee_and_contact(
                 &mut self.kin,
