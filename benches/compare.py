@@ -6,7 +6,7 @@
 For each built-in model, runs `mm-sim bench MODEL --n N` and benches/pinocchio/run.sh on
 the URDF of the same robot, R times each (alternating), keeps the best median of each
 algorithm, and prints a Markdown table with the ratio t_pinocchio / t_ours (> 1: ours is
-faster; the target is >= 0.8). Both sides time the same way (chunks of 100 calls on
+faster; the target is >= 1.25, i.e. mm takes at most 0.8x the time). Both sides time the same way (chunks of 100 calls on
 different random states, median over chunks).
 """
 import argparse
@@ -54,12 +54,12 @@ def main():
     for name, nv, o, p in rows:
         for k in KEYS:
             ratio = p[k] / o[k]
-            flag = "" if ratio >= 0.8 else " **< 0.8**"
+            flag = "" if ratio >= 1.25 else " **< 1.25**"
             print(f"| {name} | {nv} | {k[:-3]} | {o[k]:.0f} | {p[k]:.0f} | {ratio:.2f}{flag} |")
-            if ratio < 0.8:
+            if ratio < 1.25:
                 worst.append(f"{name} {k[:-3]} ({ratio:.2f})")
     print()
-    print("below 0.8: " + (", ".join(worst) if worst else "none"))
+    print("below 1.25: " + (", ".join(worst) if worst else "none"))
 
 
 if __name__ == "__main__":

@@ -70,7 +70,7 @@ fn urdf_model_from_a_file_equals_the_built_in_robot() {
     );
     // `[robot]` must come after the top-level keys: move it to the end.
     let (top, robot) = from_file.split_once("[robot]").unwrap();
-    let (robot_lines, rest) = robot.split_once('\n').map(|(a, b)| (a, b)).unwrap();
+    let (robot_lines, rest) = robot.split_once('\n').unwrap();
     let (file_line, rest) = rest.split_once('\n').unwrap();
     let reordered = format!("{top}{rest}\n[robot]{robot_lines}\n{file_line}\n");
     let urdf_run = run_text("e1_urdf", &reordered);
