@@ -32,10 +32,24 @@ pub fn lu_solve_in_place(a: &mut DMatrix<f64>, b: &mut DVector<f64>) -> Result<f
             got: b.len(),
         });
     }
+    // Column-major storage: entry (i, j) at `i + j n`; plain slice indexing is much cheaper
+    // than `DMatrix` element indexing for the 3×3 … 9×9 systems of the loop.
+    let (a, b) = (a.as_mut_slice(), b.as_mut_slice());
+    match n {
+        3 => lu_kernel(a, b, 3),
+        6 => lu_kernel(a, b, 6),
+        9 => lu_kernel(a, b, 9),
+        _ => lu_kernel(a, b, n),
+    }
+}
+
+/// The LU kernel of [`lu_solve_in_place`] on column-major slices (entry (i, j) at `i + j n`).
+/// Inlined into a call per common size so that a constant `n` unrolls the loops and drops
+/// the bounds checks; the arithmetic is the same for every `n`.
+#[inline(always)]
+fn lu_kernel(a: &mut [f64], b: &mut [f64], n: usize) -> Result<f64, MmError> {
+    assert!(a.len() >= n * n && b.len() >= n);
     let mut min_pivot = f64::INFINITY;
-    // Column-major storage: entry (i, j) at `i + j n` (slice indexing, see cholesky_in_place).
-    let a = a.as_mut_slice();
-    let b = b.as_mut_slice();
     for k in 0..n {
         let mut p = k;
         let mut best = a[k + k * n].abs();
@@ -86,11 +100,25 @@ pub fn lu_solve_in_place(a: &mut DMatrix<f64>, b: &mut DVector<f64>) -> Result<f
 ///
 /// # Errors
 /// [`MmError::Singular`] if `A` is not (numerically) positive definite.
+///
+/// # Panics
+/// If `a` has fewer columns than rows.
 pub fn cholesky_in_place(a: &mut DMatrix<f64>) -> Result<(), MmError> {
     let n = a.nrows();
-    // Column-major storage: entry (i, j) at `i + j n`; plain slice indexing is much cheaper
-    // than `DMatrix` element indexing for the 3×3 … 9×9 systems of the loop.
+    // Column-major storage (see lu_solve_in_place).
     let a = a.as_mut_slice();
+    match n {
+        3 => cholesky_kernel(a, 3),
+        6 => cholesky_kernel(a, 6),
+        9 => cholesky_kernel(a, 9),
+        _ => cholesky_kernel(a, n),
+    }
+}
+
+/// The kernel of [`cholesky_in_place`] on a column-major slice (see [`lu_kernel`]).
+#[inline(always)]
+fn cholesky_kernel(a: &mut [f64], n: usize) -> Result<(), MmError> {
+    assert!(a.len() >= n * n);
     for j in 0..n {
         let mut d = a[j + j * n];
         for k in 0..j {
@@ -117,10 +145,24 @@ pub fn cholesky_in_place(a: &mut DMatrix<f64>) -> Result<(), MmError> {
 }
 
 /// Solves `L Lᵀ x = b` in place with the factor from [`cholesky_in_place`].
+///
+/// # Panics
+/// If `l` has fewer columns than rows or `b` fewer entries than `l` has rows.
 pub fn cholesky_solve_in_place(l: &DMatrix<f64>, b: &mut DVector<f64>) {
     let n = l.nrows();
-    let l = l.as_slice();
-    let b = b.as_mut_slice();
+    let (l, b) = (l.as_slice(), b.as_mut_slice());
+    match n {
+        3 => cholesky_solve_kernel(l, b, 3),
+        6 => cholesky_solve_kernel(l, b, 6),
+        9 => cholesky_solve_kernel(l, b, 9),
+        _ => cholesky_solve_kernel(l, b, n),
+    }
+}
+
+/// The kernel of [`cholesky_solve_in_place`] on column-major slices (see [`lu_kernel`]).
+#[inline(always)]
+fn cholesky_solve_kernel(l: &[f64], b: &mut [f64], n: usize) {
+    assert!(l.len() >= n * n && b.len() >= n);
     for i in 0..n {
         let mut s = b[i];
         for k in 0..i {
@@ -203,6 +245,24 @@ mod tests {
             cholesky_solve_in_place(&l, &mut x);
             let r = &a0 * &x - DVector::from_vec(rhs);
             prop_assert!(r.amax() < 1e-11);
+        }
+    }
+
+    #[test]
+    fn lu_and_cholesky_solve_every_size_including_the_unrolled_ones() {
+        for n in 1..=10 {
+            let b0 = DMatrix::from_fn(n, n, |i, j| ((i * 7 + j * 3) % 5) as f64 * 0.3 - 0.6);
+            let a0 = &b0 * b0.transpose() + DMatrix::identity(n, n);
+            let rhs = DVector::from_fn(n, |i, _| i as f64 - 2.5);
+            let mut lu = a0.clone();
+            let mut x = rhs.clone();
+            lu_solve_in_place(&mut lu, &mut x).unwrap();
+            assert!((&a0 * &x - &rhs).amax() < 1e-12, "LU n = {n}");
+            let mut l = a0.clone();
+            cholesky_in_place(&mut l).unwrap();
+            let mut y = rhs.clone();
+            cholesky_solve_in_place(&l, &mut y);
+            assert!((&a0 * &y - &rhs).amax() < 1e-12, "Cholesky n = {n}");
         }
     }
 

@@ -94,9 +94,12 @@ impl Integrator {
                 sys.acceleration(t, q.as_slice(), v.as_slice(), self.kv[0].as_mut_slice())?;
                 let c = [0.5 * h, 0.5 * h, h];
                 for s in 0..3 {
+                    let (kq, kv) = (self.kq[s].as_slice(), self.kv[s].as_slice());
+                    let (q_tmp, v_tmp) = (self.q_tmp.as_mut_slice(), self.v_tmp.as_mut_slice());
+                    let (q0, v0) = (q.as_slice(), v.as_slice());
                     for i in 0..self.n {
-                        self.q_tmp[i] = q[i] + c[s] * self.kq[s][i];
-                        self.v_tmp[i] = v[i] + c[s] * self.kv[s][i];
+                        q_tmp[i] = q0[i] + c[s] * kq[i];
+                        v_tmp[i] = v0[i] + c[s] * kv[i];
                     }
                     let ts = t + c[s];
                     self.kq[s + 1].copy_from(&self.v_tmp);
@@ -107,19 +110,14 @@ impl Integrator {
                         self.kv[s + 1].as_mut_slice(),
                     )?;
                 }
+                let h6 = h / 6.0;
+                let [kq0, kq1, kq2, kq3] = self.kq.each_ref().map(|k| k.as_slice());
+                let [kv0, kv1, kv2, kv3] = self.kv.each_ref().map(|k| k.as_slice());
+                let (q, v) = (q.as_slice(), v.as_slice());
+                let (q_tmp, v_tmp) = (self.q_tmp.as_mut_slice(), self.v_tmp.as_mut_slice());
                 for i in 0..self.n {
-                    self.q_tmp[i] = q[i]
-                        + h / 6.0
-                            * (self.kq[0][i]
-                                + 2.0 * self.kq[1][i]
-                                + 2.0 * self.kq[2][i]
-                                + self.kq[3][i]);
-                    self.v_tmp[i] = v[i]
-                        + h / 6.0
-                            * (self.kv[0][i]
-                                + 2.0 * self.kv[1][i]
-                                + 2.0 * self.kv[2][i]
-                                + self.kv[3][i]);
+                    q_tmp[i] = q[i] + h6 * (kq0[i] + 2.0 * kq1[i] + 2.0 * kq2[i] + kq3[i]);
+                    v_tmp[i] = v[i] + h6 * (kv0[i] + 2.0 * kv1[i] + 2.0 * kv2[i] + kv3[i]);
                 }
             }
         }
