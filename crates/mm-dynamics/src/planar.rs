@@ -69,7 +69,9 @@ impl PartialEq for PlanarDynamics {
     }
 }
 
-/// `sin`/`cos` of `q1`, `q2` and `q1 + q2` (rad), the only trigonometric terms of M, C, G.
+/// `sin`/`cos` of `q1`, `q2` and `q1 + q2` (rad), the only trigonometric terms of M, C, G;
+/// those of `q1 + q2` by the angle-addition formulas (two `sin_cos` instead of three; they
+/// agree with `(q1 + q2).sin_cos()` to a few ulp).
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Trig {
     s1: f64,
@@ -84,7 +86,8 @@ impl Trig {
     fn of(q1: f64, q2: f64) -> Self {
         let (s1, c1) = q1.sin_cos();
         let (s2, c2) = q2.sin_cos();
-        let (s12, c12) = (q1 + q2).sin_cos();
+        let s12 = s1 * c2 + c1 * s2;
+        let c12 = c1 * c2 - s1 * s2;
         Self {
             s1,
             c1,

@@ -612,8 +612,10 @@ impl Simulation {
     ///
     /// # Errors
     /// [`ScenarioError::Model`] with the failing block's error and the time it failed.
+    ///
+    /// The wall-clock time of the trace (and so `realtime_factor`) is that of the loop: the
+    /// clock starts after the buffers (the trace for all steps included) are allocated.
     pub fn run(&mut self, progress: &mut dyn FnMut(usize)) -> Result<Trace, ScenarioError> {
-        let started = Instant::now();
         let nq = self.plant.nq();
         let nv = self.plant.nv();
         let steps = self.steps();
@@ -621,6 +623,7 @@ impl Simulation {
         let mut meas = Measurement::zeros(nq, nv);
         let mut out = ControllerOutput::new(mm_core::CommandKind::Torque, nq, nv);
         out.command = mm_core::ActuatorCommand::zeros(self.command_kind, nq, nv);
+        let started = Instant::now();
         self.controller.reset();
         self.sensor.reset(self.seed);
         let file = self.file.clone();

@@ -101,13 +101,19 @@ const TAIL: [&str; 32] = [
 
 impl Trace {
     /// An empty trace with room for `steps` rows of a model with `nq`, `nv` coordinates.
+    ///
+    /// The buffer is written once here, so that its memory pages are mapped before the loop
+    /// records into it (no page faults in [`Trace::push`]).
     pub fn new(nq: usize, nv: usize, steps: usize) -> Self {
         let ncols = 1 + nq + 2 * nv + TAIL.len() - 1;
+        let mut data = Vec::with_capacity(steps * ncols);
+        data.resize(steps * ncols, 0.0);
+        data.clear();
         Self {
             nq,
             nv,
             ncols,
-            data: Vec::with_capacity(steps * ncols),
+            data,
             dt: 0.0,
             wall_time_s: 0.0,
         }
