@@ -28,7 +28,7 @@
     <child link="base_link"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <axis xyz="1 0 0"/>
-    <limit lower="-1000" upper="1000"/>
+    <limit lower="-1000" upper="1000" effort="1000" velocity="10"/>
   </joint>
   <link name="base_link">
     <inertial>
@@ -42,7 +42,7 @@
     <child link="link1"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-6.283185307179586" upper="6.283185307179586"/>
+    <limit lower="-6.283185307179586" upper="6.283185307179586" effort="1000" velocity="10"/>
   </joint>
   <link name="link1">
     <inertial>
@@ -56,7 +56,7 @@
     <child link="link2"/>
     <origin xyz="3.5 0 0" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-6.283185307179586" upper="6.283185307179586"/>
+    <limit lower="-6.283185307179586" upper="6.283185307179586" effort="1000" velocity="10"/>
   </joint>
   <link name="link2">
     <inertial>

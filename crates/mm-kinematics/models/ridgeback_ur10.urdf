@@ -6,7 +6,9 @@
      Base: mass 135 kg (published spec; a documented default), inertia of a uniform
      0.96 x 0.793 x 0.316 m box with its centre 0.158 m above the base origin (ground level).
      Arm base mounted at (0.27, 0.01, 0.653) m in the base frame, axes parallel.
-     Base limits: 1.1 m/s, 1.1 m/s, 2.0 rad/s. End-effector: tool0 (the unique leaf). -->
+     Base limits: 1.1 m/s, 1.1 m/s, 2.0 rad/s (efforts 1000 N / 500 N·m and the ±1000 m travel
+     are nominal values so that standard URDF parsers accept the file; nothing uses them).
+     End-effector: tool0 (the unique leaf). -->
 <robot name="ridgeback_ur10">
   <link name="odom"/>
   <joint name="base_x_joint" type="prismatic">
@@ -14,7 +16,7 @@
     <child link="base_x_link"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <axis xyz="1 0 0"/>
-    <limit velocity="1.1"/>
+    <limit lower="-1000" upper="1000" effort="1000" velocity="1.1"/>
   </joint>
   <link name="base_x_link"/>
   <joint name="base_y_joint" type="prismatic">
@@ -22,7 +24,7 @@
     <child link="base_y_link"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
-    <limit velocity="1.1"/>
+    <limit lower="-1000" upper="1000" effort="1000" velocity="1.1"/>
   </joint>
   <link name="base_y_link"/>
   <joint name="base_theta_joint" type="continuous">
@@ -30,7 +32,7 @@
     <child link="base_link"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit velocity="2.0"/>
+    <limit effort="500" velocity="2.0"/>
   </joint>
   <link name="base_link">
     <inertial>

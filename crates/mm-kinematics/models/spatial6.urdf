@@ -34,7 +34,7 @@
     <child link="base_x_link"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <axis xyz="1 0 0"/>
-    <limit velocity="1.1"/>
+    <limit lower="-1000" upper="1000" effort="1000" velocity="1.1"/>
   </joint>
   <link name="base_x_link"/>
   <joint name="base_y_joint" type="prismatic">
@@ -42,7 +42,7 @@
     <child link="base_y_link"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
-    <limit velocity="1.1"/>
+    <limit lower="-1000" upper="1000" effort="1000" velocity="1.1"/>
   </joint>
   <link name="base_y_link"/>
   <joint name="base_theta_joint" type="continuous">
@@ -50,7 +50,7 @@
     <child link="base_link"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit velocity="2.0"/>
+    <limit effort="500" velocity="2.0"/>
   </joint>
   <link name="base_link">
     <inertial>

@@ -193,18 +193,21 @@ fn negative_mass_is_an_error() {
 }
 
 #[test]
-fn non_positive_definite_inertia_or_triangle_violation_is_an_error() {
+fn negative_principal_moment_is_an_error() {
     let e = broken("ixx=\"0.01\"", "ixx=\"-0.01\"");
     assert!(
         matches!(e.problem(), Some(UrdfProblem::InvalidInertia(_))),
         "{e}"
     );
-    assert!(e.to_string().contains("positive definite"), "{e}");
+    assert!(e.to_string().contains("positive semi-definite"), "{e}");
     assert_names(&e, 8, "inertia");
-    // positive definite but Izz > Ixx + Iyy
-    let e = broken("izz=\"0.01\"", "izz=\"0.05\"");
-    assert!(e.to_string().contains("triangle"), "{e}");
-    assert_names(&e, 8, "inertia");
+}
+
+#[test]
+fn degenerate_and_triangle_violating_inertias_are_accepted_like_real_robot_files() {
+    // Izz > Ixx + Iyy (CAD rounding) and a zero moment (thin rod) both load.
+    assert!(Model::from_urdf_str(&GOOD.replace("izz=\"0.01\"", "izz=\"0.05\""), "t.urdf").is_ok());
+    assert!(Model::from_urdf_str(&GOOD.replace("izz=\"0.01\"", "izz=\"0\""), "t.urdf").is_ok());
 }
 
 #[test]

@@ -11,8 +11,9 @@
 //! Validation (each error names the file, the line, the element and what is wrong; see
 //! [`UrdfError`]): missing/duplicate names, unknown links, a link with two parent joints,
 //! cycles, several roots, unknown joint types, negative or non-finite mass, an inertia
-//! tensor that is not positive definite or violates the triangle inequality (an all-zero
-//! tensor is accepted: a point mass or a massless link), malformed or non-finite numbers.
+//! tensor with a negative principal moment (not positive semi-definite), malformed or
+//! non-finite numbers. Zero moments and triangle-inequality violations are accepted, as
+//! real robot descriptions (and other rigid-body libraries) have them.
 //!
 //! Construction time only: this module allocates freely.
 #![allow(non_snake_case)]
@@ -285,9 +286,13 @@ impl Ctx<'_> {
     }
 }
 
-/// Why `i` is not the rotational inertia of a rigid body (or `None` if it is): it must be
-/// positive definite with principal moments obeying the triangle inequality
-/// `I1 + I2 ≥ I3`; the zero tensor (point mass) is accepted.
+/// Why `i` cannot be a rotational inertia (or `None` if it can): a principal moment is
+/// negative, i.e. the tensor is not positive semi-definite (relative tolerance 1e-9 of
+/// the largest moment).
+///
+/// Deliberately accepted, as by other rigid-body libraries, because real robot
+/// descriptions contain them: zero moments (point masses, thin rods, massless links) and
+/// moments that violate the triangle inequality `I1 + I2 ≥ I3` by CAD rounding.
 fn inertia_tensor_problem(i: &Matrix3<f64>) -> Option<String> {
     if i.iter().all(|x| *x == 0.0) {
         return None;
@@ -296,15 +301,9 @@ fn inertia_tensor_problem(i: &Matrix3<f64>) -> Option<String> {
     let mut e = [eig[0], eig[1], eig[2]];
     e.sort_by(f64::total_cmp);
     let scale = e[2].abs().max(f64::MIN_POSITIVE);
-    if e[0] <= 0.0 {
+    if e[0] < -1e-9 * scale {
         return Some(format!(
-            "not positive definite (principal moments {:.6e}, {:.6e}, {:.6e})",
-            e[0], e[1], e[2]
-        ));
-    }
-    if e[0] + e[1] < e[2] * (1.0 - 1e-9) - 1e-12 * scale {
-        return Some(format!(
-            "principal moments {:.6e}, {:.6e}, {:.6e} violate the triangle inequality",
+            "not positive semi-definite (principal moments {:.6e}, {:.6e}, {:.6e}): a moment of inertia cannot be negative",
             e[0], e[1], e[2]
         ));
     }
