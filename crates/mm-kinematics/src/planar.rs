@@ -35,7 +35,8 @@
 use mm_core::validate::{check_finite, check_len, check_positive, check_vec};
 use mm_core::{ArmTask, ArmTaskKind, BaseCoordinates, Kinematics, MmError, SplitKinematics};
 use nalgebra::{
-    DMatrix, Isometry3, Matrix2, Matrix2x3, Translation3, UnitQuaternion, Vector2, Vector3, Vector6,
+    DMatrix, Isometry3, Matrix2, Matrix2x3, Matrix3, Translation3, UnitQuaternion, Vector2,
+    Vector3, Vector6,
 };
 
 /// The same robot as a URDF tree (`models/planar3.urdf`): base-first coordinates
@@ -464,9 +465,10 @@ impl SplitKinematics for PlanarModel {
         let ja = self.arm_jacobian_at(&trig);
         let a = self.jdot_v_at(&trig, v);
         out.p_AE = Vector3::new(p.x, p.y, 0.0);
-        out.R_AE = *UnitQuaternion::from_axis_angle(&Vector3::z_axis(), q[0] + q[1])
-            .to_rotation_matrix()
-            .matrix();
+        // R_z(q1 + q2) from the sine and cosine already computed.
+        out.R_AE = Matrix3::new(
+            trig.c12, -trig.s12, 0.0, trig.s12, trig.c12, 0.0, 0.0, 0.0, 1.0,
+        );
         out.J_AE.fill(0.0);
         out.J_WE_lin.fill(0.0);
         for r in 0..2 {

@@ -96,10 +96,12 @@ impl Integrator {
                 for s in 0..3 {
                     let (kq, kv) = (self.kq[s].as_slice(), self.kv[s].as_slice());
                     let (q_tmp, v_tmp) = (self.q_tmp.as_mut_slice(), self.v_tmp.as_mut_slice());
-                    let (q0, v0) = (q.as_slice(), v.as_slice());
-                    for i in 0..self.n {
-                        q_tmp[i] = q0[i] + c[s] * kq[i];
-                        v_tmp[i] = v0[i] + c[s] * kv[i];
+                    let cs = c[s];
+                    for (qt, (&qi, &kqi)) in q_tmp.iter_mut().zip(q.as_slice().iter().zip(kq)) {
+                        *qt = qi + cs * kqi;
+                    }
+                    for (vt, (&vi, &kvi)) in v_tmp.iter_mut().zip(v.as_slice().iter().zip(kv)) {
+                        *vt = vi + cs * kvi;
                     }
                     let ts = t + c[s];
                     self.kq[s + 1].copy_from(&self.v_tmp);
@@ -113,9 +115,15 @@ impl Integrator {
                 let h6 = h / 6.0;
                 let [kq0, kq1, kq2, kq3] = self.kq.each_ref().map(|k| k.as_slice());
                 let [kv0, kv1, kv2, kv3] = self.kv.each_ref().map(|k| k.as_slice());
-                let (q, v) = (q.as_slice(), v.as_slice());
-                let (q_tmp, v_tmp) = (self.q_tmp.as_mut_slice(), self.v_tmp.as_mut_slice());
-                for i in 0..self.n {
+                let n = self.n;
+                let (q, v) = (&q.as_slice()[..n], &v.as_slice()[..n]);
+                let (q_tmp, v_tmp) = (
+                    &mut self.q_tmp.as_mut_slice()[..n],
+                    &mut self.v_tmp.as_mut_slice()[..n],
+                );
+                let (kq0, kq1, kq2, kq3) = (&kq0[..n], &kq1[..n], &kq2[..n], &kq3[..n]);
+                let (kv0, kv1, kv2, kv3) = (&kv0[..n], &kv1[..n], &kv2[..n], &kv3[..n]);
+                for i in 0..n {
                     q_tmp[i] = q[i] + h6 * (kq0[i] + 2.0 * kq1[i] + 2.0 * kq2[i] + kq3[i]);
                     v_tmp[i] = v[i] + h6 * (kv0[i] + 2.0 * kv1[i] + 2.0 * kv2[i] + kv3[i]);
                 }

@@ -64,8 +64,22 @@ fn ee_and_contact<K: Kinematics>(
     jac: &mut DMatrix<f64>,
 ) -> Result<(Vector3<f64>, Vector3<f64>, ContactSample), MmError> {
     kin.ee_pose(q, x_we)?;
-    kin.ee_jacobian(q, jac)?;
     let p = x_we.translation.vector;
+    let (ve, c) = ee_velocity_and_contact(kin, env, q, v, &p, jac)?;
+    Ok((p, ve, c))
+}
+
+/// End-effector linear velocity and contact at (q, v) for the end-effector position `p`
+/// (m, W) at `q`; `jac` is 6 × nv scratch.
+fn ee_velocity_and_contact<K: Kinematics>(
+    kin: &mut K,
+    env: &Environment,
+    q: &[f64],
+    v: &[f64],
+    p: &Vector3<f64>,
+    jac: &mut DMatrix<f64>,
+) -> Result<(Vector3<f64>, ContactSample), MmError> {
+    kin.ee_jacobian(q, jac)?;
     let mut ve = Vector3::zeros();
     for r in 0..3 {
         let mut s = 0.0;
@@ -74,8 +88,8 @@ fn ee_and_contact<K: Kinematics>(
         }
         ve[r] = s;
     }
-    let c = env.contact(&p, &ve);
-    Ok((p, ve, c))
+    let c = env.contact(p, &ve);
+    Ok((ve, c))
 }
 
 /// The right-hand side of Eq. (5.1) and its buffers.
@@ -104,22 +118,17 @@ impl<K: Kinematics, D: Dynamics> SecondOrderSystem for RigidBodySystem<K, D> {
     ) -> Result<(), MmError> {
         // The Jacobian is needed only while a wall is penetrated (for ṗ_WE and Jᵀ f), the
         // end-effector pose only if there are walls.
-        let touching = !self.env.walls().is_empty() && {
+        let p = if self.env.walls().is_empty() {
+            None
+        } else {
             self.kin.ee_pose(q, &mut self.x_we)?;
-            let p = self.x_we.translation.vector;
-            self.env.walls().iter().any(|w| w.depth(&p) > 0.0)
+            Some(self.x_we.translation.vector)
         };
-        let f_WE = if touching {
-            ee_and_contact(
-                &mut self.kin,
-                &self.env,
-                q,
-                v,
-                &mut self.x_we,
-                &mut self.jac,
-            )?
-            .2
-            .f_WE
+        let touching = p.is_some_and(|p| self.env.walls().iter().any(|w| w.depth(&p) > 0.0));
+        let f_WE = if let (true, Some(p)) = (touching, p) {
+            ee_velocity_and_contact(&mut self.kin, &self.env, q, v, &p, &mut self.jac)?
+                .1
+                .f_WE
         } else {
             Vector3::zeros()
         };
