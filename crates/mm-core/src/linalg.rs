@@ -163,19 +163,36 @@ pub fn cholesky_solve_in_place(l: &DMatrix<f64>, b: &mut DVector<f64>) {
 #[inline(always)]
 fn cholesky_solve_kernel(l: &[f64], b: &mut [f64], n: usize) {
     assert!(l.len() >= n * n && b.len() >= n);
+    // The two substitutions are chains of dependent operations; dividing by the diagonal
+    // in them would put 2n divisions on that chain. The reciprocals (independent of each
+    // other) are formed first, up to UNROLLED entries on the stack, larger sizes divide.
+    const UNROLLED: usize = 9;
+    let mut inv = [0.0; UNROLLED];
+    if n <= UNROLLED {
+        for (i, r) in inv.iter_mut().enumerate().take(n) {
+            *r = 1.0 / l[i + i * n];
+        }
+    }
+    let scale = |s: f64, i: usize| {
+        if n <= UNROLLED {
+            s * inv[i]
+        } else {
+            s / l[i + i * n]
+        }
+    };
     for i in 0..n {
         let mut s = b[i];
         for k in 0..i {
             s -= l[i + k * n] * b[k];
         }
-        b[i] = s / l[i + i * n];
+        b[i] = scale(s, i);
     }
     for i in (0..n).rev() {
         let mut s = b[i];
         for k in (i + 1)..n {
             s -= l[k + i * n] * b[k];
         }
-        b[i] = s / l[i + i * n];
+        b[i] = scale(s, i);
     }
 }
 
