@@ -160,6 +160,8 @@ pub struct DynamicPlant<K, D> {
     sys: RigidBodySystem<K, D>,
     integ: Integrator,
     physics_dt: f64,
+    /// `(dt, substeps(dt, physics_dt))` of the last step (the control period rarely changes).
+    substeps_of_dt: (f64, usize),
     state: JointState,
     ee: (Vector3<f64>, Vector3<f64>),
     contact: ContactSample,
@@ -200,6 +202,7 @@ impl<K: Kinematics, D: Dynamics> DynamicPlant<K, D> {
             sys,
             integ: Integrator::new(method, nv),
             physics_dt,
+            substeps_of_dt: (f64::NAN, 1),
             state: JointState::zeros(nv, nv),
             ee: (Vector3::zeros(), Vector3::zeros()),
             contact: ContactSample::default(),
@@ -272,7 +275,14 @@ impl<K: Kinematics, D: Dynamics> Plant for DynamicPlant<K, D> {
         check_positive("dt", dt)?;
         check_finite("t", &[t])?;
         self.sys.tau.copy_from(&command.tau);
-        let n = substeps(dt, self.physics_dt);
+        let n = match self.substeps_of_dt {
+            (last_dt, n) if last_dt == dt => n,
+            _ => {
+                let n = substeps(dt, self.physics_dt);
+                self.substeps_of_dt = (dt, n);
+                n
+            }
+        };
         let h = dt / n as f64;
         for k in 0..n {
             self.integ.step(
