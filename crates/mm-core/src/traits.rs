@@ -37,6 +37,22 @@ pub trait Dynamics {
     fn coriolis(&mut self, q: &[f64], v: &[f64], c: &mut DVector<f64>) -> Result<(), MmError>;
     /// Gravity vector G(q) (nv).
     fn gravity(&mut self, q: &[f64], g: &mut DVector<f64>) -> Result<(), MmError>;
+    /// The nonlinear effects `C(q, v) v + G(q)` (nv) in one call; `scratch` (nv) is free
+    /// working space. The default calls [`coriolis`](Dynamics::coriolis) and
+    /// [`gravity`](Dynamics::gravity); models with a combined algorithm (one RNEA pass)
+    /// override it.
+    fn nonlinear_effects(
+        &mut self,
+        q: &[f64],
+        v: &[f64],
+        n: &mut DVector<f64>,
+        scratch: &mut DVector<f64>,
+    ) -> Result<(), MmError> {
+        self.coriolis(q, v, n)?;
+        self.gravity(q, scratch)?;
+        *n += &*scratch;
+        Ok(())
+    }
 }
 
 /// Splits an end-effector reference between the mobile base and the arm (thesis §4.1).
@@ -154,6 +170,15 @@ impl<T: Dynamics + ?Sized> Dynamics for Box<T> {
     }
     fn gravity(&mut self, q: &[f64], g: &mut DVector<f64>) -> Result<(), MmError> {
         (**self).gravity(q, g)
+    }
+    fn nonlinear_effects(
+        &mut self,
+        q: &[f64],
+        v: &[f64],
+        n: &mut DVector<f64>,
+        scratch: &mut DVector<f64>,
+    ) -> Result<(), MmError> {
+        (**self).nonlinear_effects(q, v, n, scratch)
     }
 }
 

@@ -208,4 +208,26 @@ impl Dynamics for TreeDynamics {
         Self::unload(&self.perm, t, g);
         Ok(())
     }
+
+    /// `C(q, v) v + G(q)` by one RNEA pass at zero acceleration (`scratch` unused).
+    fn nonlinear_effects(
+        &mut self,
+        q: &[f64],
+        v: &[f64],
+        n: &mut DVector<f64>,
+        _scratch: &mut DVector<f64>,
+    ) -> Result<(), MmError> {
+        check_out("n", n.len(), self.perm.len())?;
+        self.load(q, Some(v), None)?;
+        self.w_tree.fill(0.0);
+        let t = rnea(
+            &self.model,
+            &mut self.data,
+            &self.q_tree,
+            &self.v_tree,
+            &self.w_tree,
+        )?;
+        Self::unload(&self.perm, t, n);
+        Ok(())
+    }
 }

@@ -560,3 +560,23 @@ fn mass_matrix_is_invariant_to_base_translation_far_from_origin() {
         }
     }
 }
+
+#[test]
+fn nonlinear_effects_equal_coriolis_plus_gravity_in_user_order() {
+    use mm_core::Dynamics;
+    let model = mm_kinematics::robots::ridgeback_ur10();
+    let perm = [3, 4, 5, 6, 7, 8, 0, 1, 2];
+    let mut d = mm_dynamics::TreeDynamics::new(model, nalgebra::Vector3::new(0.0, 0.0, -9.81))
+        .unwrap()
+        .with_permutation(&perm)
+        .unwrap();
+    let q = [0.1, -0.9, 1.2, -0.4, 0.6, 0.2, 0.5, -0.3, 0.8];
+    let v = [0.3, -0.2, 0.5, 0.1, -0.4, 0.7, 0.2, 0.1, -0.6];
+    let (mut c, mut g) = (nalgebra::DVector::zeros(9), nalgebra::DVector::zeros(9));
+    d.coriolis(&q, &v, &mut c).unwrap();
+    d.gravity(&q, &mut g).unwrap();
+    let (mut n, mut scratch) = (nalgebra::DVector::zeros(9), nalgebra::DVector::zeros(9));
+    d.nonlinear_effects(&q, &v, &mut n, &mut scratch).unwrap();
+    let expect = &c + &g;
+    assert!((n - &expect).amax() <= 1e-10 * expect.amax().max(1.0));
+}

@@ -15,7 +15,7 @@
 
 use crate::tree::fk::frame_pose;
 use crate::tree::jacobian::frame_jacobian;
-use crate::tree::jdot::frame_jdot_v;
+use crate::tree::jdot::{frame_jdot_v, frame_jdot_v_at_last_fk};
 use crate::tree::{Data, FrameId, Model};
 use mm_core::validate::check_len;
 use mm_core::validate::check_vec;
@@ -269,13 +269,9 @@ impl SplitKinematics for MobileTree {
         for i in base.into_iter().flatten() {
             self.v_arm[i] = 0.0;
         }
-        let dj = frame_jdot_v(
-            &self.model,
-            &mut self.data,
-            q,
-            self.v_arm.as_slice(),
-            self.ee,
-        )?;
+        // FK already ran at q (frame_jacobian above).
+        let dj =
+            frame_jdot_v_at_last_fk(&self.model, &mut self.data, self.v_arm.as_slice(), self.ee)?;
         let l = Rt * Vector3::new(dj[0], dj[1], dj[2]);
         let a = Rt * Vector3::new(dj[3], dj[4], dj[5]);
         out.dJ_v_AE = Vector6::new(l.x, l.y, l.z, a.x, a.y, a.z);

@@ -125,3 +125,16 @@ proptest! {
         check(&m, &q[..m.nq()], &v[..m.nv()])?;
     }
 }
+
+#[test]
+fn jdot_v_at_last_fk_equals_jdot_v_after_fk_at_the_same_q() {
+    let model = mm_kinematics::robots::ridgeback_ur10();
+    let mut data = mm_kinematics::tree::Data::new(&model);
+    let ee = model.default_ee().unwrap();
+    let q = [0.2, -0.1, 0.4, 0.3, -1.2, 1.1, -0.5, 0.7, 0.2];
+    let v = [0.5, -0.3, 0.2, 0.4, -0.6, 0.3, 0.9, -0.2, 0.1];
+    let full = *mm_kinematics::tree::frame_jdot_v(&model, &mut data, &q, &v, ee).unwrap();
+    mm_kinematics::tree::fk(&model, &mut data, &q).unwrap();
+    let reused = *mm_kinematics::tree::frame_jdot_v_at_last_fk(&model, &mut data, &v, ee).unwrap();
+    assert_eq!(full, reused);
+}

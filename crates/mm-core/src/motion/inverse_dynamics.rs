@@ -213,12 +213,13 @@ impl<K: SplitKinematics, D: Dynamics> MotionController for InverseDynamicsContro
         self.status = self.sys.solve()?;
 
         self.dynamics.mass_matrix(q, &mut self.m)?;
-        self.dynamics.coriolis(q, v, &mut self.c)?;
-        self.dynamics.gravity(q, &mut self.g)?;
+        // C(q, q̇) q̇ + G(q) in one call (self.g is scratch).
+        self.dynamics
+            .nonlinear_effects(q, v, &mut self.c, &mut self.g)?;
         let tau = command.tau.as_mut_slice();
         mat_vec(&self.m, self.sys.sol.as_slice(), tau);
         for i in 0..nv {
-            tau[i] += self.c[i] + self.g[i];
+            tau[i] += self.c[i];
         }
         mat_t_vec_add(&self.task.J_WE_lin, f_contact.as_slice(), tau);
         command.kind = CommandKind::Torque;

@@ -30,12 +30,16 @@ pub(crate) struct TaskSystem {
     pub kind: ArmTaskKind,
     pub base: BaseCoordinates,
     pub jac: DMatrix<f64>,
-    lu: DMatrix<f64>,
     normal: DMatrix<f64>,
     pub rhs: DVector<f64>,
     pub sol: DVector<f64>,
     pub damping: f64,
     pub pivot_threshold: f64,
+    /// Velocity coordinates that are not base coordinates (the arm's), in order.
+    arm_cols: Vec<usize>,
+    /// The arm block `J_A[:, arm_cols]` (dim × dim) and its right-hand side.
+    lu_arm: DMatrix<f64>,
+    rhs_arm: DVector<f64>,
 }
 
 impl TaskSystem {
@@ -65,11 +69,16 @@ impl TaskSystem {
             }
         }
         crate::validate::check_positive("damping", damping)?;
+        let base_idx: Vec<usize> = base.as_array().into_iter().flatten().collect();
+        let arm_cols: Vec<usize> = (0..nv).filter(|j| !base_idx.contains(j)).collect();
+        let dim = kind.dim();
         Ok(Self {
+            arm_cols,
+            lu_arm: DMatrix::zeros(dim, dim),
+            rhs_arm: DVector::zeros(dim),
             kind,
             base,
             jac: DMatrix::zeros(nv, nv),
-            lu: DMatrix::zeros(nv, nv),
             normal: DMatrix::zeros(nv, nv),
             rhs: DVector::zeros(nv),
             sol: DVector::zeros(nv),
@@ -97,17 +106,37 @@ impl TaskSystem {
 
     /// Solves `jac · sol = rhs`; near-singular systems are solved by damped least squares
     /// `(JᵀJ + λ² I) sol = Jᵀ rhs`.
+    ///
+    /// The system is block triangular (base rows are unit rows), so the base coordinates
+    /// are read off directly and only the arm block (dim × dim) is factorised.
     pub fn solve(&mut self) -> Result<SolveStatus, MmError> {
         let n = self.jac.nrows();
+        let dim = self.kind.dim();
         let scale = self.jac.amax().max(f64::MIN_POSITIVE);
-        self.lu.copy_from(&self.jac);
-        self.sol.copy_from(&self.rhs);
-        let pivot = match lu_solve_in_place(&mut self.lu, &mut self.sol) {
+        // Base rows: sol[idx] = rhs[row].
+        for (row, idx) in (dim..).zip(self.base.as_array().into_iter().flatten()) {
+            self.sol[idx] = self.rhs[row];
+        }
+        // Arm rows: J_A[:, arm] α_arm = rhs_arm − J_A[:, base] α_base.
+        for i in 0..dim {
+            let mut r = self.rhs[i];
+            for idx in self.base.as_array().into_iter().flatten() {
+                r -= self.jac[(i, idx)] * self.sol[idx];
+            }
+            self.rhs_arm[i] = r;
+            for (j, &c) in self.arm_cols.iter().enumerate() {
+                self.lu_arm[(i, j)] = self.jac[(i, c)];
+            }
+        }
+        let pivot = match lu_solve_in_place(&mut self.lu_arm, &mut self.rhs_arm) {
             Ok(p) => p / scale,
             Err(MmError::Singular { .. }) => 0.0,
             Err(e) => return Err(e),
         };
         if pivot >= self.pivot_threshold {
+            for (j, &c) in self.arm_cols.iter().enumerate() {
+                self.sol[c] = self.rhs_arm[j];
+            }
             return Ok(SolveStatus {
                 singular: false,
                 min_relative_pivot: pivot,

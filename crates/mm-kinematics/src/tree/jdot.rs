@@ -39,6 +39,34 @@ pub fn frame_jdot_v<'d>(
     check_data(model, data)?;
     check_frame(model, frame)?;
     fk_unchecked(model, data, q);
+    jdot_v_from_placements(model, data, v, frame)
+}
+
+/// `J̇_WF(q, v) v` from the body placements of the last FK call in `data` (no new FK; the
+/// caller guarantees that FK ran at the `q` of interest, e.g. through
+/// [`crate::tree::frame_jacobian`]).
+///
+/// # Errors
+/// `MmError::DimensionMismatch`/`NonFinite` for a bad `v`; `InvalidParameter` for a frame of
+/// another model.
+pub fn frame_jdot_v_at_last_fk<'d>(
+    model: &Model,
+    data: &'d mut Data,
+    v: &[f64],
+    frame: FrameId,
+) -> Result<&'d Vector6<f64>, MmError> {
+    check_vec("v", v, model.nv)?;
+    check_data(model, data)?;
+    check_frame(model, frame)?;
+    jdot_v_from_placements(model, data, v, frame)
+}
+
+fn jdot_v_from_placements<'d>(
+    model: &Model,
+    data: &'d mut Data,
+    v: &[f64],
+    frame: FrameId,
+) -> Result<&'d Vector6<f64>, MmError> {
     let Some(b) = model.frames[frame.0].body else {
         data.dJ_v = Vector6::zeros();
         return Ok(&data.dJ_v);

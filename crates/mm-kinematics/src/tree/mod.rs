@@ -26,7 +26,7 @@ pub use data::Data;
 pub use fk::{fk, fk_frame, frame_pose};
 pub use ik::{solve_ik, IkError, IkOptions, IkSolution, IkTarget};
 pub use jacobian::{frame_jacobian, frame_jacobian_at_last_fk};
-pub use jdot::frame_jdot_v;
+pub use jdot::{frame_jdot_v, frame_jdot_v_at_last_fk};
 pub use kinematics::TreeKinematics;
 pub use model::{Body, Frame, FrameId, Joint, JointLimits, Model};
 pub use urdf::{UrdfError, UrdfProblem};
