@@ -29,7 +29,7 @@ pub(crate) fn arm_rows(kind: ArmTaskKind) -> &'static [usize] {
 pub(crate) struct TaskSystem {
     pub kind: ArmTaskKind,
     pub base: BaseCoordinates,
-    pub jac: DMatrix<f64>,
+    jac: DMatrix<f64>,
     normal: DMatrix<f64>,
     pub rhs: DVector<f64>,
     pub sol: DVector<f64>,
@@ -37,9 +37,17 @@ pub(crate) struct TaskSystem {
     pub pivot_threshold: f64,
     /// Velocity coordinates that are not base coordinates (the arm's), in order.
     arm_cols: Vec<usize>,
-    /// The arm block `J_A[:, arm_cols]` (dim × dim) and its right-hand side.
+    /// Base coordinate indices, in row order of the base rows.
+    base_idx: Vec<usize>,
+    /// The arm block `J_A[:, arm_cols]` (dim × dim), its LU workspace and right-hand side.
+    arm_block: DMatrix<f64>,
     lu_arm: DMatrix<f64>,
     rhs_arm: DVector<f64>,
+    /// `J_A[:, base]` (dim × nbase; zero for models that follow the `SplitKinematics`
+    /// contract, kept for generality).
+    cross: DMatrix<f64>,
+    /// Largest |entry| of the task Jacobian (≥ 1: the base rows are unit rows).
+    scale: f64,
 }
 
 impl TaskSystem {
@@ -72,8 +80,13 @@ impl TaskSystem {
         let base_idx: Vec<usize> = base.as_array().into_iter().flatten().collect();
         let arm_cols: Vec<usize> = (0..nv).filter(|j| !base_idx.contains(j)).collect();
         let dim = kind.dim();
+        let nbase = base_idx.len();
         Ok(Self {
             arm_cols,
+            base_idx,
+            arm_block: DMatrix::zeros(dim, dim),
+            cross: DMatrix::zeros(dim, nbase),
+            scale: 1.0,
             lu_arm: DMatrix::zeros(dim, dim),
             rhs_arm: DVector::zeros(dim),
             kind,
@@ -87,49 +100,69 @@ impl TaskSystem {
         })
     }
 
-    /// Fills `jac` from the arm task and the base rows.
+    /// Copies the arm rows of the task Jacobian, split into the arm block and the base
+    /// cross terms (the full matrix is only assembled if the damped fallback needs it).
     pub fn assemble(&mut self, task: &ArmTask) {
         let rows = arm_rows(self.kind);
-        let nv = self.jac.ncols();
-        for (r, &src) in rows.iter().enumerate() {
-            for j in 0..nv {
-                self.jac[(r, j)] = task.J_AE[(src, j)];
+        let mut scale: f64 = 1.0;
+        for (jj, &c) in self.arm_cols.iter().enumerate() {
+            let col = task.J_AE.column(c);
+            for (r, &src) in rows.iter().enumerate() {
+                let x = col[src];
+                scale = scale.max(x.abs());
+                self.arm_block[(r, jj)] = x;
             }
         }
-        for (r, idx) in (rows.len()..).zip(self.base.as_array().into_iter().flatten()) {
-            for j in 0..nv {
-                self.jac[(r, j)] = 0.0;
+        for (b, &c) in self.base_idx.iter().enumerate() {
+            let col = task.J_AE.column(c);
+            for (r, &src) in rows.iter().enumerate() {
+                let x = col[src];
+                scale = scale.max(x.abs());
+                self.cross[(r, b)] = x;
             }
-            self.jac[(r, idx)] = 1.0;
+        }
+        self.scale = scale;
+    }
+
+    /// The full task Jacobian `[[J_A], [base unit rows]]` into `jac`.
+    fn full_jacobian(&mut self) {
+        let dim = self.kind.dim();
+        self.jac.fill(0.0);
+        for (jj, &c) in self.arm_cols.iter().enumerate() {
+            for r in 0..dim {
+                self.jac[(r, c)] = self.arm_block[(r, jj)];
+            }
+        }
+        for (b, &c) in self.base_idx.iter().enumerate() {
+            for r in 0..dim {
+                self.jac[(r, c)] = self.cross[(r, b)];
+            }
+            self.jac[(dim + b, c)] = 1.0;
         }
     }
 
-    /// Solves `jac · sol = rhs`; near-singular systems are solved by damped least squares
-    /// `(JᵀJ + λ² I) sol = Jᵀ rhs`.
+    /// Solves `J_task · sol = rhs`; near-singular systems are solved by damped least
+    /// squares `(JᵀJ + λ² I) sol = Jᵀ rhs`.
     ///
     /// The system is block triangular (base rows are unit rows), so the base coordinates
     /// are read off directly and only the arm block (dim × dim) is factorised.
     pub fn solve(&mut self) -> Result<SolveStatus, MmError> {
         let n = self.jac.nrows();
         let dim = self.kind.dim();
-        let scale = self.jac.amax().max(f64::MIN_POSITIVE);
-        // Base rows: sol[idx] = rhs[row].
-        for (row, idx) in (dim..).zip(self.base.as_array().into_iter().flatten()) {
-            self.sol[idx] = self.rhs[row];
+        for (b, &idx) in self.base_idx.iter().enumerate() {
+            self.sol[idx] = self.rhs[dim + b];
         }
         // Arm rows: J_A[:, arm] α_arm = rhs_arm − J_A[:, base] α_base.
         for i in 0..dim {
             let mut r = self.rhs[i];
-            for idx in self.base.as_array().into_iter().flatten() {
-                r -= self.jac[(i, idx)] * self.sol[idx];
+            for (b, &idx) in self.base_idx.iter().enumerate() {
+                r -= self.cross[(i, b)] * self.sol[idx];
             }
             self.rhs_arm[i] = r;
-            for (j, &c) in self.arm_cols.iter().enumerate() {
-                self.lu_arm[(i, j)] = self.jac[(i, c)];
-            }
         }
+        self.lu_arm.copy_from(&self.arm_block);
         let pivot = match lu_solve_in_place(&mut self.lu_arm, &mut self.rhs_arm) {
-            Ok(p) => p / scale,
+            Ok(p) => p / self.scale,
             Err(MmError::Singular { .. }) => 0.0,
             Err(e) => return Err(e),
         };
@@ -142,6 +175,7 @@ impl TaskSystem {
                 min_relative_pivot: pivot,
             });
         }
+        self.full_jacobian();
         // Damped least squares.
         let lambda2 = self.damping * self.damping;
         for i in 0..n {
