@@ -22,6 +22,7 @@
 //! never a silent NaN.
 
 pub mod admittance;
+pub mod gate;
 pub mod geometry;
 pub mod hybrid;
 pub mod impedance;
@@ -34,6 +35,7 @@ pub mod threshold;
 mod util;
 
 pub use admittance::{Admittance, AdmittanceParams};
+pub use gate::ContactGate;
 pub use geometry::ArmGeometry;
 pub use hybrid::Hybrid;
 pub use impedance::{Impedance, ImpedanceParams};

@@ -388,7 +388,7 @@ impl Simulation {
                         ContactDirection::Either
                     }
                 };
-                Box::new(GatedObserver(
+                Box::new(mm_force::ContactGate(
                     RobustObserver::new(RobustObserverParams {
                         direction: [dir(fd.x), dir(fd.y), dir(fd.z)],
                         on_threshold: Vector3::repeat(on_threshold),
@@ -957,32 +957,4 @@ pub fn run_to_dir(
         .map_err(|e| io(e.to_string()))?;
     crate::output::plots::write_plots(&dir, &sim.name, &trace, &sim.env).map_err(io)?;
     Ok(summary)
-}
-
-/// Passes on the filtered force only on the axes an observer reports in contact (zero on
-/// the others), so that neither the force law nor the `Jᵀ f` feed-forward acts on a drifting
-/// free-space reading (thesis §6.1.2: a ±1 N drift degraded free-space accuracy). Used with
-/// the robust observer (`kind = "robust"`).
-#[derive(Debug, Clone)]
-struct GatedObserver<O>(O);
-
-impl<O: ContactObserver> ContactObserver for GatedObserver<O> {
-    fn observe(
-        &mut self,
-        t: f64,
-        dt: f64,
-        f_measured: &Vector3<f64>,
-        contact: &mut mm_core::ContactState,
-    ) -> Result<(), MmError> {
-        self.0.observe(t, dt, f_measured, contact)?;
-        for i in 0..3 {
-            if !contact.in_contact[i] {
-                contact.f_filtered[i] = 0.0;
-            }
-        }
-        Ok(())
-    }
-    fn reset(&mut self) {
-        self.0.reset();
-    }
 }
