@@ -15,9 +15,8 @@
 
 use crate::tree::fk::frame_pose;
 use crate::tree::jacobian::frame_jacobian;
-use crate::tree::jdot::{frame_jdot_v, frame_jdot_v_at_last_fk};
-use crate::tree::{Data, FrameId, Model};
-use mm_core::validate::check_len;
+use crate::tree::jdot::frame_jdot_v_at_last_fk;
+use crate::tree::{FrameId, Model, TreeKinematics};
 use mm_core::validate::check_vec;
 use mm_core::{ArmTask, ArmTaskKind, BaseCoordinates, Kinematics, MmError, SplitKinematics};
 use nalgebra::{DMatrix, DVector, Isometry3, Vector3, Vector6};
@@ -25,9 +24,8 @@ use nalgebra::{DMatrix, DVector, Isometry3, Vector3, Vector6};
 /// A URDF tree with an end-effector frame, an arm-mount frame and base coordinates.
 #[derive(Debug, Clone)]
 pub struct MobileTree {
-    model: Model,
-    data: Data,
-    ee: FrameId,
+    /// The whole tree with its end-effector (the world-frame `Kinematics`).
+    kin: TreeKinematics,
     mount: FrameId,
     base: BaseCoordinates,
     kind: ArmTaskKind,
@@ -91,13 +89,11 @@ impl MobileTree {
             }
             body = model.body(b).parent();
         }
-        let data = Data::new(&model);
+        let kin = TreeKinematics::new(model, ee)?;
         Ok(Self {
             v_arm: DVector::zeros(nv),
             origin_offset: Vector3::zeros(),
-            model,
-            data,
-            ee,
+            kin,
             mount,
             base,
             kind,
@@ -174,12 +170,12 @@ impl MobileTree {
 
     /// The underlying model.
     pub fn model(&self) -> &Model {
-        &self.model
+        self.kin.model()
     }
 
     /// The end-effector frame.
     pub fn ee(&self) -> FrameId {
-        self.ee
+        self.kin.ee()
     }
 
     /// The arm frame A.
@@ -192,35 +188,28 @@ impl MobileTree {
 /// [`crate::tree::TreeKinematics`].
 impl Kinematics for MobileTree {
     fn nq(&self) -> usize {
-        self.model.nq()
+        self.kin.nq()
     }
     fn nv(&self) -> usize {
-        self.model.nv()
+        self.kin.nv()
     }
     fn ee_pose(&mut self, q: &[f64], x_we: &mut Isometry3<f64>) -> Result<(), MmError> {
-        let X = crate::tree::fk::fk_frame(&self.model, &mut self.data, q, self.ee)?;
-        *x_we = X.to_isometry();
-        Ok(())
+        self.kin.ee_pose(q, x_we)
     }
     fn ee_jacobian(&mut self, q: &[f64], j_we: &mut DMatrix<f64>) -> Result<(), MmError> {
-        check_len("j_we rows", j_we.nrows(), 6)?;
-        check_len("j_we cols", j_we.ncols(), self.model.nv())?;
-        let J = frame_jacobian(&self.model, &mut self.data, q, self.ee)?;
-        j_we.copy_from(J);
-        Ok(())
+        self.kin.ee_jacobian(q, j_we)
     }
     fn ee_jdot_v(&mut self, q: &[f64], v: &[f64], dj_v: &mut Vector6<f64>) -> Result<(), MmError> {
-        *dj_v = *frame_jdot_v(&self.model, &mut self.data, q, v, self.ee)?;
-        Ok(())
+        self.kin.ee_jdot_v(q, v, dj_v)
     }
 }
 
 impl SplitKinematics for MobileTree {
     fn nq(&self) -> usize {
-        self.model.nq()
+        self.kin.nq()
     }
     fn nv(&self) -> usize {
-        self.model.nv()
+        self.kin.nv()
     }
     fn base_coordinates(&self) -> BaseCoordinates {
         self.base
@@ -229,7 +218,9 @@ impl SplitKinematics for MobileTree {
         self.kind
     }
     fn arm_task(&mut self, q: &[f64], v: &[f64], out: &mut ArmTask) -> Result<(), MmError> {
-        let nv = self.model.nv();
+        let ee = self.kin.ee();
+        let (model, data) = self.kin.parts_mut();
+        let nv = model.nv();
         check_vec("v", v, nv)?;
         if out.J_AE.ncols() != nv || out.J_WE_lin.ncols() != nv {
             return Err(MmError::DimensionMismatch {
@@ -238,18 +229,18 @@ impl SplitKinematics for MobileTree {
                 got: out.J_AE.ncols(),
             });
         }
-        let J = frame_jacobian(&self.model, &mut self.data, q, self.ee)?;
+        let J = frame_jacobian(model, data, q, ee)?;
         for j in 0..nv {
             for r in 0..3 {
                 out.J_WE_lin[(r, j)] = J[(r, j)];
             }
         }
-        let X_WE = frame_pose(&self.model, &self.data, self.ee)?;
-        let X_WA = frame_pose(&self.model, &self.data, self.mount)?;
+        let X_WE = frame_pose(model, data, ee)?;
+        let X_WA = frame_pose(model, data, self.mount)?;
         let Rt = X_WA.rotation.transpose();
         out.p_AE = Rt * (X_WE.translation - X_WA.translation) - self.origin_offset;
         out.R_AE = Rt * X_WE.rotation;
-        let J = self.data.jacobian();
+        let J = data.jacobian();
         let base = self.base.as_array();
         for j in 0..nv {
             let is_base = base.contains(&Some(j));
@@ -270,8 +261,7 @@ impl SplitKinematics for MobileTree {
             self.v_arm[i] = 0.0;
         }
         // FK already ran at q (frame_jacobian above).
-        let dj =
-            frame_jdot_v_at_last_fk(&self.model, &mut self.data, self.v_arm.as_slice(), self.ee)?;
+        let dj = frame_jdot_v_at_last_fk(model, data, self.v_arm.as_slice(), ee)?;
         let l = Rt * Vector3::new(dj[0], dj[1], dj[2]);
         let a = Rt * Vector3::new(dj[3], dj[4], dj[5]);
         out.dJ_v_AE = Vector6::new(l.x, l.y, l.z, a.x, a.y, a.z);

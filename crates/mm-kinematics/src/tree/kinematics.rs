@@ -70,6 +70,11 @@ impl TreeKinematics {
     pub fn ee(&self) -> FrameId {
         self.ee
     }
+
+    /// The model and the mutable workspace, for algorithms built on this view.
+    pub(crate) fn parts_mut(&mut self) -> (&Model, &mut Data) {
+        (&self.model, &mut self.data)
+    }
 }
 
 impl Kinematics for TreeKinematics {
