@@ -133,8 +133,9 @@ impl<K: Kinematics, D: Dynamics> SecondOrderSystem for RigidBodySystem<K, D> {
             Vector3::zeros()
         };
         self.dynamics.mass_matrix(q, &mut self.m)?;
-        self.dynamics.coriolis(q, v, &mut self.c)?;
-        self.dynamics.gravity(q, &mut self.g)?;
+        // C(q, v) v + G(q) in one call (self.g is scratch).
+        self.dynamics
+            .nonlinear_effects(q, v, &mut self.c, &mut self.g)?;
         let n = a.len();
         for j in 0..n {
             let mut jt_f = 0.0;
@@ -143,7 +144,7 @@ impl<K: Kinematics, D: Dynamics> SecondOrderSystem for RigidBodySystem<K, D> {
                     jt_f += self.jac[(r, j)] * f_WE[r];
                 }
             }
-            self.rhs[j] = self.tau[j] - self.c[j] - self.g[j] - jt_f;
+            self.rhs[j] = self.tau[j] - self.c[j] - jt_f;
         }
         cholesky_in_place(&mut self.m)?;
         cholesky_solve_in_place(&self.m, &mut self.rhs);
