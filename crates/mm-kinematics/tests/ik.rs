@@ -29,6 +29,16 @@ fn round_trip(m: &Model, q_true: &[f64], offset: &[f64], pose: bool) -> Result<(
     Ok(())
 }
 
+/// Smallest singular value of the EE Jacobian at `q` (m/rad for the linear rows).
+fn min_singular_value(m: &Model, q: &[f64]) -> f64 {
+    let mut d = Data::new(m);
+    let ee = m.default_ee().unwrap();
+    let j = mm_kinematics::tree::frame_jacobian(m, &mut d, q, ee)
+        .unwrap()
+        .clone();
+    j.singular_values().min()
+}
+
 #[test]
 fn ik_round_trip_recovers_a_ur10_pose_and_a_ridgeback_position() {
     round_trip(
@@ -149,8 +159,16 @@ proptest! {
         q in proptest::collection::vec(-2.5..2.5f64, 6),
         dq in proptest::collection::vec(-0.2..0.2f64, 6),
     ) {
-        // keep away from the wrist singularity (q5 = 0) and the elbow singularity (q3 = 0)
+        // keep away from the wrist singularity (q5 = 0), the elbow singularity (q3 = 0) and
+        // every other singular pose (e.g. the wrist centre near the shoulder axis), where a
+        // local method from a guess 0.2 rad away may stall
         prop_assume!(q[4].sin().abs() > 0.2 && q[2].sin().abs() > 0.2);
+        let m = ur10();
+        prop_assume!((0..=4).all(|k| {
+            let s = k as f64 / 4.0;
+            let qs: Vec<f64> = q.iter().zip(&dq).map(|(a, b)| a + s * b).collect();
+            min_singular_value(&m, &qs) > 0.1
+        }));
         round_trip(&ur10(), &q, &dq, true)?;
     }
 }
