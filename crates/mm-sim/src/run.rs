@@ -506,35 +506,7 @@ impl Simulation {
                 let model = SpatialModel::default();
                 let map = SpatialRhoMap::new(model, limits).map_err(model_err)?;
                 let heading = HeadingPolicy::Fixed(s.initial.q[5]);
-                let resolver: Box<dyn RedundancyResolver> = match c.resolver {
-                    ResolverConfig::Analytic {
-                        band,
-                        measured_base,
-                        ..
-                    } => Box::new(
-                        SpatialAnalyticResolver::new(
-                            map,
-                            base_ref_of(measured_base),
-                            heading,
-                            band_of(band),
-                        )
-                        .map_err(model_err)?,
-                    ),
-                    ResolverConfig::Smooth {
-                        band, width, v_eps, ..
-                    } => Box::new(
-                        SmoothHandover::new(map, heading, band_of(band), width, v_eps)
-                            .map_err(model_err)?,
-                    ),
-                };
-                let composer: Box<dyn Composer> = match c.composer {
-                    ComposerConfig::Parallel => Box::new(
-                        ParallelComposition::new(ArmGeometry::Spatial(map)).map_err(model_err)?,
-                    ),
-                    ComposerConfig::PreResolution => {
-                        Box::new(PreResolutionComposer::new().map_err(model_err)?)
-                    }
-                };
+                let (resolver, composer) = spatial_split_blocks(map, heading, c, &model_err)?;
                 let (plant, motion) = match (&s.plant, &c.motion) {
                     (PlantConfig::Servo { .. }, MotionConfig::InverseKinematics { .. }) => {
                         servo_blocks(s, model, &env, physics_dt, Some((&SPATIAL_V_MAX, &SPATIAL_A_MAX)), &invalid, &model_err)?
@@ -796,6 +768,57 @@ const RIDGEBACK_V_MAX: [f64; 9] = [1.1, 1.1, 2.0, 2.16, 2.16, 3.15, 3.2, 3.2, 3.
 /// Acceleration limits in the same order.
 const RIDGEBACK_A_MAX: [f64; 9] = [2.5, 2.5, 1.0, 4.0, 4.0, 4.0, 4.0, 4.0, 4.0];
 
+/// A redundancy resolver and the composer that follows it.
+type SplitBlocks = (Box<dyn RedundancyResolver>, Box<dyn Composer>);
+
+/// The thesis' spatial resolver (analytic or smooth handover) and composer on `map`
+/// (shared by `spatial6` and the URDF mobile manipulators).
+fn spatial_split_blocks(
+    map: SpatialRhoMap,
+    heading: HeadingPolicy,
+    c: &crate::scenario::ControllerConfig,
+    model_err: &dyn Fn(MmError) -> ScenarioError,
+) -> Result<SplitBlocks, ScenarioError> {
+    let band_of = |b: bool| {
+        if b {
+            Band::Manipulability
+        } else {
+            Band::WorkspaceLimits
+        }
+    };
+    let resolver: Box<dyn RedundancyResolver> = match c.resolver {
+        ResolverConfig::Analytic {
+            band,
+            measured_base,
+            ..
+        } => Box::new(
+            SpatialAnalyticResolver::new(
+                map,
+                if measured_base {
+                    BaseReference::Measured
+                } else {
+                    BaseReference::LastPlanned
+                },
+                heading,
+                band_of(band),
+            )
+            .map_err(model_err)?,
+        ),
+        ResolverConfig::Smooth {
+            band, width, v_eps, ..
+        } => Box::new(
+            SmoothHandover::new(map, heading, band_of(band), width, v_eps).map_err(model_err)?,
+        ),
+    };
+    let composer: Box<dyn Composer> = match c.composer {
+        ComposerConfig::Parallel => {
+            Box::new(ParallelComposition::new(ArmGeometry::Spatial(map)).map_err(model_err)?)
+        }
+        ComposerConfig::PreResolution => Box::new(PreResolutionComposer::new().map_err(model_err)?),
+    };
+    Ok((resolver, composer))
+}
+
 /// The model-dependent blocks of a URDF mobile manipulator: the thesis' spatial resolver
 /// and composer with the arm geometry of `r`, and the whole-body split task of
 /// [`MobileTree`] (servo plant + inverse kinematics, or rigid-body plant + inverse dynamics
@@ -843,43 +866,7 @@ fn tree_blocks(
         .with_arm_origin(Vector3::from(r.arm_origin));
     let theta0 = base.theta.map_or(0.0, |i| s.initial.q[i]);
     let heading = HeadingPolicy::Fixed(theta0);
-    let band_of = |b: bool| {
-        if b {
-            Band::Manipulability
-        } else {
-            Band::WorkspaceLimits
-        }
-    };
-    let resolver: Box<dyn RedundancyResolver> = match c.resolver {
-        ResolverConfig::Analytic {
-            band,
-            measured_base,
-            ..
-        } => Box::new(
-            SpatialAnalyticResolver::new(
-                map,
-                if measured_base {
-                    BaseReference::Measured
-                } else {
-                    BaseReference::LastPlanned
-                },
-                heading,
-                band_of(band),
-            )
-            .map_err(model_err)?,
-        ),
-        ResolverConfig::Smooth {
-            band, width, v_eps, ..
-        } => Box::new(
-            SmoothHandover::new(map, heading, band_of(band), width, v_eps).map_err(model_err)?,
-        ),
-    };
-    let composer: Box<dyn Composer> = match c.composer {
-        ComposerConfig::Parallel => {
-            Box::new(ParallelComposition::new(ArmGeometry::Spatial(map)).map_err(model_err)?)
-        }
-        ComposerConfig::PreResolution => Box::new(PreResolutionComposer::new().map_err(model_err)?),
-    };
+    let (resolver, composer) = spatial_split_blocks(map, heading, c, model_err)?;
     let builtin_limits = (n_arm == 6
         && base
             == BaseCoordinates {
