@@ -81,14 +81,3 @@ pub mod strategies {
         vector(nv, -2.0, 2.0)
     }
 }
-
-#[cfg(test)]
-mod tests {
-    #[test]
-    fn count_allocations_is_zero_for_pure_arithmetic() {
-        // Without the global allocator installed the count stays 0; the counting itself
-        // is tested in the crates that install CountingAlloc.
-        let n = super::count_allocations(|| 2.0_f64.sqrt());
-        assert_eq!(n, 0);
-    }
-}
