@@ -48,19 +48,9 @@ use crate::spatial::SpatialModel;
 use mm_core::validate::{check_finite, check_non_negative, check_positive};
 use mm_core::{MmError, Rho};
 use nalgebra::{Vector2, Vector3};
-use std::f64::consts::PI;
 
-/// Wraps an angle (rad) to (−π, π].
-///
-/// Non-finite input gives NaN; callers validate first.
-pub fn wrap_angle(a: f64) -> f64 {
-    let w = a.rem_euclid(2.0 * PI);
-    if w > PI {
-        w - 2.0 * PI
-    } else {
-        w
-    }
-}
+/// Wraps an angle to (−π, π] (re-exported from `mm_core::motion`, its one definition).
+pub use mm_core::motion::wrap_angle;
 
 /// Limits of the horizontal-reach redundancy parameter (ρ of the planar model, ρ1 of the
 /// spatial one).
