@@ -582,6 +582,7 @@ impl SpatialRhoMap {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::f64::consts::PI;
 
     #[test]
     fn wrap_angle_maps_into_half_open_interval() {
