@@ -47,5 +47,6 @@ pub use state::{
 };
 pub use task::{ArmTask, ArmTaskKind, BaseCoordinates, SplitKinematics};
 pub use traits::{
-    Composer, ContactObserver, Dynamics, ForceLaw, Kinematics, MotionController, RedundancyResolver,
+    Composer, ContactObserver, Dynamics, DynamicsWorkspace, ForceLaw, Kinematics, MotionController,
+    RedundancyResolver,
 };

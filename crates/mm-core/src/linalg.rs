@@ -36,6 +36,7 @@ pub fn lu_solve_in_place(a: &mut DMatrix<f64>, b: &mut DVector<f64>) -> Result<f
     // than `DMatrix` element indexing for the 3×3 … 9×9 systems of the loop.
     let (a, b) = (a.as_mut_slice(), b.as_mut_slice());
     match n {
+        2 => lu_kernel(a, b, 2),
         3 => lu_kernel(a, b, 3),
         6 => lu_kernel(a, b, 6),
         9 => lu_kernel(a, b, 9),

@@ -4,7 +4,9 @@
 //! into caller-owned, preallocated outputs. Implementations document whether they are
 //! real-time safe (no heap allocation per call after construction).
 
+use crate::linalg::{cholesky_in_place, cholesky_solve_in_place};
 use crate::state::{ActuatorCommand, ContactState, Measurement, Reference, Split};
+use crate::validate::{check_len, check_vec};
 use crate::MmError;
 use nalgebra::{DMatrix, DVector, Isometry3, Vector3, Vector6};
 
@@ -52,6 +54,67 @@ pub trait Dynamics {
         self.gravity(q, scratch)?;
         *n += &*scratch;
         Ok(())
+    }
+    /// Forward dynamics `q̈ = M(q)⁻¹ (τ − C(q, v) v − G(q))` (thesis Eq. 2.17 without
+    /// contact, solved as in its Fig. 5.3): writes `qdd` (nv, rad/s² or m/s²) for the
+    /// generalised forces `tau` (nv, N·m or N). `ws` is working space made once by
+    /// [`DynamicsWorkspace::new`]`(nv)`.
+    ///
+    /// The default builds M with [`mass_matrix`](Dynamics::mass_matrix) and `C v + G` with
+    /// [`nonlinear_effects`](Dynamics::nonlinear_effects) and solves by a dense Cholesky
+    /// factorisation; models with a cheaper algorithm (a closed form, a tree-sparse
+    /// factorisation) override it. Real-time safe if the model's methods are.
+    ///
+    /// # Errors
+    /// [`MmError::DimensionMismatch`] for wrong lengths (`tau`, `qdd`, a workspace of another
+    /// size), [`MmError::NonFinite`] for NaN/inf in `tau`, the model's errors, and
+    /// [`MmError::Singular`] if M is not positive definite.
+    fn forward_dynamics(
+        &mut self,
+        q: &[f64],
+        v: &[f64],
+        tau: &[f64],
+        qdd: &mut [f64],
+        ws: &mut DynamicsWorkspace,
+    ) -> Result<(), MmError> {
+        let n = self.nv();
+        check_vec("tau", tau, n)?;
+        check_len("qdd", qdd.len(), n)?;
+        check_len("workspace nv", ws.nv(), n)?;
+        self.mass_matrix(q, &mut ws.m)?;
+        self.nonlinear_effects(q, v, &mut ws.rhs, &mut ws.scratch)?;
+        for (r, &t) in ws.rhs.iter_mut().zip(tau) {
+            *r = t - *r;
+        }
+        cholesky_in_place(&mut ws.m)?;
+        cholesky_solve_in_place(&ws.m, &mut ws.rhs);
+        qdd.copy_from_slice(ws.rhs.as_slice());
+        Ok(())
+    }
+}
+
+/// Working space of [`Dynamics::forward_dynamics`] for a model with `nv` velocity
+/// coordinates: the mass matrix and two nv-vectors, allocated once.
+#[derive(Debug, Clone)]
+pub struct DynamicsWorkspace {
+    m: DMatrix<f64>,
+    rhs: DVector<f64>,
+    scratch: DVector<f64>,
+}
+
+impl DynamicsWorkspace {
+    /// Buffers for `nv` velocity coordinates.
+    pub fn new(nv: usize) -> Self {
+        Self {
+            m: DMatrix::zeros(nv, nv),
+            rhs: DVector::zeros(nv),
+            scratch: DVector::zeros(nv),
+        }
+    }
+
+    /// The number of velocity coordinates the buffers are made for.
+    pub fn nv(&self) -> usize {
+        self.rhs.len()
     }
 }
 
@@ -179,6 +242,16 @@ impl<T: Dynamics + ?Sized> Dynamics for Box<T> {
         scratch: &mut DVector<f64>,
     ) -> Result<(), MmError> {
         (**self).nonlinear_effects(q, v, n, scratch)
+    }
+    fn forward_dynamics(
+        &mut self,
+        q: &[f64],
+        v: &[f64],
+        tau: &[f64],
+        qdd: &mut [f64],
+        ws: &mut DynamicsWorkspace,
+    ) -> Result<(), MmError> {
+        (**self).forward_dynamics(q, v, tau, qdd, ws)
     }
 }
 

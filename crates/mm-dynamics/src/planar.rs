@@ -38,7 +38,8 @@
 #![allow(non_snake_case)]
 
 use mm_core::validate::{check_len, check_non_negative, check_vec};
-use mm_core::{Dynamics, MmError};
+use mm_core::{Dynamics, DynamicsWorkspace, MmError};
+use mm_kinematics::algebra::sin_cos;
 use mm_kinematics::{PlanarInertials, PlanarModel};
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 
@@ -84,8 +85,8 @@ struct Trig {
 
 impl Trig {
     fn of(q1: f64, q2: f64) -> Self {
-        let (s1, c1) = q1.sin_cos();
-        let (s2, c2) = q2.sin_cos();
+        let (s1, c1) = sin_cos(q1);
+        let (s2, c2) = sin_cos(q2);
         let s12 = s1 * c2 + c1 * s2;
         let c12 = c1 * c2 - s1 * s2;
         Self {
@@ -266,21 +267,65 @@ impl PlanarDynamics {
         qd: &Vector3<f64>,
         tau: &Vector3<f64>,
     ) -> Result<Vector3<f64>, MmError> {
-        let m = self.mass_matrix3(q);
-        let rhs = tau - self.coriolis3(q, qd) - self.gravity3(q);
-        let chol = m.cholesky().ok_or(MmError::Singular {
-            what: "planar forward dynamics",
-            measure: m.determinant(),
-        })?;
-        let x = chol.solve(&rhs);
-        if x.iter().all(|v| v.is_finite()) {
-            Ok(x)
-        } else {
-            Err(MmError::Singular {
-                what: "planar forward dynamics",
-                measure: m.determinant(),
-            })
-        }
+        self.forward_dynamics_at(&Trig::of(q[0], q[1]), qd, tau)
+    }
+
+    fn forward_dynamics_at(
+        &self,
+        t: &Trig,
+        qd: &Vector3<f64>,
+        tau: &Vector3<f64>,
+    ) -> Result<Vector3<f64>, MmError> {
+        let m = self.mass_matrix_at(t);
+        let rhs = tau - self.coriolis_at(t, qd) - self.gravity_at(t);
+        solve_spd3(&m, &rhs)
+    }
+}
+
+/// Solves `M x = b` for a symmetric positive definite 3 × 3 `M` (lower triangle read) by
+/// `M = L D Lᵀ` without square roots.
+///
+/// # Errors
+/// [`MmError::Singular`] (measure: the failing pivot) if a pivot is not > 1e-12 × its
+/// diagonal entry of M (M singular or indefinite), or the solution is not finite.
+fn solve_spd3(m: &Matrix3<f64>, b: &Vector3<f64>) -> Result<Vector3<f64>, MmError> {
+    let singular = |measure: f64| MmError::Singular {
+        what: "planar forward dynamics: mass matrix pivot",
+        measure,
+    };
+    let (m11, m21, m31, m22, m32, m33) = (
+        m[(0, 0)],
+        m[(1, 0)],
+        m[(2, 0)],
+        m[(1, 1)],
+        m[(2, 1)],
+        m[(2, 2)],
+    );
+    let d1 = m11;
+    if d1.is_nan() || d1 <= 0.0 {
+        return Err(singular(d1));
+    }
+    let (l21, l31) = (m21 / d1, m31 / d1);
+    let d2 = m22 - l21 * m21;
+    if d2.is_nan() || d2 <= 1e-12 * m22 {
+        return Err(singular(d2));
+    }
+    let l32 = (m32 - l31 * m21) / d2;
+    let d3 = m33 - l31 * m31 - l32 * l32 * d2;
+    if d3.is_nan() || d3 <= 1e-12 * m33 {
+        return Err(singular(d3));
+    }
+    // L y = b, then D z = y, then Lᵀ x = z.
+    let y2 = b[1] - l21 * b[0];
+    let y3 = b[2] - l31 * b[0] - l32 * y2;
+    let x3 = y3 / d3;
+    let x2 = y2 / d2 - l32 * x3;
+    let x1 = b[0] / d1 - l21 * x2 - l31 * x3;
+    let x = Vector3::new(x1, x2, x3);
+    if x.iter().all(|v| v.is_finite()) {
+        Ok(x)
+    } else {
+        Err(singular(f64::NAN))
     }
 }
 
@@ -337,11 +382,76 @@ impl Dynamics for PlanarDynamics {
         g.copy_from(&self.gravity_at(&t));
         Ok(())
     }
+
+    /// `C v + G` from one evaluation of the trigonometric terms (`scratch` unused).
+    fn nonlinear_effects(
+        &mut self,
+        q: &[f64],
+        v: &[f64],
+        n: &mut DVector<f64>,
+        _scratch: &mut DVector<f64>,
+    ) -> Result<(), MmError> {
+        let q = vec3("q", q)?;
+        let v = vec3("v", v)?;
+        check_len("n", n.len(), 3)?;
+        let t = self.trig_cached(&q);
+        n.copy_from(&(self.coriolis_at(&t, &v) + self.gravity_at(&t)));
+        Ok(())
+    }
+
+    /// The closed form on the stack ([`PlanarDynamics::forward_dynamics3`] with the
+    /// trigonometric cache; `ws` unused).
+    fn forward_dynamics(
+        &mut self,
+        q: &[f64],
+        v: &[f64],
+        tau: &[f64],
+        qdd: &mut [f64],
+        _ws: &mut DynamicsWorkspace,
+    ) -> Result<(), MmError> {
+        let q = vec3("q", q)?;
+        let v = vec3("v", v)?;
+        let tau = vec3("tau", tau)?;
+        check_len("qdd", qdd.len(), 3)?;
+        let t = self.trig_cached(&q);
+        let a = self.forward_dynamics_at(&t, &v, &tau)?;
+        qdd.copy_from_slice(a.as_slice());
+        Ok(())
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn solve_spd3_inverts_spd_matrices_and_rejects_singular_and_indefinite_ones() {
+        // A Aᵀ + ε I is SPD; LU (nalgebra) is the independent oracle.
+        let mut seed = 7_u64;
+        let mut next = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64 * 4.0 - 2.0
+        };
+        for _ in 0..200 {
+            let a = Matrix3::from_fn(|_, _| next());
+            let m = a * a.transpose() + Matrix3::identity() * 1e-3;
+            let b = Vector3::new(next(), next(), next());
+            let x = solve_spd3(&m, &b).unwrap();
+            let oracle = m.lu().solve(&b).unwrap();
+            let cond = m.norm() * m.try_inverse().unwrap().norm();
+            assert!((x - oracle).amax() <= 1e-14 * cond * (1.0 + oracle.amax()));
+            assert!((m * x - b).amax() <= 1e-12 * (1.0 + m.amax() * x.amax()));
+        }
+        let singular = Matrix3::new(1.0, 1.0, 0.0, 1.0, 1.0, 0.0, 0.0, 0.0, 1.0);
+        let indefinite = Matrix3::new(1.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0, 1.0);
+        let nan = Matrix3::new(f64::NAN, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0);
+        for m in [singular, indefinite, nan, Matrix3::zeros()] {
+            let r = solve_spd3(&m, &Vector3::new(1.0, 2.0, 3.0));
+            assert!(matches!(r, Err(MmError::Singular { .. })), "{m} {r:?}");
+        }
+    }
 
     #[test]
     fn defaults_are_the_documented_ones() {

@@ -13,10 +13,11 @@ use crate::aba::aba;
 use crate::coriolis::coriolis_vector;
 use crate::crba::crba;
 use crate::data::DynamicsData;
+use crate::forward::forward_dynamics_crba;
 use crate::gravity::gravity;
 use crate::rnea::{check_out, rnea};
 use mm_core::validate::{check_len, check_vec};
-use mm_core::{Dynamics, MmError};
+use mm_core::{Dynamics, DynamicsWorkspace, MmError};
 use mm_kinematics::tree::Model;
 use nalgebra::{DMatrix, DVector, Vector3};
 
@@ -148,11 +149,14 @@ impl TreeDynamics {
         Ok(())
     }
 
-    /// Forward dynamics `q̈ = M⁻¹ (τ − C v − G)` in user order (see [`crate::aba()`]).
+    /// Forward dynamics `q̈ = M⁻¹ (τ − C v − G)` in user order by the articulated-body
+    /// algorithm (see [`crate::aba()`]; O(n), the choice for long chains). The
+    /// [`Dynamics::forward_dynamics`] of this type uses CRBA + tree `LᵀDL` instead, which is
+    /// cheaper for the ≤ 9-DoF robots of this project (see `benches/README.md`).
     ///
     /// # Errors
     /// Wrong lengths (including `qdd`), NaN/inf inputs, [`MmError::Singular`].
-    pub fn forward_dynamics(
+    pub fn forward_dynamics_aba(
         &mut self,
         q: &[f64],
         v: &[f64],
@@ -228,6 +232,32 @@ impl Dynamics for TreeDynamics {
             &self.w_tree,
         )?;
         Self::unload(&self.perm, t, n);
+        Ok(())
+    }
+
+    /// [`crate::forward_dynamics_crba()`]: CRBA and the tree-sparse `LᵀDL` factorisation
+    /// (`ws` unused).
+    fn forward_dynamics(
+        &mut self,
+        q: &[f64],
+        v: &[f64],
+        tau: &[f64],
+        qdd: &mut [f64],
+        _ws: &mut DynamicsWorkspace,
+    ) -> Result<(), MmError> {
+        let n = self.perm.len();
+        check_out("qdd", qdd.len(), n)?;
+        self.load(q, Some(v), Some(tau))?;
+        let a = forward_dynamics_crba(
+            &self.model,
+            &mut self.data,
+            &self.q_tree,
+            &self.v_tree,
+            &self.w_tree,
+        )?;
+        for (k, &p) in self.perm.iter().enumerate() {
+            qdd[k] = a[p];
+        }
         Ok(())
     }
 }

@@ -1,6 +1,6 @@
 //! Every tree algorithm and the planar model allocate nothing per call after construction.
 use mm_core::testing::{count_allocations, CountingAlloc};
-use mm_core::Dynamics;
+use mm_core::{Dynamics, DynamicsWorkspace};
 use mm_dynamics::*;
 use mm_kinematics::tree::FrameId;
 use nalgebra::{DMatrix, DVector, Vector3};
@@ -81,15 +81,19 @@ fn tree_dynamics_and_planar_model_allocate_nothing() {
     let mut c = DVector::zeros(n);
     let mut g = DVector::zeros(n);
     let mut out = DVector::zeros(n);
+    let mut ws = DynamicsWorkspace::new(n);
     check("TreeDynamics", || {
         td.mass_matrix(&q, &mut m).unwrap();
         td.coriolis(&q, &v, &mut c).unwrap();
         td.gravity(&q, &mut g).unwrap();
         td.inverse_dynamics(&q, &v, &v, &mut out).unwrap();
-        td.forward_dynamics(&q, &v, &v, &mut out).unwrap();
+        td.forward_dynamics_aba(&q, &v, &v, &mut out).unwrap();
+        td.forward_dynamics(&q, &v, &v, out.as_mut_slice(), &mut ws)
+            .unwrap();
     });
     let mut p = PlanarDynamics::default();
     let (mut m3, mut c3, mut g3) = (DMatrix::zeros(3, 3), DVector::zeros(3), DVector::zeros(3));
+    let mut ws3 = DynamicsWorkspace::new(3);
     check("PlanarDynamics", || {
         p.mass_matrix(&[0.1, 0.2, 0.3], &mut m3).unwrap();
         p.coriolis(&[0.1, 0.2, 0.3], &[1.0, 2.0, 3.0], &mut c3)
@@ -98,5 +102,15 @@ fn tree_dynamics_and_planar_model_allocate_nothing() {
         let q = Vector3::new(0.1, 0.2, 0.3);
         std::hint::black_box(p.coriolis_matrix3(&q, &q));
         std::hint::black_box(p.forward_dynamics3(&q, &q, &q).unwrap());
+        let mut a = [0.0; 3];
+        p.forward_dynamics(
+            &[0.1, 0.2, 0.3],
+            &[1.0, 2.0, 3.0],
+            &[4.0, 5.0, 6.0],
+            &mut a,
+            &mut ws3,
+        )
+        .unwrap();
+        std::hint::black_box(a);
     });
 }

@@ -260,7 +260,7 @@ fn tree_forward_dynamics_matches_planar_closed_form() {
         .forward_dynamics3(&Vector3::from(q), &Vector3::from(v), &Vector3::from(tau))
         .unwrap();
     let mut a = DVector::zeros(3);
-    tree.forward_dynamics(&q, &v, &tau, &mut a).unwrap();
+    tree.forward_dynamics_aba(&q, &v, &tau, &mut a).unwrap();
     assert!((a - DVector::from_column_slice(a_ref.as_slice())).amax() < 1e-11);
     let mut back = DVector::zeros(3);
     tree.inverse_dynamics(&q, &v, a_ref.as_slice(), &mut back)
@@ -507,7 +507,7 @@ fn permutation_reorders_mass_matrix_coriolis_gravity_and_dynamics() {
     let mut qdd = DVector::zeros(n);
     let tau = vec_seeded(5, n, -10.0, 10.0);
     thesis
-        .forward_dynamics(&q_user, &v_user, &tau, &mut qdd)
+        .forward_dynamics_aba(&q_user, &v_user, &tau, &mut qdd)
         .unwrap();
     let mut back = DVector::zeros(n);
     thesis

@@ -35,6 +35,23 @@ pub fn skew(a: &Vector3<f64>) -> Matrix3<f64> {
     Matrix3::new(0.0, -a.z, a.y, a.z, 0.0, -a.x, -a.y, a.x, 0.0)
 }
 
+/// The unit quaternion of the rotation `R_z(φ)` about z from `(cos φ, sin φ)` (which must
+/// satisfy `c² + s² = 1` to rounding), by the half-angle formulas: one square root, no
+/// trigonometric call. The scalar part is ≥ 0 (of the two quaternions `±q` of the rotation,
+/// the one with `w ≥ 0`); the branch on the sign of `c` keeps full relative precision
+/// near φ = 0 and φ = π.
+#[inline]
+pub fn rot_z_quaternion(c: f64, s: f64) -> UnitQuaternion<f64> {
+    let (w, z) = if c >= 0.0 {
+        let w = (0.5 * (1.0 + c)).sqrt();
+        (w, s / (2.0 * w))
+    } else {
+        let z = (0.5 * (1.0 - c)).sqrt().copysign(s);
+        (s / (2.0 * z), z)
+    };
+    UnitQuaternion::new_unchecked(nalgebra::Quaternion::new(w, 0.0, 0.0, z))
+}
+
 /// `(sin x, cos x)` in one call, accurate to about 1 ulp (fdlibm's kernel polynomials on
 /// `[-π/4, π/4]` after a three-part Cody-Waite reduction by π/2).
 ///
@@ -687,6 +704,22 @@ mod tests {
 
     fn sample() -> Transform {
         Transform::from_xyz_rpy([0.3, -0.2, 1.1], [0.4, -1.1, 2.3])
+    }
+
+    #[test]
+    fn rot_z_quaternion_is_the_rotation_about_z_with_nonnegative_scalar_part() {
+        let pi = std::f64::consts::PI;
+        let mut angles: Vec<f64> = (-400..=400).map(|k| k as f64 * 0.0157).collect();
+        angles.extend([0.0, -0.0, pi, -pi, 0.5 * pi, -0.5 * pi, 1e-300, pi - 1e-12]);
+        for phi in angles {
+            let (s, c) = sin_cos(phi);
+            let q = rot_z_quaternion(c, s);
+            let expected = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), phi);
+            assert!(q.angle_to(&expected) < 1e-14, "phi {phi}");
+            assert!(q.w >= 0.0, "phi {phi}");
+            assert!((q.into_inner().norm() - 1.0).abs() < 4e-16, "phi {phi}");
+            assert_eq!((q.i, q.j), (0.0, 0.0));
+        }
     }
 
     #[test]

@@ -32,11 +32,11 @@
 //! allocates nothing.
 #![allow(non_snake_case)]
 
+use crate::algebra::{rot_z_quaternion, sin_cos};
 use mm_core::validate::{check_finite, check_len, check_positive, check_vec};
 use mm_core::{ArmTask, ArmTaskKind, BaseCoordinates, Kinematics, MmError, SplitKinematics};
 use nalgebra::{
-    DMatrix, Isometry3, Matrix2, Matrix2x3, Matrix3, Translation3, UnitQuaternion, Vector2,
-    Vector3, Vector6,
+    DMatrix, Isometry3, Matrix2, Matrix2x3, Matrix3, Translation3, Vector2, Vector3, Vector6,
 };
 
 /// The same robot as a URDF tree (`models/planar3.urdf`): base-first coordinates
@@ -329,8 +329,12 @@ impl PlanarModel {
     }
 
     pub(crate) fn fk_unchecked(&self, q: &[f64; 3]) -> Vector2<f64> {
-        let p = self.arm_fk_unchecked(q[0], q[1]);
-        Vector2::new(q[2] + self.d + p.x, self.h + p.y)
+        self.fk_at(&ArmTrig::of(q[0], q[1]), q[2])
+    }
+
+    fn fk_at(&self, t: &ArmTrig, x_b: f64) -> Vector2<f64> {
+        let p = self.arm_fk_at(t);
+        Vector2::new(x_b + self.d + p.x, self.h + p.y)
     }
 
     fn jdot_v_unchecked(&self, q: &[f64; 3], v: &[f64; 3]) -> Vector2<f64> {
@@ -360,8 +364,8 @@ struct ArmTrig {
 
 impl ArmTrig {
     fn of(q1: f64, q2: f64) -> Self {
-        let (s1, c1) = q1.sin_cos();
-        let (s12, c12) = (q1 + q2).sin_cos();
+        let (s1, c1) = sin_cos(q1);
+        let (s12, c12) = sin_cos(q1 + q2);
         Self { s1, c1, s12, c12 }
     }
 }
@@ -387,10 +391,11 @@ impl Kinematics for PlanarModel {
     /// `X_WE`: position `(x_WE, y_WE, 0)` (Eq. 3.3), orientation `R_z(q1 + q2)`.
     fn ee_pose(&mut self, q: &[f64], x_we: &mut Isometry3<f64>) -> Result<(), MmError> {
         let q = as_array3("q", q)?;
-        let p = self.fk_unchecked(q);
+        let t = ArmTrig::of(q[0], q[1]);
+        let p = self.fk_at(&t, q[2]);
         *x_we = Isometry3::from_parts(
             Translation3::new(p.x, p.y, 0.0),
-            UnitQuaternion::from_axis_angle(&Vector3::z_axis(), q[0] + q[1]),
+            rot_z_quaternion(t.c12, t.s12),
         );
         Ok(())
     }

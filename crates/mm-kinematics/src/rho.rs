@@ -166,10 +166,10 @@ impl ReachBounds {
                 lo = inner;
             }
         }
-        let reach_lo = lo.value.hypot(dz);
-        if reach_lo > r_out {
+        // |(ρ_lo, dz)| > r_out, compared squared (no hypot on the reachable path).
+        if lo.value * lo.value + dz * dz > r_out * r_out {
             return Err(MmError::Unreachable {
-                distance: reach_lo - r_out,
+                distance: lo.value.hypot(dz) - r_out,
             });
         }
         let hi = EdgeJet::circle(r_out, dz);

@@ -37,23 +37,18 @@ pub enum Method {
 pub struct Integrator {
     method: Method,
     n: usize,
-    kq: [DVector<f64>; 4],
-    kv: [DVector<f64>; 4],
-    q_tmp: DVector<f64>,
-    v_tmp: DVector<f64>,
+    /// Ten blocks of n: the stage derivatives `kq[0..4]`, `kv[0..4]`, then the stage
+    /// state `q_tmp`, `v_tmp`.
+    buf: Vec<f64>,
 }
 
 impl Integrator {
     /// An integrator for systems with `n` coordinates.
     pub fn new(method: Method, n: usize) -> Self {
-        let z = || DVector::zeros(n);
         Self {
             method,
             n,
-            kq: [z(), z(), z(), z()],
-            kv: [z(), z(), z(), z()],
-            q_tmp: z(),
-            v_tmp: z(),
+            buf: vec![0.0; 10 * n],
         }
     }
 
@@ -76,63 +71,54 @@ impl Integrator {
         q: &mut DVector<f64>,
         v: &mut DVector<f64>,
     ) -> Result<(), MmError> {
-        check_len("q", q.len(), self.n)?;
-        check_len("v", v.len(), self.n)?;
+        let n = self.n;
+        check_len("q", q.len(), n)?;
+        check_len("v", v.len(), n)?;
         check_positive("h", h)?;
+        let (q, v) = (q.as_mut_slice(), v.as_mut_slice());
+        let (k, tmp) = self.buf.split_at_mut(8 * n);
+        let (kq, kv) = k.split_at_mut(4 * n);
+        let (q_tmp, v_tmp) = tmp.split_at_mut(n);
         match self.method {
             Method::SemiImplicitEuler => {
-                let a = &mut self.kv[0];
-                sys.acceleration(t, q.as_slice(), v.as_slice(), a.as_mut_slice())?;
-                for i in 0..self.n {
-                    self.v_tmp[i] = v[i] + h * a[i];
-                    self.q_tmp[i] = q[i] + h * self.v_tmp[i];
+                let a = &mut kv[..n];
+                sys.acceleration(t, q, v, a)?;
+                for i in 0..n {
+                    v_tmp[i] = v[i] + h * a[i];
+                    q_tmp[i] = q[i] + h * v_tmp[i];
                 }
             }
             Method::Rk4 => {
-                // Stage 1 at (q, v).
-                self.kq[0].copy_from(v);
-                sys.acceleration(t, q.as_slice(), v.as_slice(), self.kv[0].as_mut_slice())?;
+                // Stage 1 at (q, v); stages 2-4 at (q, v) + c_s (kq, kv) of the previous one.
+                kq[..n].copy_from_slice(v);
+                sys.acceleration(t, q, v, &mut kv[..n])?;
                 let c = [0.5 * h, 0.5 * h, h];
-                for s in 0..3 {
-                    let (kq, kv) = (self.kq[s].as_slice(), self.kv[s].as_slice());
-                    let (q_tmp, v_tmp) = (self.q_tmp.as_mut_slice(), self.v_tmp.as_mut_slice());
-                    let cs = c[s];
-                    for (qt, (&qi, &kqi)) in q_tmp.iter_mut().zip(q.as_slice().iter().zip(kq)) {
-                        *qt = qi + cs * kqi;
+                for (s, &cs) in c.iter().enumerate() {
+                    let (kq_s, kv_s) = (&kq[s * n..(s + 1) * n], &kv[s * n..(s + 1) * n]);
+                    for i in 0..n {
+                        q_tmp[i] = q[i] + cs * kq_s[i];
+                        v_tmp[i] = v[i] + cs * kv_s[i];
                     }
-                    for (vt, (&vi, &kvi)) in v_tmp.iter_mut().zip(v.as_slice().iter().zip(kv)) {
-                        *vt = vi + cs * kvi;
-                    }
-                    let ts = t + c[s];
-                    self.kq[s + 1].copy_from(&self.v_tmp);
-                    sys.acceleration(
-                        ts,
-                        self.q_tmp.as_slice(),
-                        self.v_tmp.as_slice(),
-                        self.kv[s + 1].as_mut_slice(),
-                    )?;
+                    kq[(s + 1) * n..(s + 2) * n].copy_from_slice(v_tmp);
+                    sys.acceleration(t + cs, q_tmp, v_tmp, &mut kv[(s + 1) * n..(s + 2) * n])?;
                 }
                 let h6 = h / 6.0;
-                let [kq0, kq1, kq2, kq3] = self.kq.each_ref().map(|k| k.as_slice());
-                let [kv0, kv1, kv2, kv3] = self.kv.each_ref().map(|k| k.as_slice());
-                let n = self.n;
-                let (q, v) = (&q.as_slice()[..n], &v.as_slice()[..n]);
-                let (q_tmp, v_tmp) = (
-                    &mut self.q_tmp.as_mut_slice()[..n],
-                    &mut self.v_tmp.as_mut_slice()[..n],
-                );
-                let (kq0, kq1, kq2, kq3) = (&kq0[..n], &kq1[..n], &kq2[..n], &kq3[..n]);
-                let (kv0, kv1, kv2, kv3) = (&kv0[..n], &kv1[..n], &kv2[..n], &kv3[..n]);
+                let (kq0, rest) = kq.split_at(n);
+                let (kq1, rest) = rest.split_at(n);
+                let (kq2, kq3) = rest.split_at(n);
+                let (kv0, rest) = kv.split_at(n);
+                let (kv1, rest) = rest.split_at(n);
+                let (kv2, kv3) = rest.split_at(n);
                 for i in 0..n {
                     q_tmp[i] = q[i] + h6 * (kq0[i] + 2.0 * kq1[i] + 2.0 * kq2[i] + kq3[i]);
                     v_tmp[i] = v[i] + h6 * (kv0[i] + 2.0 * kv1[i] + 2.0 * kv2[i] + kv3[i]);
                 }
             }
         }
-        check_finite("q (integrated)", self.q_tmp.as_slice())?;
-        check_finite("v (integrated)", self.v_tmp.as_slice())?;
-        q.copy_from(&self.q_tmp);
-        v.copy_from(&self.v_tmp);
+        check_finite("q (integrated)", q_tmp)?;
+        check_finite("v (integrated)", v_tmp)?;
+        q.copy_from_slice(q_tmp);
+        v.copy_from_slice(v_tmp);
         Ok(())
     }
 }

@@ -19,10 +19,11 @@
 
 use crate::environment::{ContactSample, Environment};
 use crate::integrator::{Integrator, Method, SecondOrderSystem};
-use mm_core::linalg::{cholesky_in_place, cholesky_solve_in_place};
 use mm_core::na::{DMatrix, DVector, Isometry3, Vector3};
 use mm_core::validate::{check_finite, check_len, check_non_negative, check_positive, check_vec};
-use mm_core::{ActuatorCommand, CommandKind, Dynamics, JointState, Kinematics, MmError};
+use mm_core::{
+    ActuatorCommand, CommandKind, Dynamics, DynamicsWorkspace, JointState, Kinematics, MmError,
+};
 
 /// A simulated robot with its environment.
 pub trait Plant {
@@ -99,16 +100,16 @@ struct RigidBodySystem<K, D> {
     dynamics: D,
     env: Environment,
     tau: DVector<f64>,
+    /// M(q) for [`DynamicPlant::kinetic_energy`].
     m: DMatrix<f64>,
-    c: DVector<f64>,
-    g: DVector<f64>,
+    ws: DynamicsWorkspace,
     rhs: DVector<f64>,
     jac: DMatrix<f64>,
     x_we: Isometry3<f64>,
 }
 
 impl<K: Kinematics, D: Dynamics> SecondOrderSystem for RigidBodySystem<K, D> {
-    /// Eq. (5.1): `q̈ = M⁻¹ (τ − J_WE,linᵀ f − C − G)`.
+    /// Eq. (5.1): `q̈ = M⁻¹ (τ − J_WE,linᵀ f − C − G)` by [`Dynamics::forward_dynamics`].
     fn acceleration(
         &mut self,
         _t: f64,
@@ -132,10 +133,7 @@ impl<K: Kinematics, D: Dynamics> SecondOrderSystem for RigidBodySystem<K, D> {
         } else {
             Vector3::zeros()
         };
-        self.dynamics.mass_matrix(q, &mut self.m)?;
-        // C(q, v) v + G(q) in one call (self.g is scratch).
-        self.dynamics
-            .nonlinear_effects(q, v, &mut self.c, &mut self.g)?;
+        // The generalised force τ − Jᵀ f, then the model's forward dynamics.
         let n = a.len();
         for j in 0..n {
             let mut jt_f = 0.0;
@@ -144,12 +142,10 @@ impl<K: Kinematics, D: Dynamics> SecondOrderSystem for RigidBodySystem<K, D> {
                     jt_f += self.jac[(r, j)] * f_WE[r];
                 }
             }
-            self.rhs[j] = self.tau[j] - self.c[j] - jt_f;
+            self.rhs[j] = self.tau[j] - jt_f;
         }
-        cholesky_in_place(&mut self.m)?;
-        cholesky_solve_in_place(&self.m, &mut self.rhs);
-        a.copy_from_slice(self.rhs.as_slice());
-        Ok(())
+        self.dynamics
+            .forward_dynamics(q, v, self.rhs.as_slice(), a, &mut self.ws)
     }
 }
 
@@ -193,8 +189,7 @@ impl<K: Kinematics, D: Dynamics> DynamicPlant<K, D> {
             env,
             tau: DVector::zeros(nv),
             m: DMatrix::zeros(nv, nv),
-            c: DVector::zeros(nv),
-            g: DVector::zeros(nv),
+            ws: DynamicsWorkspace::new(nv),
             rhs: DVector::zeros(nv),
             jac: DMatrix::zeros(6, nv),
             x_we: Isometry3::identity(),

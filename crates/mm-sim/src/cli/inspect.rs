@@ -153,7 +153,7 @@ pub fn inspect(
     let mut qdd = DVector::zeros(nv);
     subject
         .dynamics
-        .forward_dynamics(&q, &v, &tau_in, &mut qdd)
+        .forward_dynamics_aba(&q, &v, &tau_in, &mut qdd)
         .map_err(|e| match e {
             mm_core::MmError::Singular { measure, .. } => CliError::new(format!(
                 "qdd: the mass matrix M is singular at this q (measure {measure:e})"

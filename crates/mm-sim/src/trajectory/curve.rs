@@ -5,6 +5,7 @@ use super::{check_time, Trajectory};
 use mm_core::na::Vector3;
 use mm_core::validate::{check_finite, check_non_negative, check_positive};
 use mm_core::{MmError, TaskReference};
+use mm_kinematics::algebra::sin_cos;
 
 /// A curve `P(φ)` in W parametrised by a phase φ (rad).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -56,7 +57,7 @@ pub enum Curve {
 impl Curve {
     /// `(P(φ), dP/dφ, d²P/dφ²)`.
     pub fn eval(&self, phi: f64) -> (Vector3<f64>, Vector3<f64>, Vector3<f64>) {
-        let (s, c) = phi.sin_cos();
+        let (s, c) = sin_cos(phi);
         match *self {
             Curve::Circle {
                 center,

@@ -7,6 +7,7 @@ use super::{check_time, Trajectory};
 use mm_core::na::Vector3;
 use mm_core::validate::{check_finite, check_positive};
 use mm_core::{MmError, TaskReference};
+use mm_kinematics::algebra::sin_cos;
 
 /// One geometric piece of a [`Path`], parametrised by σ ∈ [0, 1].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -50,7 +51,7 @@ impl Segment {
                 theta1,
             } => {
                 let dth = theta1 - theta0;
-                let (s, c) = (theta0 + dth * sigma).sin_cos();
+                let (s, c) = sin_cos(theta0 + dth * sigma);
                 let radial = e1 * c + e2 * s;
                 let tangent = e2 * c - e1 * s;
                 (
