@@ -201,11 +201,41 @@ fn cholesky_solve_kernel(l: &[f64], b: &mut [f64], n: usize) {
 pub fn mat_vec(a: &DMatrix<f64>, x: &[f64], y: &mut [f64]) {
     let (m, n) = a.shape();
     debug_assert!(x.len() == n && y.len() == m);
-    y.iter_mut().for_each(|v| *v = 0.0);
-    for (col, &xj) in a.as_slice().chunks_exact(m.max(1)).zip(x).take(n) {
+    let a = a.as_slice();
+    if x.len() < n || y.len() < m {
+        // Out of contract (short buffers): the overlapping part, no panic.
+        y.iter_mut().for_each(|v| *v = 0.0);
+        for (col, &xj) in a.chunks_exact(m.max(1)).zip(x).take(n) {
+            if xj != 0.0 {
+                for (yi, &aij) in y.iter_mut().zip(col) {
+                    *yi += aij * xj;
+                }
+            }
+        }
+        return;
+    }
+    // The shapes of the loop (planar 3-DoF, spatial 6-DoF, 9-DoF) with constant sizes
+    // (unrolled, no bounds checks); the arithmetic is the same for every shape.
+    match (m, n) {
+        (3, 3) => mat_vec_kernel(a, x, y, 3, 3),
+        (6, 3) => mat_vec_kernel(a, x, y, 6, 3),
+        (6, 6) => mat_vec_kernel(a, x, y, 6, 6),
+        (6, 9) => mat_vec_kernel(a, x, y, 6, 9),
+        (9, 9) => mat_vec_kernel(a, x, y, 9, 9),
+        _ => mat_vec_kernel(a, x, y, m, n),
+    }
+}
+
+/// The kernel of [`mat_vec`] (column-major `a`, m × n; `x.len() ≥ n`, `y.len() ≥ m`).
+#[inline(always)]
+fn mat_vec_kernel(a: &[f64], x: &[f64], y: &mut [f64], m: usize, n: usize) {
+    let (a, x, y) = (&a[..m * n], &x[..n], &mut y[..m]);
+    y.fill(0.0);
+    for (j, &xj) in x.iter().enumerate() {
         if xj != 0.0 {
-            for (yi, &aij) in y.iter_mut().zip(col) {
-                *yi += aij * xj;
+            let col = &a[j * m..(j + 1) * m];
+            for i in 0..m {
+                y[i] += col[i] * xj;
             }
         }
     }
@@ -308,6 +338,23 @@ mod tests {
         mat_t_vec_add(&a, &y, &mut z);
         let zr = a.transpose() * yr + DVector::from_element(4, 1.0);
         assert_eq!(z.as_slice(), zr.as_slice());
+    }
+
+    #[test]
+    fn mat_vec_equals_nalgebra_on_every_unrolled_shape() {
+        for (m, n) in [(3, 3), (6, 3), (6, 6), (6, 9), (9, 9), (2, 7), (1, 1)] {
+            let a = DMatrix::from_fn(m, n, |i, j| ((i * 5 + j * 3) % 7) as f64 * 0.25 - 0.8);
+            // Zero entries of x exercise the skipped columns.
+            let x: Vec<f64> = (0..n)
+                .map(|j| if j % 3 == 1 { 0.0 } else { j as f64 - 1.5 })
+                .collect();
+            let mut y = vec![7.0; m];
+            mat_vec(&a, &x, &mut y);
+            let yr = &a * DVector::from_column_slice(&x);
+            for i in 0..m {
+                assert!((y[i] - yr[i]).abs() <= 1e-14, "{m}x{n} row {i}");
+            }
+        }
     }
 }
 

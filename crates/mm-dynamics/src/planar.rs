@@ -39,7 +39,7 @@
 
 use mm_core::validate::{check_len, check_non_negative, check_vec};
 use mm_core::{Dynamics, DynamicsWorkspace, MmError};
-use mm_kinematics::algebra::sin_cos;
+use mm_kinematics::algebra::sin_cos2;
 use mm_kinematics::{PlanarInertials, PlanarModel};
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 
@@ -57,9 +57,38 @@ pub struct PlanarDynamics {
     model: PlanarModel,
     p: PlanarInertials,
     g: f64,
+    /// The constant coefficients of M, C and G (derived from the fields above).
+    k: Coeffs,
     /// Sines and cosines at the last `q` seen by a [`Dynamics`] method (a cache, not part of
     /// the model: ignored by `PartialEq`).
     trig: Option<([u64; 2], Trig)>,
+}
+
+/// The configuration-independent coefficients of Eq. (3.11): with `a = m1 c1 + m2 l1`,
+/// `b = m2 c2` and `k = m2 l1 c2`, `M11 = m11 + 2 k cos q2`, `M12 = m22 + k cos q2`,
+/// `M22 = m22`, `M13 = −a sin q1 − b sin q12`, `M23 = −b sin q12`, `M33 = m33`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Coeffs {
+    a: f64,
+    b: f64,
+    k: f64,
+    m11: f64,
+    m22: f64,
+    m33: f64,
+}
+
+impl Coeffs {
+    fn of(model: &PlanarModel, p: &PlanarInertials) -> Self {
+        let l1 = model.l1();
+        Self {
+            a: p.m1 * p.c1 + p.m2 * l1,
+            b: p.m2 * p.c2,
+            k: p.m2 * l1 * p.c2,
+            m11: p.i1 + p.i2 + p.m1 * p.c1 * p.c1 + p.m2 * (l1 * l1 + p.c2 * p.c2),
+            m22: p.i2 + p.m2 * p.c2 * p.c2,
+            m33: p.m0 + p.m1 + p.m2,
+        }
+    }
 }
 
 impl PartialEq for PlanarDynamics {
@@ -85,8 +114,7 @@ struct Trig {
 
 impl Trig {
     fn of(q1: f64, q2: f64) -> Self {
-        let (s1, c1) = sin_cos(q1);
-        let (s2, c2) = sin_cos(q2);
+        let [(s1, c1), (s2, c2)] = sin_cos2([q1, q2]);
         let s12 = s1 * c2 + c1 * s2;
         let c12 = c1 * c2 - s1 * s2;
         Self {
@@ -104,10 +132,12 @@ impl Default for PlanarDynamics {
     /// [`PlanarModel::default`] (l1 = l2 = 3.5 m, d = h = 0), [`PlanarInertials::default`],
     /// g = [`STANDARD_GRAVITY`].
     fn default() -> Self {
+        let (model, p) = (PlanarModel::default(), PlanarInertials::default());
         Self {
-            model: PlanarModel::default(),
-            p: PlanarInertials::default(),
+            model,
+            p,
             g: STANDARD_GRAVITY,
+            k: Coeffs::of(&model, &p),
             trig: None,
         }
     }
@@ -127,6 +157,7 @@ impl PlanarDynamics {
             model,
             p: inertials,
             g,
+            k: Coeffs::of(&model, &inertials),
             trig: None,
         })
     }
@@ -152,32 +183,26 @@ impl PlanarDynamics {
     }
 
     fn mass_matrix_at(&self, t: &Trig) -> Matrix3<f64> {
-        let p = &self.p;
-        let (s1, s12, c2q) = (t.s1, t.s12, t.c2);
-        let a = p.m1 * p.c1 + p.m2 * self.model.l1();
-        let b = p.m2 * p.c2;
-        let m11 = p.i1
-            + p.i2
-            + p.m1 * p.c1 * p.c1
-            + p.m2
-                * (self.model.l1() * self.model.l1()
-                    + p.c2 * p.c2
-                    + 2.0 * self.model.l1() * p.c2 * c2q);
-        let m12 = p.i2 + p.m2 * (p.c2 * p.c2 + self.model.l1() * p.c2 * c2q);
-        let m22 = p.i2 + p.m2 * p.c2 * p.c2;
-        let m13 = -a * s1 - b * s12;
-        let m23 = -b * s12;
-        let m33 = p.m0 + p.m1 + p.m2;
+        let Coeffs {
+            a,
+            b,
+            k,
+            m11,
+            m22,
+            m33,
+        } = self.k;
+        let m11 = m11 + 2.0 * k * t.c2;
+        let m12 = m22 + k * t.c2;
+        let m13 = -a * t.s1 - b * t.s12;
+        let m23 = -b * t.s12;
         Matrix3::new(m11, m12, m13, m12, m22, m23, m13, m23, m33)
     }
 
     /// Partial derivatives `∂M/∂q_k` for k = 0, 1 (∂M/∂x_b = 0).
     fn mass_matrix_partials(&self, q: &Vector3<f64>) -> [Matrix3<f64>; 2] {
-        let p = &self.p;
+        let Coeffs { a, b, k, .. } = self.k;
         let (c1q, c12, s2q) = (q[0].cos(), (q[0] + q[1]).cos(), q[1].sin());
-        let a = p.m1 * p.c1 + p.m2 * self.model.l1();
-        let b = p.m2 * p.c2;
-        let k = p.m2 * self.model.l1() * p.c2 * s2q;
+        let k = k * s2q;
         let d13_1 = -a * c1q - b * c12;
         let d23 = -b * c12;
         let dq1 = Matrix3::new(0.0, 0.0, d13_1, 0.0, 0.0, d23, d13_1, d23, 0.0);
@@ -191,16 +216,13 @@ impl PlanarDynamics {
     }
 
     fn coriolis_at(&self, t: &Trig, qd: &Vector3<f64>) -> Vector3<f64> {
-        let p = &self.p;
-        let (c1q, c12, s2q) = (t.c1, t.c12, t.s2);
-        let a = p.m1 * p.c1 + p.m2 * self.model.l1();
-        let b = p.m2 * p.c2;
-        let k = p.m2 * self.model.l1() * p.c2 * s2q;
+        let Coeffs { a, b, k, .. } = self.k;
+        let k = k * t.s2;
         let (w1, w2) = (qd[0], qd[1]);
         Vector3::new(
             -k * (2.0 * w1 * w2 + w2 * w2),
             k * w1 * w1,
-            -a * c1q * w1 * w1 - b * c12 * (w1 + w2) * (w1 + w2),
+            -a * t.c1 * w1 * w1 - b * t.c12 * (w1 + w2) * (w1 + w2),
         )
     }
 
@@ -224,11 +246,8 @@ impl PlanarDynamics {
     }
 
     fn gravity_at(&self, t: &Trig) -> Vector3<f64> {
-        let p = &self.p;
-        let (c1q, c12) = (t.c1, t.c12);
-        let a = p.m1 * p.c1 + p.m2 * self.model.l1();
-        let b = p.m2 * p.c2;
-        Vector3::new(self.g * (a * c1q + b * c12), self.g * b * c12, 0.0)
+        let Coeffs { a, b, .. } = self.k;
+        Vector3::new(self.g * (a * t.c1 + b * t.c12), self.g * b * t.c12, 0.0)
     }
 
     /// Kinetic energy ½ q̇ᵀ M(q) q̇, Eq. (3.10), J.

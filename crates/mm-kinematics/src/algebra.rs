@@ -35,6 +35,57 @@ pub fn skew(a: &Vector3<f64>) -> Matrix3<f64> {
     Matrix3::new(0.0, -a.z, a.y, a.z, 0.0, -a.x, -a.y, a.x, 0.0)
 }
 
+/// [`sin_cos`] of two angles at once: `[(sin x0, cos x0), (sin x1, cos x1)]`, bit for bit
+/// the values of two [`sin_cos`] calls. The two evaluations are written lane by lane so
+/// that the compiler can run them in the two halves of one SIMD register (the planar
+/// models need exactly two angles per evaluation).
+#[inline]
+#[allow(clippy::excessive_precision)] // fdlibm's constants, digit for digit
+pub fn sin_cos2(x: [f64; 2]) -> [(f64, f64); 2] {
+    if x.iter().any(|v| v.is_nan() || v.abs() >= 1e5) {
+        return [sin_cos(x[0]), sin_cos(x[1])];
+    }
+    const INV_PIO2: f64 = std::f64::consts::FRAC_2_PI;
+    const PIO2_1: f64 = 1.570_796_326_734_125_614_17;
+    const PIO2_2: f64 = 6.077_100_506_303_965_976_6e-11;
+    const PIO2_3: f64 = 2.022_266_248_711_166_455_8e-21;
+    const SHIFTER: f64 = 6_755_399_441_055_744.0;
+    const S: [f64; 6] = [
+        -1.666_666_666_666_663_243_48e-1,
+        8.333_333_333_322_489_461_24e-3,
+        -1.984_126_982_985_794_931_34e-4,
+        2.755_731_370_707_006_767_89e-6,
+        -2.505_076_025_340_686_341_95e-8,
+        1.589_690_995_211_550_102_21e-10,
+    ];
+    const C: [f64; 6] = [
+        4.166_666_666_666_660_190_37e-2,
+        -1.388_888_888_887_410_957_49e-3,
+        2.480_158_728_947_672_941_78e-5,
+        -2.755_731_435_139_066_330_35e-7,
+        2.087_572_321_298_174_827_9e-9,
+        -1.135_964_755_778_819_482_65e-11,
+    ];
+    // Lane by lane (array maps the compiler packs into SIMD registers), in the same order
+    // as `sin_cos`: bit-for-bit equal results.
+    let t = x.map(|x| x * INV_PIO2 + SHIFTER);
+    let k = t.map(|t| t - SHIFTER);
+    let r = [0, 1].map(|i| ((x[i] - k[i] * PIO2_1) - k[i] * PIO2_2) - k[i] * PIO2_3);
+    let z = r.map(|r| r * r);
+    let ps = z.map(|z| S[1] + z * (S[2] + z * (S[3] + z * (S[4] + z * S[5]))));
+    let s = [0, 1].map(|i| r[i] + r[i] * z[i] * (S[0] + z[i] * ps[i]));
+    let pc = z.map(|z| C[0] + z * (C[1] + z * (C[2] + z * (C[3] + z * (C[4] + z * C[5])))));
+    let hz = z.map(|z| 0.5 * z);
+    let w = hz.map(|hz| 1.0 - hz);
+    let c = [0, 1].map(|i| w[i] + (((1.0 - w[i]) - hz[i]) + z[i] * z[i] * pc[i]));
+    [0, 1].map(|i| match t[i].to_bits() & 3 {
+        0 => (s[i], c[i]),
+        1 => (c[i], -s[i]),
+        2 => (-s[i], -c[i]),
+        _ => (-c[i], s[i]),
+    })
+}
+
 /// The unit quaternion of the rotation `R_z(φ)` about z from `(cos φ, sin φ)` (which must
 /// satisfy `c² + s² = 1` to rounding), by the half-angle formulas: one square root, no
 /// trigonometric call. The scalar part is ≥ 0 (of the two quaternions `±q` of the rotation,
@@ -704,6 +755,32 @@ mod tests {
 
     fn sample() -> Transform {
         Transform::from_xyz_rpy([0.3, -0.2, 1.1], [0.4, -1.1, 2.3])
+    }
+
+    #[test]
+    fn sin_cos2_equals_two_sin_cos_calls_bit_for_bit() {
+        let pi = std::f64::consts::PI;
+        let mut xs: Vec<f64> = (-3000..=3000).map(|k| k as f64 * 0.00731).collect();
+        xs.extend([
+            0.0,
+            -0.0,
+            pi,
+            -pi,
+            0.25 * pi,
+            1e5,
+            -2e5,
+            f64::NAN,
+            f64::INFINITY,
+            1e-310,
+        ]);
+        for (i, &a) in xs.iter().enumerate() {
+            let b = xs[(i * 7919 + 13) % xs.len()];
+            let [p, q] = sin_cos2([a, b]);
+            let (pa, qb) = (sin_cos(a), sin_cos(b));
+            for (got, want) in [(p.0, pa.0), (p.1, pa.1), (q.0, qb.0), (q.1, qb.1)] {
+                assert!(got.to_bits() == want.to_bits() || (got.is_nan() && want.is_nan()));
+            }
+        }
     }
 
     #[test]

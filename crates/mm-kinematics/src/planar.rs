@@ -32,7 +32,7 @@
 //! allocates nothing.
 #![allow(non_snake_case)]
 
-use crate::algebra::{rot_z_quaternion, sin_cos};
+use crate::algebra::{rot_z_quaternion, sin_cos2};
 use mm_core::validate::{check_finite, check_len, check_positive, check_vec};
 use mm_core::{ArmTask, ArmTaskKind, BaseCoordinates, Kinematics, MmError, SplitKinematics};
 use nalgebra::{
@@ -364,8 +364,7 @@ struct ArmTrig {
 
 impl ArmTrig {
     fn of(q1: f64, q2: f64) -> Self {
-        let (s1, c1) = sin_cos(q1);
-        let (s12, c12) = sin_cos(q1 + q2);
+        let [(s1, c1), (s12, c12)] = sin_cos2([q1, q1 + q2]);
         Self { s1, c1, s12, c12 }
     }
 }
