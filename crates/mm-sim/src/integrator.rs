@@ -88,32 +88,13 @@ impl Integrator {
                     q_tmp[i] = q[i] + h * v_tmp[i];
                 }
             }
-            Method::Rk4 => {
-                // Stage 1 at (q, v); stages 2-4 at (q, v) + c_s (kq, kv) of the previous one.
-                kq[..n].copy_from_slice(v);
-                sys.acceleration(t, q, v, &mut kv[..n])?;
-                let c = [0.5 * h, 0.5 * h, h];
-                for (s, &cs) in c.iter().enumerate() {
-                    let (kq_s, kv_s) = (&kq[s * n..(s + 1) * n], &kv[s * n..(s + 1) * n]);
-                    for i in 0..n {
-                        q_tmp[i] = q[i] + cs * kq_s[i];
-                        v_tmp[i] = v[i] + cs * kv_s[i];
-                    }
-                    kq[(s + 1) * n..(s + 2) * n].copy_from_slice(v_tmp);
-                    sys.acceleration(t + cs, q_tmp, v_tmp, &mut kv[(s + 1) * n..(s + 2) * n])?;
-                }
-                let h6 = h / 6.0;
-                let (kq0, rest) = kq.split_at(n);
-                let (kq1, rest) = rest.split_at(n);
-                let (kq2, kq3) = rest.split_at(n);
-                let (kv0, rest) = kv.split_at(n);
-                let (kv1, rest) = rest.split_at(n);
-                let (kv2, kv3) = rest.split_at(n);
-                for i in 0..n {
-                    q_tmp[i] = q[i] + h6 * (kq0[i] + 2.0 * kq1[i] + 2.0 * kq2[i] + kq3[i]);
-                    v_tmp[i] = v[i] + h6 * (kv0[i] + 2.0 * kv1[i] + 2.0 * kv2[i] + kv3[i]);
-                }
-            }
+            Method::Rk4 => match n {
+                // Constant sizes for the shipped models (unrolled loops, no bounds checks).
+                3 => rk4_stages(sys, t, h, q, v, kq, kv, q_tmp, v_tmp, 3)?,
+                6 => rk4_stages(sys, t, h, q, v, kq, kv, q_tmp, v_tmp, 6)?,
+                9 => rk4_stages(sys, t, h, q, v, kq, kv, q_tmp, v_tmp, 9)?,
+                _ => rk4_stages(sys, t, h, q, v, kq, kv, q_tmp, v_tmp, n)?,
+            },
         }
         check_finite("q (integrated)", q_tmp)?;
         check_finite("v (integrated)", v_tmp)?;
@@ -121,6 +102,46 @@ impl Integrator {
         v.copy_from_slice(v_tmp);
         Ok(())
     }
+}
+
+/// The four RK4 stages and the combination into `(q_tmp, v_tmp)`; `kq`, `kv` hold 4 n
+/// entries each. Inlined per size so that a constant `n` unrolls the loops.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn rk4_stages<S: SecondOrderSystem + ?Sized>(
+    sys: &mut S,
+    t: f64,
+    h: f64,
+    q: &[f64],
+    v: &[f64],
+    kq: &mut [f64],
+    kv: &mut [f64],
+    q_tmp: &mut [f64],
+    v_tmp: &mut [f64],
+    n: usize,
+) -> Result<(), MmError> {
+    let (q, v, q_tmp, v_tmp) = (&q[..n], &v[..n], &mut q_tmp[..n], &mut v_tmp[..n]);
+    let (kq, kv) = (&mut kq[..4 * n], &mut kv[..4 * n]);
+    // Stage 1 at (q, v); stages 2-4 at (q, v) + c_s (kq, kv) of the previous one.
+    kq[..n].copy_from_slice(v);
+    sys.acceleration(t, q, v, &mut kv[..n])?;
+    let c = [0.5 * h, 0.5 * h, h];
+    for (s, &cs) in c.iter().enumerate() {
+        for i in 0..n {
+            q_tmp[i] = q[i] + cs * kq[s * n + i];
+            v_tmp[i] = v[i] + cs * kv[s * n + i];
+        }
+        kq[(s + 1) * n..(s + 2) * n].copy_from_slice(v_tmp);
+        sys.acceleration(t + cs, q_tmp, v_tmp, &mut kv[(s + 1) * n..(s + 2) * n])?;
+    }
+    let h6 = h / 6.0;
+    for i in 0..n {
+        let dq = kq[i] + 2.0 * kq[n + i] + 2.0 * kq[2 * n + i] + kq[3 * n + i];
+        let dv = kv[i] + 2.0 * kv[n + i] + 2.0 * kv[2 * n + i] + kv[3 * n + i];
+        q_tmp[i] = q[i] + h6 * dq;
+        v_tmp[i] = v[i] + h6 * dv;
+    }
+    Ok(())
 }
 
 #[cfg(test)]
