@@ -134,15 +134,15 @@ impl<K: Kinematics, D: Dynamics> SecondOrderSystem for RigidBodySystem<K, D> {
             Vector3::zeros()
         };
         // The generalised force τ − Jᵀ f, then the model's forward dynamics.
-        let n = a.len();
-        for j in 0..n {
-            let mut jt_f = 0.0;
-            if touching {
+        self.rhs.copy_from(&self.tau);
+        if touching {
+            for j in 0..self.rhs.len() {
+                let mut jt_f = 0.0;
                 for r in 0..3 {
                     jt_f += self.jac[(r, j)] * f_WE[r];
                 }
+                self.rhs[j] -= jt_f;
             }
-            self.rhs[j] = self.tau[j] - jt_f;
         }
         self.dynamics
             .forward_dynamics(q, v, self.rhs.as_slice(), a, &mut self.ws)
