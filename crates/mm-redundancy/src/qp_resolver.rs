@@ -58,6 +58,19 @@ pub enum RhoObjective {
         /// Weight (1/m²).
         weight: f64,
     },
+    /// Spatial model only: joint-range centring of the arm's first (pan) joint, `q1 = ρ2`
+    /// (Eq. 3.16-3.17), about `center` (rad; e.g. the middle of the joint's range). With θ
+    /// fixed per call, ρ2 is the direction of r relative to the heading, and the term is the
+    /// convex `w (n̂ · r)² = w ρ1² sin²(ρ2 − center)`, `n̂` the horizontal normal of the
+    /// direction `θ + center`: the squared lateral distance of the EE from the ray along
+    /// which q1 is centred (for |ρ2 − center| ≪ 1, `w ρ1² (ρ2 − center)²`).
+    /// [`PlanarQpResolver::new`] rejects it (the planar model has no ρ2).
+    PanCentring {
+        /// Weight (1/m²).
+        weight: f64,
+        /// Centre of the pan joint's range, rad (relative to the base heading).
+        center: f64,
+    },
     /// `w (½ xᵀ H x + cᵀ x)` in the QP variables (planar: only `H[0][0]`, `c[0]` are used).
     Quadratic {
         /// Weight (≥ 0).
@@ -86,6 +99,10 @@ fn validate(objectives: &[RhoObjective], constraints: &[RhoConstraint]) -> Resul
             RhoObjective::BaseMotion { weight }
             | RhoObjective::ManipulabilityOptimum { weight }
             | RhoObjective::ReachCentring { weight } => check_non_negative("weight", *weight)?,
+            RhoObjective::PanCentring { weight, center } => {
+                check_non_negative("weight", *weight)?;
+                check_finite("center", &[*center])?;
+            }
             RhoObjective::Quadratic { weight, h, c } => {
                 check_non_negative("weight", *weight)?;
                 check_finite("H", h.as_slice())?;
@@ -170,6 +187,16 @@ impl PlanarQpResolver {
         constraints: &[RhoConstraint],
     ) -> Result<Self, MmError> {
         validate(objectives, constraints)?;
+        if objectives
+            .iter()
+            .any(|o| matches!(o, RhoObjective::PanCentring { .. }))
+        {
+            return Err(MmError::InvalidParameter {
+                name: "objectives",
+                value: f64::NAN,
+                reason: "PanCentring needs the spatial model (the planar model has no ρ2)",
+            });
+        }
         let qp = DenseQp::new(1, &[NonnegativeConeT(2 + 2 * constraints.len())])?;
         Ok(Self {
             map,
@@ -234,6 +261,8 @@ impl RedundancyResolver for PlanarQpResolver {
                     c += weight * cc[0];
                     continue;
                 }
+                // Rejected by `new`.
+                RhoObjective::PanCentring { .. } => continue,
             };
             p += 2.0 * w;
             c -= 2.0 * w * t;
@@ -407,6 +436,11 @@ impl RedundancyResolver for SpatialQpResolver {
                 RhoObjective::ReachCentring { weight } => {
                     P += uut * (2.0 * weight);
                     c -= u * (weight * (limits[0] + limits[1]));
+                }
+                RhoObjective::PanCentring { weight, center } => {
+                    let (s, co) = (theta + center).sin_cos();
+                    let n = Vector2::new(-s, co);
+                    P += n * n.transpose() * (2.0 * weight);
                 }
                 RhoObjective::Quadratic { weight, h, c: cc } => {
                     P += h * weight;

@@ -652,3 +652,93 @@ fn smooth_handover_keeps_the_base_still_deep_inside_the_band() {
         );
     }
 }
+
+/// Pan centring: with base motion `w_b |r − r̄|²` and `w_p (n̂·r)²` and no active bound the
+/// QP optimum is the closed form `r = r̄ − w_p/(w_b + w_p) (n̂·r̄) n̂`; a dominant weight turns
+/// ρ2 (= q1) onto the centre; the planar resolver rejects the objective.
+#[test]
+fn pan_centring_moves_rho2_to_the_closed_form_optimum_and_onto_the_centre() {
+    let map = spatial_map();
+    let z = 0.9;
+    let lim = map.rho1_bounds(z).unwrap();
+    let d = map.model().d();
+    let mid = 0.5 * (lim[0] + lim[1]);
+    for (theta, center, angle, w_p) in [(0.0, 0.0, 0.6, 3.0), (0.4, -0.2, 0.9, 1.5)] {
+        let base = Vector3::new(0.2, -0.1, theta);
+        let pa_bar = Vector2::new(base.x + d * f64::cos(theta), base.y + d * f64::sin(theta));
+        let dir = theta + angle;
+        let rbar = Vector2::new(dir.cos(), dir.sin()) * mid;
+        let p = Vector3::new(pa_bar.x + rbar.x, pa_bar.y + rbar.y, z);
+        let n = Vector2::new(-(theta + center).sin(), (theta + center).cos());
+        let expected = rbar - n * (w_p / (1.0 + w_p) * n.dot(&rbar));
+        assert!(expected.norm() > lim[0] + 0.05 && expected.norm() < lim[1] - 0.05);
+        let mut sq = SpatialQpResolver::new(
+            map,
+            BaseReference::Measured,
+            HeadingPolicy::Fixed(theta),
+            Band::WorkspaceLimits,
+            &[
+                RhoObjective::BaseMotion { weight: 1.0 },
+                RhoObjective::PanCentring {
+                    weight: w_p,
+                    center,
+                },
+            ],
+            &[],
+        )
+        .unwrap();
+        let mut s = Split::default();
+        let r = ee(p, Vector3::zeros(), Vector3::zeros());
+        sq.resolve(0.0, 0.01, &r, &meas(base), &mut s).unwrap();
+        let [rho1, rho2, rho3] = s.rho.value;
+        let got = Vector2::new(rho3.cos(), rho3.sin()) * rho1;
+        assert!((got - expected).norm() < 1e-5, "{got} vs {expected}");
+        assert!((rho2 - (rho3 - theta)).abs() < 1e-12);
+        // The split still reproduces the EE target.
+        assert!((spatial_fk_of_split(&s) - p).norm() < 1e-9);
+        // Dominant pan weight: ρ2 on the centre.
+        let mut strong = SpatialQpResolver::new(
+            map,
+            BaseReference::Measured,
+            HeadingPolicy::Fixed(theta),
+            Band::WorkspaceLimits,
+            &[
+                RhoObjective::BaseMotion { weight: 1e-4 },
+                RhoObjective::PanCentring {
+                    weight: 1e3,
+                    center,
+                },
+            ],
+            &[],
+        )
+        .unwrap();
+        strong.resolve(0.0, 0.01, &r, &meas(base), &mut s).unwrap();
+        assert!((s.rho.value[1] - center).abs() < 1e-3, "{}", s.rho.value[1]);
+    }
+    let planar = PlanarQpResolver::new(
+        planar_map(),
+        BaseReference::Measured,
+        Band::Manipulability,
+        &[
+            RhoObjective::BaseMotion { weight: 1.0 },
+            RhoObjective::PanCentring {
+                weight: 1.0,
+                center: 0.0,
+            },
+        ],
+        &[],
+    );
+    assert!(matches!(planar, Err(MmError::InvalidParameter { .. })));
+    let nan_centre = SpatialQpResolver::new(
+        map,
+        BaseReference::Measured,
+        HeadingPolicy::Fixed(0.0),
+        Band::WorkspaceLimits,
+        &[RhoObjective::PanCentring {
+            weight: 1.0,
+            center: f64::NAN,
+        }],
+        &[],
+    );
+    assert!(nan_centre.is_err());
+}

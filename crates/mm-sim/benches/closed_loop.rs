@@ -6,9 +6,11 @@ use mm_sim::run::Simulation;
 use mm_sim::scenario;
 
 fn one_second(c: &mut Criterion) {
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios");
+    // The shipped scenarios live at the workspace root.
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios");
     for name in [
         "fig5_10_dsl_band",
+        "fig5_11_ellipse",
         "fig5_12_ellipse_walls",
         "e1_smooth",
         "e2_robust_observer",
