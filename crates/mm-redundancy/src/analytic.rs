@@ -25,9 +25,10 @@
 //! x̄_b is held constant during a call. Inside the band the base stands still and the arm
 //! takes the whole EE velocity/acceleration. At an active edge `ρ = b(h)` of the band (h the
 //! EE height), `ρ̇ = b′(h) ḣ`, `ρ̈ = b″(h) ḣ² + b′(h) ḧ`; spatially also
-//! `ρ̇3 = (r̄ × ṗ)/|r̄|²` and its derivative. The edge derivatives `b′, b″` are central
-//! differences (step 1e-4 m) of `mm_kinematics::rho`'s band function, i.e. of the one
-//! owner of that formula. Base and arm references are then formed so that
+//! `ρ̇3 = (r̄ × ṗ)/|r̄|²` and its derivative. The edge derivatives `b′, b″` are exact: the
+//! band jets of `mm_kinematics::rho` (`manipulability_band_jet`, `rho_bounds_jet`), the one
+//! owner of those formulas (where the active piece of an edge switches, the derivatives of
+//! the piece the value selects). Base and arm references are then formed so that
 //! `base + R_WB · arm = EE` holds exactly for positions, velocities and accelerations.
 //!
 //! Real-time safe: yes (no allocation).
@@ -37,7 +38,7 @@ use mm_core::validate::check_finite;
 use mm_core::{
     Measurement, MmError, RedundancyResolver, Reference, Split, SplitFlags, TaskReference,
 };
-use mm_kinematics::rho::wrap_angle;
+use mm_kinematics::rho::{wrap_angle, EdgeJet};
 use mm_kinematics::{PlanarRhoMap, SpatialRhoMap};
 use nalgebra::{Vector2, Vector3};
 
@@ -70,26 +71,6 @@ pub enum Band {
     Manipulability,
     /// Only the workspace limits of Eq. 3.6 / 3.17.
     WorkspaceLimits,
-}
-
-/// Edge value and its first two derivatives w.r.t. the height, by central differences of
-/// the owner's band function `f` (see the module docs).
-pub(crate) fn edge_derivatives(
-    f: &dyn Fn(f64) -> Result<[f64; 2], MmError>,
-    h: f64,
-    edge: usize,
-    b: f64,
-) -> (f64, f64) {
-    const STEP: f64 = 1e-4;
-    match (f(h + STEP), f(h - STEP)) {
-        (Ok(p), Ok(m)) => {
-            let d1 = (p[edge] - m[edge]) / (2.0 * STEP);
-            let d2 = (p[edge] - 2.0 * b + m[edge]) / (STEP * STEP);
-            (d1, d2)
-        }
-        // At the edge of the reachable height range: treat the edge as locally constant.
-        _ => (0.0, 0.0),
-    }
 }
 
 pub(crate) fn ee_reference(reference: &Reference) -> Result<TaskReference, MmError> {
@@ -137,9 +118,17 @@ impl PlanarAnalyticResolver {
     /// # Errors
     /// [`MmError::Unreachable`] if no admissible ρ exists at this height.
     pub fn interval(&self, y: f64) -> Result<[f64; 2], MmError> {
+        self.interval_jet(y).map(|j| [j[0].value, j[1].value])
+    }
+
+    /// [`interval`](Self::interval) with the first two height derivatives of each edge.
+    ///
+    /// # Errors
+    /// As [`interval`](Self::interval).
+    pub fn interval_jet(&self, y: f64) -> Result<[EdgeJet; 2], MmError> {
         match self.band {
-            Band::Manipulability => self.map.manipulability_band(y),
-            Band::WorkspaceLimits => self.map.rho_bounds(y),
+            Band::Manipulability => self.map.manipulability_band_jet(y),
+            Band::WorkspaceLimits => self.map.rho_bounds_jet(y),
         }
     }
 
@@ -168,15 +157,13 @@ impl RedundancyResolver for PlanarAnalyticResolver {
     ) -> Result<(), MmError> {
         let r = ee_reference(reference)?;
         let (x, y) = (r.p.x, r.p.y);
-        let band = self.interval(y)?;
+        let jets = self.interval_jet(y)?;
+        let band = [jets[0].value, jets[1].value];
         let xb_bar = self.base_bar(measurement)?;
         let d = self.map.model().d();
         let free = x - d - xb_bar;
-        let f = |h: f64| self.interval(h);
         let (rho, rho_d, rho_dd) = if free < band[0] || free > band[1] {
-            let edge = usize::from(free > band[1]);
-            let b = band[edge];
-            let (d1, d2) = edge_derivatives(&f, y, edge, b);
+            let EdgeJet { value: b, d1, d2 } = jets[usize::from(free > band[1])];
             (b, d1 * r.v.y, d2 * r.v.y * r.v.y + d1 * r.a.y)
         } else {
             (free, r.v.x, r.a.x)
@@ -261,9 +248,17 @@ impl SpatialAnalyticResolver {
     /// # Errors
     /// [`MmError::Unreachable`] if no admissible ρ1 exists at this height.
     pub fn interval(&self, z: f64) -> Result<[f64; 2], MmError> {
+        self.interval_jet(z).map(|j| [j[0].value, j[1].value])
+    }
+
+    /// [`interval`](Self::interval) with the first two height derivatives of each edge.
+    ///
+    /// # Errors
+    /// As [`interval`](Self::interval).
+    pub fn interval_jet(&self, z: f64) -> Result<[EdgeJet; 2], MmError> {
         match self.band {
-            Band::Manipulability => self.map.manipulability_band(z),
-            Band::WorkspaceLimits => self.map.rho1_bounds(z),
+            Band::Manipulability => self.map.manipulability_band_jet(z),
+            Band::WorkspaceLimits => self.map.rho1_bounds_jet(z),
         }
     }
 
@@ -338,7 +333,8 @@ impl RedundancyResolver for SpatialAnalyticResolver {
         split: &mut Split,
     ) -> Result<(), MmError> {
         let r = ee_reference(reference)?;
-        let band = self.interval(r.p.z)?;
+        let jets = self.interval_jet(r.p.z)?;
+        let band = [jets[0].value, jets[1].value];
         let bb = self.base_bar(measurement)?;
         let theta = bb.z;
         let d = self.map.model().d();
@@ -355,10 +351,7 @@ impl RedundancyResolver for SpatialAnalyticResolver {
         }
         let n = rbar.norm();
         let (rv, rv_d, rv_dd) = if n < band[0] || n > band[1] {
-            let edge = usize::from(n > band[1]);
-            let b = band[edge];
-            let f = |h: f64| self.interval(h);
-            let (d1, d2) = edge_derivatives(&f, r.p.z, edge, b);
+            let EdgeJet { value: b, d1, d2 } = jets[usize::from(n > band[1])];
             let u = rbar / n;
             let w = Vector2::new(-u.y, u.x);
             let r1d = d1 * r.v.z;
