@@ -140,12 +140,25 @@ impl PlanarInertials {
 ///
 /// Immutable and validated; `q = [q1, q2, x_b]`. See the [module docs](self) for frames and
 /// the q = 0 pose.
-#[derive(Debug, Clone, Copy, PartialEq)]
+///
+/// The [`Kinematics`] and [`SplitKinematics`] methods remember the sines and cosines of the
+/// last `(q1, q2)` they saw (a cache, ignored by `PartialEq`), so that e.g. `ee_pose` and
+/// `ee_jacobian` at the same `q` evaluate them once; results are bit for bit those of a
+/// fresh evaluation.
+#[derive(Debug, Clone, Copy)]
 pub struct PlanarModel {
     l1: f64,
     l2: f64,
     d: f64,
     h: f64,
+    trig: Option<([u64; 2], ArmTrig)>,
+}
+
+impl PartialEq for PlanarModel {
+    /// Equal geometry (the trigonometric cache is ignored).
+    fn eq(&self, other: &Self) -> bool {
+        (self.l1, self.l2, self.d, self.h) == (other.l1, other.l2, other.d, other.h)
+    }
 }
 
 impl Default for PlanarModel {
@@ -156,6 +169,7 @@ impl Default for PlanarModel {
             l2: DEFAULT_L2,
             d: 0.0,
             h: 0.0,
+            trig: None,
         }
     }
 }
@@ -197,7 +211,13 @@ impl PlanarModel {
         check_positive("l2", l2)?;
         check_finite_param("d", d)?;
         check_finite_param("h", h)?;
-        Ok(Self { l1, l2, d, h })
+        Ok(Self {
+            l1,
+            l2,
+            d,
+            h,
+            trig: None,
+        })
     }
 
     /// Length of link 1, m.
@@ -328,6 +348,20 @@ impl PlanarModel {
         )
     }
 
+    /// The trigonometric terms at `(q1, q2)`, from the cache when both are bit for bit
+    /// those of the previous call.
+    fn trig_cached(&mut self, q1: f64, q2: f64) -> ArmTrig {
+        let key = [q1.to_bits(), q2.to_bits()];
+        match self.trig {
+            Some((k, t)) if k == key => t,
+            _ => {
+                let t = ArmTrig::of(q1, q2);
+                self.trig = Some((key, t));
+                t
+            }
+        }
+    }
+
     pub(crate) fn fk_unchecked(&self, q: &[f64; 3]) -> Vector2<f64> {
         self.fk_at(&ArmTrig::of(q[0], q[1]), q[2])
     }
@@ -390,7 +424,7 @@ impl Kinematics for PlanarModel {
     /// `X_WE`: position `(x_WE, y_WE, 0)` (Eq. 3.3), orientation `R_z(q1 + q2)`.
     fn ee_pose(&mut self, q: &[f64], x_we: &mut Isometry3<f64>) -> Result<(), MmError> {
         let q = as_array3("q", q)?;
-        let t = ArmTrig::of(q[0], q[1]);
+        let t = self.trig_cached(q[0], q[1]);
         let p = self.fk_at(&t, q[2]);
         *x_we = Isometry3::from_parts(
             Translation3::new(p.x, p.y, 0.0),
@@ -405,7 +439,8 @@ impl Kinematics for PlanarModel {
         let q = as_array3("q", q)?;
         check_len("j_we.nrows", j_we.nrows(), 6)?;
         check_len("j_we.ncols", j_we.ncols(), 3)?;
-        let ja = self.arm_jacobian_unchecked(q[0], q[1]);
+        let t = self.trig_cached(q[0], q[1]);
+        let ja = self.arm_jacobian_at(&t);
         j_we.fill(0.0);
         for r in 0..2 {
             for c in 0..2 {
@@ -423,7 +458,8 @@ impl Kinematics for PlanarModel {
     fn ee_jdot_v(&mut self, q: &[f64], v: &[f64], dj_v: &mut Vector6<f64>) -> Result<(), MmError> {
         let q = as_array3("q", q)?;
         let v = as_array3("v", v)?;
-        let a = self.jdot_v_unchecked(q, v);
+        let t = self.trig_cached(q[0], q[1]);
+        let a = self.jdot_v_at(&t, v);
         *dj_v = Vector6::new(a.x, a.y, 0.0, 0.0, 0.0, 0.0);
         Ok(())
     }
@@ -464,7 +500,7 @@ impl SplitKinematics for PlanarModel {
         check_len("out.J_AE.ncols", out.J_AE.ncols(), 3)?;
         check_len("out.J_WE_lin.nrows", out.J_WE_lin.nrows(), 3)?;
         check_len("out.J_WE_lin.ncols", out.J_WE_lin.ncols(), 3)?;
-        let trig = ArmTrig::of(q[0], q[1]);
+        let trig = self.trig_cached(q[0], q[1]);
         let p = self.arm_fk_at(&trig);
         let ja = self.arm_jacobian_at(&trig);
         let a = self.jdot_v_at(&trig, v);
@@ -492,6 +528,51 @@ impl SplitKinematics for PlanarModel {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn trait_methods_with_the_trig_cache_equal_fresh_evaluations_bit_for_bit() {
+        let mut m = PlanarModel::default();
+        let qs = [
+            [0.3, -1.2, 0.5],
+            [0.3, -1.2, 2.0],
+            [-2.0, 0.7, 0.5],
+            [0.3, -1.2, 0.5],
+        ];
+        let v = [0.4, -0.9, 0.2];
+        let (mut x, mut j, mut a) = (
+            Isometry3::identity(),
+            DMatrix::zeros(6, 3),
+            Vector6::zeros(),
+        );
+        let mut task = ArmTask::zeros(3);
+        for q in qs {
+            let mut fresh = PlanarModel::default();
+            let (mut xf, mut jf, mut af) = (
+                Isometry3::identity(),
+                DMatrix::zeros(6, 3),
+                Vector6::zeros(),
+            );
+            let mut task_f = ArmTask::zeros(3);
+            m.ee_pose(&q, &mut x).unwrap();
+            m.ee_jacobian(&q, &mut j).unwrap();
+            m.ee_jdot_v(&q, &v, &mut a).unwrap();
+            SplitKinematics::arm_task(&mut m, &q, &v, &mut task).unwrap();
+            fresh.ee_pose(&q, &mut xf).unwrap();
+            Kinematics::ee_jacobian(&mut PlanarModel::default(), &q, &mut jf).unwrap();
+            PlanarModel::default().ee_jdot_v(&q, &v, &mut af).unwrap();
+            SplitKinematics::arm_task(&mut PlanarModel::default(), &q, &v, &mut task_f).unwrap();
+            assert_eq!(x, xf);
+            assert_eq!(j, jf);
+            assert_eq!(a, af);
+            assert_eq!(task.p_AE, task_f.p_AE);
+            assert_eq!(task.J_AE, task_f.J_AE);
+            assert_eq!(task.dJ_v_AE, task_f.dJ_v_AE);
+            // The cached path also equals the inherent (uncached) formulas.
+            let p = m.fk(&q).unwrap();
+            assert_eq!((x.translation.x, x.translation.y), (p.x, p.y));
+        }
+        assert_eq!(m, PlanarModel::default());
+    }
 
     #[test]
     fn constructor_rejects_non_positive_and_non_finite_parameters() {

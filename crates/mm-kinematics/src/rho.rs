@@ -186,7 +186,18 @@ impl ReachBounds {
     }
 
     fn band_jet(&self, dz: f64) -> Result<[EdgeJet; 2], MmError> {
-        let [lo, hi] = self.bounds_jet(dz)?;
+        let bounds = self.bounds_jet(dz)?;
+        self.band_jet_in(dz, bounds)
+    }
+
+    /// `(bounds, band)` at `dz` with one evaluation of the bounds.
+    fn bounds_and_band(&self, dz: f64) -> Result<([f64; 2], [f64; 2]), MmError> {
+        let bounds = self.bounds_jet(dz)?;
+        Ok((values(bounds), values(self.band_jet_in(dz, bounds)?)))
+    }
+
+    /// The band of Eq. (4.6) inside the given bounds `[lo, hi]` (those of `dz`).
+    fn band_jet_in(&self, dz: f64, [lo, hi]: [EdgeJet; 2]) -> Result<[EdgeJet; 2], MmError> {
         let delta = self.limits.delta;
         let (a, b) = match self.rho_opt_jet(dz)? {
             Some(opt) => (opt.shifted(-delta), opt.shifted(delta)),
@@ -398,10 +409,11 @@ impl PlanarRhoMap {
     /// As [`PlanarRhoMap::rho_bounds`]; [`MmError::NonFinite`] for a NaN/inf ρ.
     pub fn rho_record(&self, rho: f64, y: f64) -> Result<Rho, MmError> {
         check_finite("rho", &[rho])?;
+        let (limits, band) = self.reach.bounds_and_band(y - self.model.h())?;
         Ok(Rho {
             value: [rho, 0.0, 0.0],
-            limits: self.rho_bounds(y)?,
-            band: self.manipulability_band(y)?,
+            limits,
+            band,
         })
     }
 }
@@ -571,10 +583,11 @@ impl SpatialRhoMap {
     /// As [`SpatialRhoMap::rho1_bounds`]; [`MmError::NonFinite`] for NaN/inf.
     pub fn rho_record(&self, rho1: f64, rho2: f64, theta: f64, z: f64) -> Result<Rho, MmError> {
         check_finite("rho1, rho2, theta", &[rho1, rho2, theta])?;
+        let (limits, band) = self.reach.bounds_and_band(z - self.model.l1())?;
         Ok(Rho {
             value: [rho1, rho2, rho2 + theta],
-            limits: self.rho1_bounds(z)?,
-            band: self.manipulability_band(z)?,
+            limits,
+            band,
         })
     }
 }

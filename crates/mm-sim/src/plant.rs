@@ -81,13 +81,10 @@ fn ee_velocity_and_contact<K: Kinematics>(
     jac: &mut DMatrix<f64>,
 ) -> Result<(Vector3<f64>, ContactSample), MmError> {
     kin.ee_jacobian(q, jac)?;
+    // ṗ_WE = J_WE,lin v (rows 0-2 of the column-major 6 × nv Jacobian).
     let mut ve = Vector3::zeros();
-    for r in 0..3 {
-        let mut s = 0.0;
-        for (j, vj) in v.iter().enumerate() {
-            s += jac[(r, j)] * vj;
-        }
-        ve[r] = s;
+    for (col, &vj) in jac.as_slice().chunks_exact(6).zip(v) {
+        ve += Vector3::new(col[0], col[1], col[2]) * vj;
     }
     let c = env.contact(p, &ve);
     Ok((ve, c))

@@ -57,6 +57,20 @@ pub enum Curve {
 impl Curve {
     /// `(P(φ), dP/dφ, d²P/dφ²)`.
     pub fn eval(&self, phi: f64) -> (Vector3<f64>, Vector3<f64>, Vector3<f64>) {
+        self.eval_with(phi, self.ellipse_norm())
+    }
+
+    /// `tanh k` of a flattened ellipse (the normalisation of `g`), 1 for the other curves:
+    /// a constant of the curve, computed once by [`Periodic`].
+    fn ellipse_norm(&self) -> f64 {
+        match *self {
+            Curve::FlattenedEllipse { flatness, .. } => flatness.tanh(),
+            _ => 1.0,
+        }
+    }
+
+    /// [`eval`](Self::eval) with the precomputed [`ellipse_norm`](Self::ellipse_norm).
+    fn eval_with(&self, phi: f64, norm: f64) -> (Vector3<f64>, Vector3<f64>, Vector3<f64>) {
         let (s, c) = sin_cos(phi);
         match *self {
             Curve::Circle {
@@ -77,7 +91,6 @@ impl Curve {
                 e1,
                 e2,
             } => {
-                let norm = k.tanh();
                 let th = (k * s).tanh();
                 let sech2 = 1.0 - th * th;
                 let g = th / norm;
@@ -164,6 +177,8 @@ pub struct Periodic {
     curve: Curve,
     timing: PhaseTiming,
     duration: Option<f64>,
+    /// `curve.ellipse_norm()`, computed once.
+    norm: f64,
 }
 
 impl Periodic {
@@ -183,6 +198,7 @@ impl Periodic {
             curve,
             timing,
             duration,
+            norm: curve.ellipse_norm(),
         })
     }
 
@@ -198,11 +214,13 @@ impl Trajectory for Periodic {
         if let Some(d) = self.duration {
             if t > d {
                 let (phi, _, _) = self.timing.phase(d);
-                return Ok(TaskReference::at_rest(self.curve.eval(phi).0));
+                return Ok(TaskReference::at_rest(
+                    self.curve.eval_with(phi, self.norm).0,
+                ));
             }
         }
         let (phi, w, dw) = self.timing.phase(t);
-        let (p, dp, ddp) = self.curve.eval(phi);
+        let (p, dp, ddp) = self.curve.eval_with(phi, self.norm);
         Ok(TaskReference {
             p,
             v: dp * w,
