@@ -21,6 +21,14 @@ pub trait Kinematics {
     fn nv(&self) -> usize;
     /// Pose X_WE of the end-effector in W.
     fn ee_pose(&mut self, q: &[f64], x_we: &mut Isometry3<f64>) -> Result<(), MmError>;
+    /// Position p_WE (m, in W) of the end-effector: the translation of
+    /// [`ee_pose`](Kinematics::ee_pose), which the default calls; models override it when
+    /// the orientation costs extra (e.g. a quaternion from angles).
+    fn ee_position(&mut self, q: &[f64]) -> Result<Vector3<f64>, MmError> {
+        let mut x_we = Isometry3::identity();
+        self.ee_pose(q, &mut x_we)?;
+        Ok(x_we.translation.vector)
+    }
     /// Jacobian J_WE (6 × nv): rows 0-2 linear velocity of E's origin, rows 3-5 angular
     /// velocity, both in W. `j_we` must already be 6 × nv.
     fn ee_jacobian(&mut self, q: &[f64], j_we: &mut DMatrix<f64>) -> Result<(), MmError>;
@@ -212,6 +220,9 @@ impl<T: Kinematics + ?Sized> Kinematics for Box<T> {
     }
     fn ee_pose(&mut self, q: &[f64], x_we: &mut Isometry3<f64>) -> Result<(), MmError> {
         (**self).ee_pose(q, x_we)
+    }
+    fn ee_position(&mut self, q: &[f64]) -> Result<Vector3<f64>, MmError> {
+        (**self).ee_position(q)
     }
     fn ee_jacobian(&mut self, q: &[f64], j_we: &mut DMatrix<f64>) -> Result<(), MmError> {
         (**self).ee_jacobian(q, j_we)

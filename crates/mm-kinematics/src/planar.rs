@@ -433,6 +433,14 @@ impl Kinematics for PlanarModel {
         Ok(())
     }
 
+    /// `(x_WE, y_WE, 0)` (Eq. 3.3) without the orientation.
+    fn ee_position(&mut self, q: &[f64]) -> Result<Vector3<f64>, MmError> {
+        let q = as_array3("q", q)?;
+        let t = self.trig_cached(q[0], q[1]);
+        let p = self.fk_at(&t, q[2]);
+        Ok(Vector3::new(p.x, p.y, 0.0))
+    }
+
     /// `J_WE` (6 × 3): rows 0-1 Eq. (3.2) with the base column `[1, 0]ᵀ`, row 2 (ż) zero,
     /// rows 3-4 (ω_x, ω_y) zero, row 5 (ω_z) `[1, 1, 0]`.
     fn ee_jacobian(&mut self, q: &[f64], j_we: &mut DMatrix<f64>) -> Result<(), MmError> {
@@ -570,6 +578,12 @@ mod tests {
             // The cached path also equals the inherent (uncached) formulas.
             let p = m.fk(&q).unwrap();
             assert_eq!((x.translation.x, x.translation.y), (p.x, p.y));
+            // The position-only override is the pose's translation.
+            assert_eq!(m.ee_position(&q).unwrap(), x.translation.vector);
+            assert_eq!(
+                PlanarModel::default().ee_position(&q).unwrap(),
+                x.translation.vector
+            );
         }
         assert_eq!(m, PlanarModel::default());
     }

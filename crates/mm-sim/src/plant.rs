@@ -119,8 +119,7 @@ impl<K: Kinematics, D: Dynamics> SecondOrderSystem for RigidBodySystem<K, D> {
         let p = if self.env.walls().is_empty() {
             None
         } else {
-            self.kin.ee_pose(q, &mut self.x_we)?;
-            Some(self.x_we.translation.vector)
+            Some(self.kin.ee_position(q)?)
         };
         let touching = p.is_some_and(|p| self.env.walls().iter().any(|w| w.depth(&p) > 0.0));
         let f_WE = if let (true, Some(p)) = (touching, p) {
@@ -133,12 +132,13 @@ impl<K: Kinematics, D: Dynamics> SecondOrderSystem for RigidBodySystem<K, D> {
         // The generalised force τ − Jᵀ f, then the model's forward dynamics.
         self.rhs.copy_from(&self.tau);
         if touching {
-            for j in 0..self.rhs.len() {
+            // Column j of the 6 × nv Jacobian: (J_WE,linᵀ f)_j = J[0..3, j] · f.
+            for (r, col) in self.rhs.iter_mut().zip(self.jac.as_slice().chunks_exact(6)) {
                 let mut jt_f = 0.0;
-                for r in 0..3 {
-                    jt_f += self.jac[(r, j)] * f_WE[r];
+                for k in 0..3 {
+                    jt_f += col[k] * f_WE[k];
                 }
-                self.rhs[j] -= jt_f;
+                *r -= jt_f;
             }
         }
         self.dynamics
