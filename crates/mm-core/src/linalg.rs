@@ -245,15 +245,36 @@ fn mat_vec_kernel(a: &[f64], x: &[f64], y: &mut [f64], m: usize, n: usize) {
 pub fn mat_t_vec_add(a: &DMatrix<f64>, x: &[f64], y: &mut [f64]) {
     let (m, n) = a.shape();
     debug_assert!(x.len() == m && y.len() == n);
-    for (col, yj) in a
-        .as_slice()
-        .chunks_exact(m.max(1))
-        .zip(y.iter_mut())
-        .take(n)
-    {
+    let a = a.as_slice();
+    if x.len() < m || y.len() < n {
+        // Out of contract (short buffers): the overlapping part, no panic.
+        for (col, yj) in a.chunks_exact(m.max(1)).zip(y.iter_mut()).take(n) {
+            let mut s = 0.0;
+            for (&aij, &xi) in col.iter().zip(x) {
+                s += aij * xi;
+            }
+            *yj += s;
+        }
+        return;
+    }
+    // Constant shapes of the loop (see `mat_vec`).
+    match (m, n) {
+        (3, 3) => mat_t_vec_add_kernel(a, x, y, 3, 3),
+        (3, 6) => mat_t_vec_add_kernel(a, x, y, 3, 6),
+        (3, 9) => mat_t_vec_add_kernel(a, x, y, 3, 9),
+        _ => mat_t_vec_add_kernel(a, x, y, m, n),
+    }
+}
+
+/// The kernel of [`mat_t_vec_add`] (column-major `a`, m × n; `x.len() ≥ m`, `y.len() ≥ n`).
+#[inline(always)]
+fn mat_t_vec_add_kernel(a: &[f64], x: &[f64], y: &mut [f64], m: usize, n: usize) {
+    let (a, x, y) = (&a[..m * n], &x[..m], &mut y[..n]);
+    for (j, yj) in y.iter_mut().enumerate() {
+        let col = &a[j * m..(j + 1) * m];
         let mut s = 0.0;
-        for (&aij, &xi) in col.iter().zip(x) {
-            s += aij * xi;
+        for i in 0..m {
+            s += col[i] * x[i];
         }
         *yj += s;
     }
@@ -338,6 +359,21 @@ mod tests {
         mat_t_vec_add(&a, &y, &mut z);
         let zr = a.transpose() * yr + DVector::from_element(4, 1.0);
         assert_eq!(z.as_slice(), zr.as_slice());
+    }
+
+    #[test]
+    fn mat_t_vec_add_equals_nalgebra_on_every_unrolled_shape() {
+        for (m, n) in [(3, 3), (3, 6), (3, 9), (4, 2), (1, 1)] {
+            let a = DMatrix::from_fn(m, n, |i, j| ((i * 3 + j * 5) % 7) as f64 * 0.5 - 1.1);
+            let x: Vec<f64> = (0..m).map(|i| 0.7 * i as f64 - 0.4).collect();
+            let mut y: Vec<f64> = (0..n).map(|j| j as f64).collect();
+            mat_t_vec_add(&a, &x, &mut y);
+            let yr = a.transpose() * DVector::from_column_slice(&x)
+                + DVector::from_fn(n, |j, _| j as f64);
+            for j in 0..n {
+                assert!((y[j] - yr[j]).abs() <= 1e-14, "{m}x{n} entry {j}");
+            }
+        }
     }
 
     #[test]

@@ -104,21 +104,27 @@ impl TaskSystem {
     /// cross terms (the full matrix is only assembled if the damped fallback needs it).
     pub fn assemble(&mut self, task: &ArmTask) {
         let rows = arm_rows(self.kind);
+        let dim = rows.len();
+        // Column-major storage: column c of J_AE starts at c · stride.
+        let stride = task.J_AE.nrows();
+        let jac = task.J_AE.as_slice();
         let mut scale: f64 = 1.0;
+        let block = self.arm_block.as_mut_slice();
         for (jj, &c) in self.arm_cols.iter().enumerate() {
-            let col = task.J_AE.column(c);
+            let col = &jac[c * stride..(c + 1) * stride];
             for (r, &src) in rows.iter().enumerate() {
                 let x = col[src];
                 scale = scale.max(x.abs());
-                self.arm_block[(r, jj)] = x;
+                block[r + jj * dim] = x;
             }
         }
+        let cross = self.cross.as_mut_slice();
         for (b, &c) in self.base_idx.iter().enumerate() {
-            let col = task.J_AE.column(c);
+            let col = &jac[c * stride..(c + 1) * stride];
             for (r, &src) in rows.iter().enumerate() {
                 let x = col[src];
                 scale = scale.max(x.abs());
-                self.cross[(r, b)] = x;
+                cross[r + b * dim] = x;
             }
         }
         self.scale = scale;
@@ -149,26 +155,33 @@ impl TaskSystem {
     pub fn solve(&mut self) -> Result<SolveStatus, MmError> {
         let n = self.jac.nrows();
         let dim = self.kind.dim();
-        for (b, &idx) in self.base_idx.iter().enumerate() {
-            self.sol[idx] = self.rhs[dim + b];
-        }
-        // Arm rows: J_A[:, arm] α_arm = rhs_arm − J_A[:, base] α_base.
-        for i in 0..dim {
-            let mut r = self.rhs[i];
+        {
+            let (sol, rhs) = (self.sol.as_mut_slice(), self.rhs.as_slice());
             for (b, &idx) in self.base_idx.iter().enumerate() {
-                r -= self.cross[(i, b)] * self.sol[idx];
+                sol[idx] = rhs[dim + b];
             }
-            self.rhs_arm[i] = r;
+            // Arm rows: J_A[:, arm] α_arm = rhs_arm − J_A[:, base] α_base.
+            let (cross, rhs_arm) = (self.cross.as_slice(), self.rhs_arm.as_mut_slice());
+            for (i, ra) in rhs_arm.iter_mut().enumerate() {
+                let mut r = rhs[i];
+                for (b, &idx) in self.base_idx.iter().enumerate() {
+                    r -= cross[i + b * dim] * sol[idx];
+                }
+                *ra = r;
+            }
         }
-        self.lu_arm.copy_from(&self.arm_block);
+        self.lu_arm
+            .as_mut_slice()
+            .copy_from_slice(self.arm_block.as_slice());
         let pivot = match lu_solve_in_place(&mut self.lu_arm, &mut self.rhs_arm) {
             Ok(p) => p / self.scale,
             Err(MmError::Singular { .. }) => 0.0,
             Err(e) => return Err(e),
         };
         if pivot >= self.pivot_threshold {
-            for (j, &c) in self.arm_cols.iter().enumerate() {
-                self.sol[c] = self.rhs_arm[j];
+            let (sol, rhs_arm) = (self.sol.as_mut_slice(), self.rhs_arm.as_slice());
+            for (&c, &x) in self.arm_cols.iter().zip(rhs_arm) {
+                sol[c] = x;
             }
             return Ok(SolveStatus {
                 singular: false,
