@@ -114,7 +114,9 @@ impl TaskSystem {
             let col = &jac[c * stride..(c + 1) * stride];
             for (r, &src) in rows.iter().enumerate() {
                 let x = col[src];
-                scale = scale.max(x.abs());
+                if x.abs() > scale {
+                    scale = x.abs();
+                }
                 block[r + jj * dim] = x;
             }
         }
@@ -123,7 +125,9 @@ impl TaskSystem {
             let col = &jac[c * stride..(c + 1) * stride];
             for (r, &src) in rows.iter().enumerate() {
                 let x = col[src];
-                scale = scale.max(x.abs());
+                if x.abs() > scale {
+                    scale = x.abs();
+                }
                 cross[r + b * dim] = x;
             }
         }
