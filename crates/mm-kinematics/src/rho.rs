@@ -315,7 +315,17 @@ impl PlanarRhoMap {
     /// [`MmError::NonFinite`] if `q` contains NaN/inf.
     pub fn rho_of_q(&self, q: &[f64; 3]) -> Result<(Vector2<f64>, f64), MmError> {
         let p = self.model.fk(q)?;
-        Ok((p, p.x - (q[2] + self.model.d())))
+        Ok((p, self.rho_of_ee(p.x, q[2])?))
+    }
+
+    /// Eq. (3.4) for a known EE position: `ρ = x_WE − (x_b + d)` (m) from `x_WE` and the
+    /// base position `x_b` (m), without forward kinematics.
+    ///
+    /// # Errors
+    /// [`MmError::NonFinite`] for NaN/inf.
+    pub fn rho_of_ee(&self, x_WE: f64, x_b: f64) -> Result<f64, MmError> {
+        check_finite("x_WE, x_b", &[x_WE, x_b])?;
+        Ok(x_WE - (x_b + self.model.d()))
     }
 
     /// Eq. (3.5), errata (d included): the base position `x_b = x_WE − ρ − d` (m).
@@ -458,12 +468,22 @@ impl SpatialRhoMap {
     /// [`MmError::NonFinite`] if `q` contains NaN/inf.
     pub fn rho_of_q(&self, q: &[f64; 6]) -> Result<(Vector3<f64>, [f64; 3]), MmError> {
         let p = self.model.fk(q)?;
-        let a = self.model.arm_base_W(q[3], q[4], q[5])?;
-        let (dx, dy) = (p.x - a.x, p.y - a.y);
+        Ok((p, self.rho_of_ee(&p, &Vector3::new(q[3], q[4], q[5]))?))
+    }
+
+    /// Eq. (3.16) for a known EE position: `[ρ1, ρ2, ρ3]` (m, rad, rad) from `p_WE` (m, W)
+    /// and the base pose `(x_b, y_b, θ)` (m, m, rad), without forward kinematics.
+    ///
+    /// # Errors
+    /// [`MmError::NonFinite`] for NaN/inf.
+    pub fn rho_of_ee(&self, p_WE: &Vector3<f64>, base: &Vector3<f64>) -> Result<[f64; 3], MmError> {
+        check_finite("p_WE", p_WE.as_slice())?;
+        let a = self.model.arm_base_W(base.x, base.y, base.z)?;
+        let (dx, dy) = (p_WE.x - a.x, p_WE.y - a.y);
         let rho1 = dx.hypot(dy);
         let rho3 = dy.atan2(dx);
-        let rho2 = wrap_angle(rho3 - q[5]);
-        Ok((p, [rho1, rho2, rho3]))
+        let rho2 = wrap_angle(rho3 - base.z);
+        Ok([rho1, rho2, rho3])
     }
 
     /// Eq. (3.19) (Eq. 3.18 is a typo for its first line): the base pose `(x_b, y_b, θ)` (m,

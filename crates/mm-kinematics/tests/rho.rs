@@ -194,7 +194,23 @@ proptest! {
         // The base pose of Eq. (3.19) is the one in q.
         let b = map.base_of_rho(&p, rho1, rho2, theta).unwrap();
         prop_assert_eq!([b.x, b.y, b.z], [q[3], q[4], q[5]]);
+        // ρ from the EE position and the base pose alone (no FK) inverts Eq. (3.19).
+        let r2 = map.rho_of_ee(&p, &b).unwrap();
+        prop_assert!((r2[0] - rho1).abs() < 1e-9);
+        prop_assert!(wrap_angle(r2[1] - rho2).abs() < 1e-9);
+        prop_assert!(wrap_angle(r2[2] - (rho2 + theta)).abs() < 1e-9);
     }
+}
+
+#[test]
+fn planar_rho_of_ee_inverts_base_of_rho_and_rejects_nan() {
+    let map = thesis_map();
+    for (x, rho) in [(8.0, 5.5), (-3.0, 1.0), (12.25, 6.9)] {
+        let x_b = map.base_of_rho(x, rho).unwrap();
+        assert!((map.rho_of_ee(x, x_b).unwrap() - rho).abs() < 1e-12);
+    }
+    assert!(map.rho_of_ee(f64::NAN, 0.0).is_err());
+    assert!(map.rho_of_ee(1.0, f64::INFINITY).is_err());
 }
 
 #[test]

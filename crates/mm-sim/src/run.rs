@@ -70,11 +70,11 @@ enum RhoOfState {
 }
 
 impl RhoOfState {
-    /// Actual ρ (ρ1) of configuration q, m.
-    fn rho(&mut self, q: &[f64]) -> Result<f64, MmError> {
+    /// Actual ρ (ρ1) of configuration q with end-effector position `p_WE` (m, W), m.
+    fn rho(&mut self, q: &[f64], p_WE: &Vector3<f64>) -> Result<f64, MmError> {
         match self {
-            RhoOfState::Planar(m) => Ok(m.rho_of_q(&[q[0], q[1], q[2]])?.1),
-            RhoOfState::Spatial(m) => Ok(m.rho_of_q(&[q[0], q[1], q[2], q[3], q[4], q[5]])?.1[0]),
+            RhoOfState::Planar(m) => m.rho_of_ee(p_WE.x, q[2]),
+            RhoOfState::Spatial(m) => Ok(m.rho_of_ee(p_WE, &Vector3::new(q[3], q[4], q[5]))?[0]),
             RhoOfState::Tree(b) => {
                 let (kin, task, zeros) = &mut **b;
                 kin.arm_task(q, zeros, task)?;
@@ -629,7 +629,7 @@ impl Simulation {
             let (p_WE, _) = self.plant.ee();
             let rho = self
                 .rho_of_state
-                .rho(meas.joints.q.as_slice())
+                .rho(meas.joints.q.as_slice(), &p_WE)
                 .map_err(err)?;
             trace.push(&Row {
                 t,
