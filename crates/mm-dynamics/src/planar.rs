@@ -302,11 +302,14 @@ impl PlanarDynamics {
 }
 
 /// Solves `M x = b` for a symmetric positive definite 3 × 3 `M` (lower triangle read) by
-/// `M = L D Lᵀ` without square roots.
+/// eliminating the third coordinate first (for the planar model the base mass `M33`, a
+/// constant) and solving the 2 × 2 Schur complement `S = M[0..2, 0..2] − m m ᵀ / M33`
+/// (`m = M[0..2, 2]`) by its determinant: two divisions in all.
 ///
 /// # Errors
-/// [`MmError::Singular`] (measure: the failing pivot) if a pivot is not > 1e-12 × its
-/// diagonal entry of M (M singular or indefinite), or the solution is not finite.
+/// [`MmError::Singular`] (measure: the failing pivot or determinant) unless `M33 > 0`,
+/// `S11 > 0` and `det S > 1e-12 · S11 · S22` (M singular or indefinite), or if the
+/// solution is not finite.
 fn solve_spd3(m: &Matrix3<f64>, b: &Vector3<f64>) -> Result<Vector3<f64>, MmError> {
     let singular = |measure: f64| MmError::Singular {
         what: "planar forward dynamics: mass matrix pivot",
@@ -320,26 +323,24 @@ fn solve_spd3(m: &Matrix3<f64>, b: &Vector3<f64>) -> Result<Vector3<f64>, MmErro
         m[(2, 1)],
         m[(2, 2)],
     );
-    let d1 = m11;
-    if d1.is_nan() || d1 <= 0.0 {
-        return Err(singular(d1));
+    if m33.is_nan() || m33 <= 0.0 {
+        return Err(singular(m33));
     }
-    let (l21, l31) = (m21 / d1, m31 / d1);
-    let d2 = m22 - l21 * m21;
-    if d2.is_nan() || d2 <= 1e-12 * m22 {
-        return Err(singular(d2));
+    let i33 = 1.0 / m33;
+    let (a, c) = (m31 * i33, m32 * i33);
+    let (s11, s12, s22) = (m11 - m31 * a, m21 - m32 * a, m22 - m32 * c);
+    let det = s11 * s22 - s12 * s12;
+    if s11.is_nan() || s11 <= 0.0 {
+        return Err(singular(s11));
     }
-    let l32 = (m32 - l31 * m21) / d2;
-    let d3 = m33 - l31 * m31 - l32 * l32 * d2;
-    if d3.is_nan() || d3 <= 1e-12 * m33 {
-        return Err(singular(d3));
+    if det.is_nan() || det <= 1e-12 * s11 * s22 {
+        return Err(singular(det));
     }
-    // L y = b, then D z = y, then Lᵀ x = z.
-    let y2 = b[1] - l21 * b[0];
-    let y3 = b[2] - l31 * b[0] - l32 * y2;
-    let x3 = y3 / d3;
-    let x2 = y2 / d2 - l32 * x3;
-    let x1 = b[0] / d1 - l21 * x2 - l31 * x3;
+    let (r1, r2) = (b[0] - a * b[2], b[1] - c * b[2]);
+    let inv_det = 1.0 / det;
+    let x1 = (s22 * r1 - s12 * r2) * inv_det;
+    let x2 = (s11 * r2 - s12 * r1) * inv_det;
+    let x3 = b[2] * i33 - a * x1 - c * x2;
     let x = Vector3::new(x1, x2, x3);
     if x.iter().all(|v| v.is_finite()) {
         Ok(x)
