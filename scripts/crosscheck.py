@@ -7,7 +7,7 @@
 For N random URDF trees (scripts/random_urdf.py) and the shipped models, with K
 random states each (q, v, a, tau, a random EE link, default or random gravity),
 runs `mm-sim inspect` and scripts/inspect_pinocchio.py with the same inputs and
-compares every field of INSPECT.md. The error of a numeric field is
+compares every field of docs/inspect.md. The error of a numeric field is
 
     err = max_i |ours_i - pinocchio_i| / max(max_i |pinocchio_i|, 1e-300)
 

@@ -4,7 +4,7 @@
     inspect_pinocchio.py URDF [--ee LINK] [--q Q] [--v V] [--a A] [--tau TAU]
                               [--gravity GX,GY,GZ] [--joints NAME,NAME,...]
 
-Prints one JSON object with the fields of /work/shared/design/INSPECT.md
+Prints one JSON object with the fields of docs/inspect.md
 (`model, nq, nv, joints, ee, q, v, a, tau_in, p_WE, R_WE, J_WE, dJ_v, M, C, G,
 tau, qdd`), in OUR coordinate order: the movable joints depth-first from the root,
 children in file order (computed here from the XML), or the order given by

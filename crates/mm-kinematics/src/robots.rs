@@ -2,7 +2,9 @@
 //! `include_str!` and loaded by the same parser as user files).
 //!
 //! * [`ur10()`]: the fixed-base UR10 (6 DoF, EE frame `tool0`), published kinematics and
-//!   inertials (see `/work/shared/design/ROBOT.md`).
+//!   inertials (standard DH d = 0.1273, a2 = −0.612, a3 = −0.5723, d4 = 0.163941,
+//!   d5 = 0.1157, d6 = 0.0922 m as published by Universal Robots; the values are in
+//!   `models/ur10.urdf`).
 //! * [`ridgeback_ur10()`]: the UR10 on a Ridgeback omnidirectional base (9 DoF,
 //!   `q = [x_b, y_b, θ, q1 … q6]`), arm base at (0.27, 0.01, 0.653) m in the base frame,
 //!   base mass 135 kg (documented default), EE frame `tool0`.

@@ -1,5 +1,5 @@
 //! The `mm-sim` command-line tool: `mm-sim models`, `mm-sim inspect`, `mm-sim bench`
-//! (see `mm-sim --help` and `/work/shared/design/INSPECT.md` for the JSON contract).
+//! (see `mm-sim --help` and `docs/inspect.md` for the JSON contract).
 //!
 //! JSON goes to stdout only; errors are one line on stderr and exit code 2.
 

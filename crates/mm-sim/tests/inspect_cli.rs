@@ -1,5 +1,5 @@
 //! The `mm-sim models|inspect|bench` binary against its contract
-//! (`/work/shared/design/INSPECT.md`): JSON fields and shapes, the planar model against the
+//! (`docs/inspect.md`): JSON fields and shapes, the planar model against the
 //! thesis' closed forms (Eq. 3.1-3.3, 3.7-3.11, written out here independently), and the
 //! error behaviour (exit code 2, one line on stderr naming what is wrong).
 #![allow(non_snake_case)]

@@ -1,5 +1,5 @@
 //! `mm-sim bench MODEL [--ee FRAME] [--n N]`: median nanoseconds per call of each tree
-//! algorithm on N random states, as one JSON object on stdout (INSPECT.md):
+//! algorithm on N random states, as one JSON object on stdout (`docs/inspect.md`):
 //! `{"model", "nv", "fk_ns", "jacobian_ns", "rnea_ns", "crba_ns", "aba_ns", "control_step_ns"}`.
 //!
 //! Method (the same as `benches/pinocchio/bench.cpp`, so the two compare): N states are
@@ -40,7 +40,7 @@ pub struct BenchArgs {
     pub n: usize,
 }
 
-/// The JSON object printed by `bench` (field order as in INSPECT.md).
+/// The JSON object printed by `bench` (field order as in `docs/inspect.md`).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct BenchReport {
     /// Model argument.

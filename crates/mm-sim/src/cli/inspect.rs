@@ -1,6 +1,6 @@
 //! `mm-sim inspect MODEL [--ee FRAME] [--q Q] [--v V] [--a A] [--tau TAU] [--gravity G]`:
 //! the kinematics and dynamics of a model at one state, as one JSON object on stdout
-//! (the contract of `/work/shared/design/INSPECT.md`).
+//! (the contract in `docs/inspect.md`).
 //!
 //! Fields, in user coordinates (see [`super::subject`] for the coordinate order):
 //! `p_WE` (m, in W), `R_WE`, `J_WE` (6 × nv: rows 0-2 linear velocity of E's origin, rows
@@ -42,7 +42,7 @@ pub struct InspectArgs {
     pub gravity: Option<String>,
 }
 
-/// The JSON object printed by `inspect` (field order as in INSPECT.md).
+/// The JSON object printed by `inspect` (field order as in `docs/inspect.md`).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct InspectReport {
     /// Model argument (built-in name or URDF path).
