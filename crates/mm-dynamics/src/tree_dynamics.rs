@@ -119,7 +119,7 @@ impl TreeDynamics {
         Ok(())
     }
 
-    fn unload(perm: &[usize], tree: &DVector<f64>, out: &mut DVector<f64>) {
+    fn unload(perm: &[usize], tree: &DVector<f64>, out: &mut [f64]) {
         for (k, &p) in perm.iter().enumerate() {
             out[k] = tree[p];
         }
@@ -145,7 +145,7 @@ impl TreeDynamics {
             &self.v_tree,
             &self.w_tree,
         )?;
-        Self::unload(&self.perm, t, tau);
+        Self::unload(&self.perm, t, tau.as_mut_slice());
         Ok(())
     }
 
@@ -172,7 +172,7 @@ impl TreeDynamics {
             &self.v_tree,
             &self.w_tree,
         )?;
-        Self::unload(&self.perm, a, qdd);
+        Self::unload(&self.perm, a, qdd.as_mut_slice());
         Ok(())
     }
 }
@@ -201,7 +201,7 @@ impl Dynamics for TreeDynamics {
         check_out("c", c.len(), self.perm.len())?;
         self.load(q, Some(v), None)?;
         let t = coriolis_vector(&self.model, &mut self.data, &self.q_tree, &self.v_tree)?;
-        Self::unload(&self.perm, t, c);
+        Self::unload(&self.perm, t, c.as_mut_slice());
         Ok(())
     }
 
@@ -209,7 +209,7 @@ impl Dynamics for TreeDynamics {
         check_out("g", g.len(), self.perm.len())?;
         self.load(q, None, None)?;
         let t = gravity(&self.model, &mut self.data, &self.q_tree)?;
-        Self::unload(&self.perm, t, g);
+        Self::unload(&self.perm, t, g.as_mut_slice());
         Ok(())
     }
 
@@ -231,7 +231,7 @@ impl Dynamics for TreeDynamics {
             &self.v_tree,
             &self.w_tree,
         )?;
-        Self::unload(&self.perm, t, n);
+        Self::unload(&self.perm, t, n.as_mut_slice());
         Ok(())
     }
 
@@ -255,9 +255,7 @@ impl Dynamics for TreeDynamics {
             &self.v_tree,
             &self.w_tree,
         )?;
-        for (k, &p) in self.perm.iter().enumerate() {
-            qdd[k] = a[p];
-        }
+        Self::unload(&self.perm, a, qdd);
         Ok(())
     }
 }
