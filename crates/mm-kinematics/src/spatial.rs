@@ -49,6 +49,7 @@
 //! Real-time safe: yes — fixed-size vectors and matrices only.
 #![allow(non_snake_case)]
 
+use crate::algebra::sin_cos;
 use mm_core::validate::{check_finite, check_len, check_positive, check_vec};
 use mm_core::{ArmTask, ArmTaskKind, BaseCoordinates, Kinematics, MmError, SplitKinematics};
 use nalgebra::{
@@ -182,9 +183,9 @@ impl SpatialModel {
     /// [`MmError::NonFinite`] for a NaN/inf angle.
     pub fn arm_jacobian(&self, q1: f64, q2: f64, q3: f64) -> Result<Matrix3<f64>, MmError> {
         check_finite("q_arm", &[q1, q2, q3])?;
-        let (s1, c1) = q1.sin_cos();
-        let (s2, c2) = q2.sin_cos();
-        let (s23, c23) = (q2 + q3).sin_cos();
+        let (s1, c1) = sin_cos(q1);
+        let (s2, c2) = sin_cos(q2);
+        let (s23, c23) = sin_cos(q2 + q3);
         let r = self.l2 * c2 + self.l3 * c23;
         let zr = self.l2 * s2 + self.l3 * s23;
         Ok(Matrix3::new(
@@ -217,7 +218,7 @@ impl SpatialModel {
     /// [`MmError::NonFinite`] for a NaN/inf input.
     pub fn arm_base_W(&self, x_b: f64, y_b: f64, theta: f64) -> Result<Vector3<f64>, MmError> {
         check_finite("base_pose", &[x_b, y_b, theta])?;
-        let (s, c) = theta.sin_cos();
+        let (s, c) = sin_cos(theta);
         Ok(Vector3::new(x_b + self.d * c, y_b + self.d * s, 0.0))
     }
 
@@ -261,18 +262,18 @@ impl SpatialModel {
     }
 
     pub(crate) fn arm_fk_unchecked(&self, q1: f64, q2: f64, q3: f64) -> Vector3<f64> {
-        let (s1, c1) = q1.sin_cos();
-        let (s2, c2) = q2.sin_cos();
-        let (s23, c23) = (q2 + q3).sin_cos();
+        let (s1, c1) = sin_cos(q1);
+        let (s2, c2) = sin_cos(q2);
+        let (s23, c23) = sin_cos(q2 + q3);
         let r = self.l2 * c2 + self.l3 * c23;
         Vector3::new(r * c1, r * s1, self.l1 + self.l2 * s2 + self.l3 * s23)
     }
 
     pub(crate) fn fk_unchecked(&self, q: &[f64; 6]) -> Vector3<f64> {
-        let (st, ct) = q[5].sin_cos();
-        let (sp, cp) = (q[5] + q[0]).sin_cos();
-        let (s2, c2) = q[1].sin_cos();
-        let (s23, c23) = (q[1] + q[2]).sin_cos();
+        let (st, ct) = sin_cos(q[5]);
+        let (sp, cp) = sin_cos(q[5] + q[0]);
+        let (s2, c2) = sin_cos(q[1]);
+        let (s23, c23) = sin_cos(q[1] + q[2]);
         let r = self.l2 * c2 + self.l3 * c23;
         Vector3::new(
             q[3] + self.d * ct + r * cp,
@@ -287,10 +288,10 @@ impl SpatialModel {
     }
 
     fn jacobian_unchecked(&self, q: &[f64; 6]) -> Matrix6<f64> {
-        let (st, ct) = q[5].sin_cos();
-        let (sp, cp) = (q[5] + q[0]).sin_cos();
-        let (s2, c2) = q[1].sin_cos();
-        let (s23, c23) = (q[1] + q[2]).sin_cos();
+        let (st, ct) = sin_cos(q[5]);
+        let (sp, cp) = sin_cos(q[5] + q[0]);
+        let (s2, c2) = sin_cos(q[1]);
+        let (s23, c23) = sin_cos(q[1] + q[2]);
         let r = self.l2 * c2 + self.l3 * c23;
         let zr = self.l2 * s2 + self.l3 * s23;
         let mut j = Matrix6::zeros();
@@ -321,10 +322,10 @@ impl SpatialModel {
     }
 
     fn jdot_v_unchecked(&self, q: &[f64; 6], v: &[f64; 6]) -> Vector6<f64> {
-        let (st, ct) = q[5].sin_cos();
-        let (sp, cp) = (q[5] + q[0]).sin_cos();
-        let (s2, c2) = q[1].sin_cos();
-        let (s23, c23) = (q[1] + q[2]).sin_cos();
+        let (st, ct) = sin_cos(q[5]);
+        let (sp, cp) = sin_cos(q[5] + q[0]);
+        let (s2, c2) = sin_cos(q[1]);
+        let (s23, c23) = sin_cos(q[1] + q[2]);
         let r = self.l2 * c2 + self.l3 * c23;
         let w2 = v[1];
         let w23 = v[1] + v[2];

@@ -449,15 +449,20 @@ impl<K: Kinematics> Plant for ServoPlant<K> {
             1.0
         };
         let kp = self.params.position_gain;
-        for _ in 0..steps {
-            for i in 0..n {
-                let vm = self.params.v_max[i];
-                let dmax = self.params.a_max[i] * h;
-                let v_ref = (command.v[i] + kp * (command.q[i] - self.state.q[i])).clamp(-vm, vm);
-                let dv = ((v_ref - self.state.v[i]) * lag).clamp(-dmax, dmax);
-                self.state.v[i] = (self.state.v[i] + dv).clamp(-vm, vm);
-                self.state.q[i] += h * self.state.v[i];
+        // The coordinates are independent: each runs through all substeps in turn.
+        let (q, v) = (self.state.q.as_mut_slice(), self.state.v.as_mut_slice());
+        let (cq, cv) = (command.q.as_slice(), command.v.as_slice());
+        for i in 0..n {
+            let vm = self.params.v_max[i];
+            let dmax = self.params.a_max[i] * h;
+            let (mut qi, mut vi) = (q[i], v[i]);
+            for _ in 0..steps {
+                let v_ref = (cv[i] + kp * (cq[i] - qi)).clamp(-vm, vm);
+                let dv = ((v_ref - vi) * lag).clamp(-dmax, dmax);
+                vi = (vi + dv).clamp(-vm, vm);
+                qi += h * vi;
             }
+            (q[i], v[i]) = (qi, vi);
         }
         check_finite("q (servo)", self.state.q.as_slice())?;
         self.refresh()

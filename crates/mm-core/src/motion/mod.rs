@@ -23,6 +23,10 @@ pub use task_system::SolveStatus;
 #[inline]
 pub fn wrap_angle(a: f64) -> f64 {
     use std::f64::consts::PI;
+    if a > -PI && a <= PI {
+        // Already in range (the remainder below would return it unchanged).
+        return a;
+    }
     let mut r = a % (2.0 * PI);
     if r > PI {
         r -= 2.0 * PI;
