@@ -1,6 +1,8 @@
-//! Criterion bench of `aba` on the planar tree, UR10, Ridgeback + UR10 and serial chains.
+//! Criterion bench of `aba` on the planar tree, UR10, Ridgeback + UR10 and serial chains,
+//! and of `Dynamics::forward_dynamics` of the closed-form planar model.
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
-use mm_dynamics::{aba, forward_dynamics_crba, DynamicsData};
+use mm_core::{Dynamics, DynamicsWorkspace};
+use mm_dynamics::{aba, forward_dynamics_crba, DynamicsData, PlanarDynamics};
 use std::hint::black_box;
 
 mod common;
@@ -22,6 +24,29 @@ fn bench(c: &mut Criterion) {
             })
         });
     }
+    // The closed form, two configurations alternating so that every call misses the
+    // trigonometric cache (as the stages of an integrator do).
+    let mut planar = PlanarDynamics::default();
+    let mut ws = DynamicsWorkspace::new(3);
+    let qs = [[0.3, -1.2, 0.5], [0.31, -1.19, 0.5]];
+    let (v, tau) = ([0.4, -0.9, 0.2], [30.0, -10.0, 5.0]);
+    let mut qdd = [0.0; 3];
+    let mut k = 0;
+    group.bench_function("planar_closed_form_forward_dynamics", |b| {
+        b.iter(|| {
+            k ^= 1;
+            planar
+                .forward_dynamics(
+                    black_box(&qs[k]),
+                    black_box(&v),
+                    black_box(&tau),
+                    &mut qdd,
+                    &mut ws,
+                )
+                .unwrap();
+            black_box(qdd);
+        })
+    });
     group.finish();
 }
 
