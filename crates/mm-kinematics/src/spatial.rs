@@ -270,10 +270,21 @@ impl SpatialModel {
     }
 
     pub(crate) fn fk_unchecked(&self, q: &[f64; 6]) -> Vector3<f64> {
-        let (st, ct) = sin_cos(q[5]);
-        let (sp, cp) = sin_cos(q[5] + q[0]);
-        let (s2, c2) = sin_cos(q[1]);
-        let (s23, c23) = sin_cos(q[1] + q[2]);
+        self.fk_at(&SpatialTrig::of(q), q)
+    }
+
+    /// Eq. (3.15) from the trigonometric terms of `q` (`q[3]`, `q[4]` give the base position).
+    fn fk_at(&self, t: &SpatialTrig, q: &[f64; 6]) -> Vector3<f64> {
+        let SpatialTrig {
+            st,
+            ct,
+            sp,
+            cp,
+            s2,
+            c2,
+            s23,
+            c23,
+        } = *t;
         let r = self.l2 * c2 + self.l3 * c23;
         Vector3::new(
             q[3] + self.d * ct + r * cp,
@@ -288,10 +299,20 @@ impl SpatialModel {
     }
 
     fn jacobian_unchecked(&self, q: &[f64; 6]) -> Matrix6<f64> {
-        let (st, ct) = sin_cos(q[5]);
-        let (sp, cp) = sin_cos(q[5] + q[0]);
-        let (s2, c2) = sin_cos(q[1]);
-        let (s23, c23) = sin_cos(q[1] + q[2]);
+        self.jacobian_at(&SpatialTrig::of(q))
+    }
+
+    fn jacobian_at(&self, t: &SpatialTrig) -> Matrix6<f64> {
+        let SpatialTrig {
+            st,
+            ct,
+            sp,
+            cp,
+            s2,
+            c2,
+            s23,
+            c23,
+        } = *t;
         let r = self.l2 * c2 + self.l3 * c23;
         let zr = self.l2 * s2 + self.l3 * s23;
         let mut j = Matrix6::zeros();
@@ -322,10 +343,20 @@ impl SpatialModel {
     }
 
     fn jdot_v_unchecked(&self, q: &[f64; 6], v: &[f64; 6]) -> Vector6<f64> {
-        let (st, ct) = sin_cos(q[5]);
-        let (sp, cp) = sin_cos(q[5] + q[0]);
-        let (s2, c2) = sin_cos(q[1]);
-        let (s23, c23) = sin_cos(q[1] + q[2]);
+        self.jdot_v_at(&SpatialTrig::of(q), v)
+    }
+
+    fn jdot_v_at(&self, t: &SpatialTrig, v: &[f64; 6]) -> Vector6<f64> {
+        let SpatialTrig {
+            st,
+            ct,
+            sp,
+            cp,
+            s2,
+            c2,
+            s23,
+            c23,
+        } = *t;
         let r = self.l2 * c2 + self.l3 * c23;
         let w2 = v[1];
         let w23 = v[1] + v[2];
@@ -344,6 +375,52 @@ impl SpatialModel {
         // ω = ψ̇ e_z + (q̇2 + q̇3) n(ψ), n = (sin ψ, −cos ψ, 0): ω̇|_{q̈=0} = (q̇2+q̇3) ψ̇ u(ψ).
         let k = w23 * wpsi;
         Vector6::new(ax, ay, z_ddot, k * cp, k * sp, 0.0)
+    }
+}
+
+/// `sin`/`cos` of the heading θ = q[5], of ψ = θ + q1, of q2 and of q2 + q3 (rad): every
+/// trigonometric term of Eq. (3.15) and its derivatives.
+#[derive(Debug, Clone, Copy)]
+struct SpatialTrig {
+    st: f64,
+    ct: f64,
+    sp: f64,
+    cp: f64,
+    s2: f64,
+    c2: f64,
+    s23: f64,
+    c23: f64,
+}
+
+impl SpatialTrig {
+    fn of(q: &[f64; 6]) -> Self {
+        let (st, ct) = sin_cos(q[5]);
+        let (sp, cp) = sin_cos(q[5] + q[0]);
+        let (s2, c2) = sin_cos(q[1]);
+        let (s23, c23) = sin_cos(q[1] + q[2]);
+        Self {
+            st,
+            ct,
+            sp,
+            cp,
+            s2,
+            c2,
+            s23,
+            c23,
+        }
+    }
+
+    /// The same arm angles with another heading `theta` (rad): the arm terms are reused.
+    fn with_heading(&self, theta: f64, q1: f64) -> Self {
+        let (st, ct) = sin_cos(theta);
+        let (sp, cp) = sin_cos(theta + q1);
+        Self {
+            st,
+            ct,
+            sp,
+            cp,
+            ..*self
+        }
     }
 }
 
@@ -434,19 +511,34 @@ impl SplitKinematics for SpatialModel {
         // (W and A then differ by the constant offset (d, 0, 0)).
         let q_arm = [q[0], q[1], q[2], -self.d, 0.0, 0.0];
         let v_arm = [v[0], v[1], v[2], 0.0, 0.0, 0.0];
-        out.p_AE = self.fk_unchecked(&q_arm);
-        out.R_AE = *Self::rotation_unchecked(&q_arm)
-            .to_rotation_matrix()
-            .matrix();
-        let ja = self.jacobian_unchecked(&q_arm);
+        // One set of trigonometric terms for the arm (θ = 0), the world terms reuse them.
+        let t_arm = SpatialTrig::of(&q_arm);
+        let t_world = t_arm.with_heading(q[5], q[0]);
+        out.p_AE = self.fk_at(&t_arm, &q_arm);
+        // R_z(q1) R_{−y}(q2 + q3) from the same sines and cosines.
+        let SpatialTrig {
+            sp, cp, s23, c23, ..
+        } = t_arm;
+        out.R_AE = Matrix3::new(
+            cp * c23,
+            -sp,
+            -cp * s23,
+            sp * c23,
+            cp,
+            -sp * s23,
+            s23,
+            0.0,
+            c23,
+        );
+        let ja = self.jacobian_at(&t_arm);
         out.J_AE.fill(0.0);
         for r in 0..6 {
             for c in 0..3 {
                 out.J_AE[(r, c)] = ja[(r, c)];
             }
         }
-        out.dJ_v_AE = self.jdot_v_unchecked(&q_arm, &v_arm);
-        let jw = self.jacobian_unchecked(q);
+        out.dJ_v_AE = self.jdot_v_at(&t_arm, &v_arm);
+        let jw = self.jacobian_at(&t_world);
         for r in 0..3 {
             for c in 0..6 {
                 out.J_WE_lin[(r, c)] = jw[(r, c)];
@@ -459,6 +551,40 @@ impl SplitKinematics for SpatialModel {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn arm_task_shares_one_set_of_sines_and_equals_the_separate_evaluations() {
+        let mut m = SpatialModel::default();
+        let mut task = ArmTask::zeros(6);
+        for q in [
+            [0.3, -0.7, 1.1, 0.5, -0.2, 0.9],
+            [-2.9, 1.3, -0.4, 10.0, 3.0, -3.1],
+            [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+        ] {
+            let v = [0.2, -0.4, 0.6, 0.1, -0.3, 0.5];
+            SplitKinematics::arm_task(&mut m, &q, &v, &mut task).unwrap();
+            let q_arm = [q[0], q[1], q[2], -m.d(), 0.0, 0.0];
+            let v_arm = [v[0], v[1], v[2], 0.0, 0.0, 0.0];
+            assert_eq!(task.p_AE, m.fk_unchecked(&q_arm));
+            assert_eq!(task.dJ_v_AE, m.jdot_v_unchecked(&q_arm, &v_arm));
+            let ja = m.jacobian_unchecked(&q_arm);
+            let jw = m.jacobian_unchecked(&q);
+            for r in 0..6 {
+                for c in 0..6 {
+                    let arm = if c < 3 { ja[(r, c)] } else { 0.0 };
+                    assert_eq!(task.J_AE[(r, c)], arm);
+                    if r < 3 {
+                        assert_eq!(task.J_WE_lin[(r, c)], jw[(r, c)]);
+                    }
+                }
+            }
+            // R_AE in closed form = the quaternion product R_z(q1) R_{−y}(q2 + q3).
+            let r_q = *SpatialModel::rotation_unchecked(&q_arm)
+                .to_rotation_matrix()
+                .matrix();
+            assert!((task.R_AE - r_q).amax() < 1e-15, "{}", task.R_AE - r_q);
+        }
+    }
 
     #[test]
     fn default_is_the_ur10_on_the_ridgeback() {
