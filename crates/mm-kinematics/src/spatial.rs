@@ -275,16 +275,7 @@ impl SpatialModel {
 
     /// Eq. (3.15) from the trigonometric terms of `q` (`q[3]`, `q[4]` give the base position).
     fn fk_at(&self, t: &SpatialTrig, q: &[f64; 6]) -> Vector3<f64> {
-        let SpatialTrig {
-            st,
-            ct,
-            sp,
-            cp,
-            s2,
-            c2,
-            s23,
-            c23,
-        } = *t;
+        let (st, ct, sp, cp, s2, c2, s23, c23) = t.parts();
         let r = self.l2 * c2 + self.l3 * c23;
         Vector3::new(
             q[3] + self.d * ct + r * cp,
@@ -303,16 +294,7 @@ impl SpatialModel {
     }
 
     fn jacobian_at(&self, t: &SpatialTrig) -> Matrix6<f64> {
-        let SpatialTrig {
-            st,
-            ct,
-            sp,
-            cp,
-            s2,
-            c2,
-            s23,
-            c23,
-        } = *t;
+        let (st, ct, sp, cp, s2, c2, s23, c23) = t.parts();
         let r = self.l2 * c2 + self.l3 * c23;
         let zr = self.l2 * s2 + self.l3 * s23;
         let mut j = Matrix6::zeros();
@@ -347,16 +329,7 @@ impl SpatialModel {
     }
 
     fn jdot_v_at(&self, t: &SpatialTrig, v: &[f64; 6]) -> Vector6<f64> {
-        let SpatialTrig {
-            st,
-            ct,
-            sp,
-            cp,
-            s2,
-            c2,
-            s23,
-            c23,
-        } = *t;
+        let (st, ct, sp, cp, s2, c2, s23, c23) = t.parts();
         let r = self.l2 * c2 + self.l3 * c23;
         let w2 = v[1];
         let w23 = v[1] + v[2];
@@ -408,6 +381,12 @@ impl SpatialTrig {
             s23,
             c23,
         }
+    }
+
+    /// `(sin θ, cos θ, sin ψ, cos ψ, sin q2, cos q2, sin(q2 + q3), cos(q2 + q3))`.
+    fn parts(&self) -> (f64, f64, f64, f64, f64, f64, f64, f64) {
+        let t = self;
+        (t.st, t.ct, t.sp, t.cp, t.s2, t.c2, t.s23, t.c23)
     }
 
     /// The same arm angles with another heading `theta` (rad): the arm terms are reused.
