@@ -202,39 +202,32 @@ pub fn mat_vec(a: &DMatrix<f64>, x: &[f64], y: &mut [f64]) {
     let (m, n) = a.shape();
     debug_assert!(x.len() == n && y.len() == m);
     let a = a.as_slice();
-    if x.len() < n || y.len() < m {
-        // Out of contract (short buffers): the overlapping part, no panic.
-        y.iter_mut().for_each(|v| *v = 0.0);
-        for (col, &xj) in a.chunks_exact(m.max(1)).zip(x).take(n) {
-            if xj != 0.0 {
-                for (yi, &aij) in y.iter_mut().zip(col) {
-                    *yi += aij * xj;
-                }
-            }
-        }
-        return;
-    }
     // The shapes of the loop (planar 3-DoF, spatial 6-DoF, 9-DoF) with constant sizes
-    // (unrolled, no bounds checks); the arithmetic is the same for every shape.
-    match (m, n) {
-        (3, 3) => mat_vec_kernel(a, x, y, 3, 3),
-        (6, 3) => mat_vec_kernel(a, x, y, 6, 3),
-        (6, 6) => mat_vec_kernel(a, x, y, 6, 6),
-        (6, 9) => mat_vec_kernel(a, x, y, 6, 9),
-        (9, 9) => mat_vec_kernel(a, x, y, 9, 9),
-        _ => mat_vec_kernel(a, x, y, m, n),
+    // (unrolled, no bounds checks); the arithmetic is the same for every shape. Short
+    // buffers (out of contract: a debug assertion) get the overlapping part in release builds.
+    match (m, n, x.len() >= n && y.len() >= m) {
+        (3, 3, true) => mat_vec_kernel(a, x, y, 3, 3, 3),
+        (6, 3, true) => mat_vec_kernel(a, x, y, 6, 6, 3),
+        (6, 6, true) => mat_vec_kernel(a, x, y, 6, 6, 6),
+        (6, 9, true) => mat_vec_kernel(a, x, y, 6, 6, 9),
+        (9, 9, true) => mat_vec_kernel(a, x, y, 9, 9, 9),
+        _ => {
+            y.fill(0.0);
+            mat_vec_kernel(a, x, y, m, m.min(y.len()), n.min(x.len()));
+        }
     }
 }
 
-/// The kernel of [`mat_vec`] (column-major `a`, m × n; `x.len() ≥ n`, `y.len() ≥ m`).
+/// `y[..rows] = A[..rows, ..cols] x` for a column-major `a` with column stride `stride`
+/// (`rows ≤ stride`, `x.len() ≥ cols`, `y.len() ≥ rows`); the kernel of [`mat_vec`].
 #[inline(always)]
-fn mat_vec_kernel(a: &[f64], x: &[f64], y: &mut [f64], m: usize, n: usize) {
-    let (a, x, y) = (&a[..m * n], &x[..n], &mut y[..m]);
+fn mat_vec_kernel(a: &[f64], x: &[f64], y: &mut [f64], stride: usize, rows: usize, cols: usize) {
+    let (x, y) = (&x[..cols], &mut y[..rows]);
     y.fill(0.0);
     for (j, &xj) in x.iter().enumerate() {
         if xj != 0.0 {
-            let col = &a[j * m..(j + 1) * m];
-            for i in 0..m {
+            let col = &a[j * stride..j * stride + rows];
+            for i in 0..rows {
                 y[i] += col[i] * xj;
             }
         }
@@ -246,34 +239,31 @@ pub fn mat_t_vec_add(a: &DMatrix<f64>, x: &[f64], y: &mut [f64]) {
     let (m, n) = a.shape();
     debug_assert!(x.len() == m && y.len() == n);
     let a = a.as_slice();
-    if x.len() < m || y.len() < n {
-        // Out of contract (short buffers): the overlapping part, no panic.
-        for (col, yj) in a.chunks_exact(m.max(1)).zip(y.iter_mut()).take(n) {
-            let mut s = 0.0;
-            for (&aij, &xi) in col.iter().zip(x) {
-                s += aij * xi;
-            }
-            *yj += s;
-        }
-        return;
-    }
-    // Constant shapes of the loop (see `mat_vec`).
-    match (m, n) {
-        (3, 3) => mat_t_vec_add_kernel(a, x, y, 3, 3),
-        (3, 6) => mat_t_vec_add_kernel(a, x, y, 3, 6),
-        (3, 9) => mat_t_vec_add_kernel(a, x, y, 3, 9),
-        _ => mat_t_vec_add_kernel(a, x, y, m, n),
+    // Constant shapes of the loop (see `mat_vec`); short buffers as there.
+    match (m, n, x.len() >= m && y.len() >= n) {
+        (3, 3, true) => mat_t_vec_add_kernel(a, x, y, 3, 3, 3),
+        (3, 6, true) => mat_t_vec_add_kernel(a, x, y, 3, 3, 6),
+        (3, 9, true) => mat_t_vec_add_kernel(a, x, y, 3, 3, 9),
+        _ => mat_t_vec_add_kernel(a, x, y, m, m.min(x.len()), n.min(y.len())),
     }
 }
 
-/// The kernel of [`mat_t_vec_add`] (column-major `a`, m × n; `x.len() ≥ m`, `y.len() ≥ n`).
+/// `y[..cols] += A[..rows, ..cols]ᵀ x` for a column-major `a` with column stride `stride`
+/// (`rows ≤ stride`, `x.len() ≥ rows`, `y.len() ≥ cols`); the kernel of [`mat_t_vec_add`].
 #[inline(always)]
-fn mat_t_vec_add_kernel(a: &[f64], x: &[f64], y: &mut [f64], m: usize, n: usize) {
-    let (a, x, y) = (&a[..m * n], &x[..m], &mut y[..n]);
+fn mat_t_vec_add_kernel(
+    a: &[f64],
+    x: &[f64],
+    y: &mut [f64],
+    stride: usize,
+    rows: usize,
+    cols: usize,
+) {
+    let (x, y) = (&x[..rows], &mut y[..cols]);
     for (j, yj) in y.iter_mut().enumerate() {
-        let col = &a[j * m..(j + 1) * m];
+        let col = &a[j * stride..j * stride + rows];
         let mut s = 0.0;
-        for i in 0..m {
+        for i in 0..rows {
             s += col[i] * x[i];
         }
         *yj += s;

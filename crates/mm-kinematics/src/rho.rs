@@ -230,8 +230,9 @@ impl ReachBounds {
     }
 }
 
-fn values(j: [EdgeJet; 2]) -> [f64; 2] {
-    [j[0].value, j[1].value]
+/// The values `[lo, hi]` (m) of an interval's two edges.
+pub fn values(edges: [EdgeJet; 2]) -> [f64; 2] {
+    [edges[0].value, edges[1].value]
 }
 
 /// An edge of a ρ interval (a bound or a band edge, m) as a function of the EE height h,

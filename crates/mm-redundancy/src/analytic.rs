@@ -38,7 +38,7 @@ use mm_core::validate::check_finite;
 use mm_core::{
     Measurement, MmError, RedundancyResolver, Reference, Split, SplitFlags, TaskReference,
 };
-use mm_kinematics::rho::{wrap_angle, EdgeJet};
+use mm_kinematics::rho::{values, wrap_angle, EdgeJet};
 use mm_kinematics::{PlanarRhoMap, SpatialRhoMap};
 use nalgebra::{Vector2, Vector3};
 
@@ -118,7 +118,7 @@ impl PlanarAnalyticResolver {
     /// # Errors
     /// [`MmError::Unreachable`] if no admissible ρ exists at this height.
     pub fn interval(&self, y: f64) -> Result<[f64; 2], MmError> {
-        self.interval_jet(y).map(|j| [j[0].value, j[1].value])
+        self.interval_jet(y).map(values)
     }
 
     /// [`interval`](Self::interval) with the first two height derivatives of each edge.
@@ -158,7 +158,7 @@ impl RedundancyResolver for PlanarAnalyticResolver {
         let r = ee_reference(reference)?;
         let (x, y) = (r.p.x, r.p.y);
         let jets = self.interval_jet(y)?;
-        let band = [jets[0].value, jets[1].value];
+        let band = values(jets);
         let xb_bar = self.base_bar(measurement)?;
         let d = self.map.model().d();
         let free = x - d - xb_bar;
@@ -248,7 +248,7 @@ impl SpatialAnalyticResolver {
     /// # Errors
     /// [`MmError::Unreachable`] if no admissible ρ1 exists at this height.
     pub fn interval(&self, z: f64) -> Result<[f64; 2], MmError> {
-        self.interval_jet(z).map(|j| [j[0].value, j[1].value])
+        self.interval_jet(z).map(values)
     }
 
     /// [`interval`](Self::interval) with the first two height derivatives of each edge.
@@ -334,7 +334,7 @@ impl RedundancyResolver for SpatialAnalyticResolver {
     ) -> Result<(), MmError> {
         let r = ee_reference(reference)?;
         let jets = self.interval_jet(r.p.z)?;
-        let band = [jets[0].value, jets[1].value];
+        let band = values(jets);
         let bb = self.base_bar(measurement)?;
         let theta = bb.z;
         let d = self.map.model().d();
