@@ -14,6 +14,7 @@
 //!   [`output`]: trace, `trajectory.csv`, `summary.json`, SVG plots;
 //! * [`controllers`]: ready-made thesis controllers for the planar, spatial and 9-DoF models.
 
+pub mod blocks;
 pub mod controllers;
 pub mod environment;
 pub mod integrator;
@@ -24,6 +25,16 @@ pub mod run;
 pub mod scenario;
 pub mod sensor;
 pub mod trajectory;
+
+/// A number for an error message in short form: plain for `1e-4 ≤ |v| < 1e6` (and 0),
+/// else scientific (`1e308`, `-5e-324`); NaN and ±inf as such.
+pub fn fmt_num(v: f64) -> String {
+    if v == 0.0 || (v.is_finite() && (1e-4..1e6).contains(&v.abs())) {
+        format!("{v}")
+    } else {
+        format!("{v:e}")
+    }
+}
 
 #[cfg(test)]
 pub(crate) mod test_util {

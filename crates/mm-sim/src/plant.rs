@@ -48,6 +48,112 @@ pub trait Plant {
     fn ee(&self) -> (Vector3<f64>, Vector3<f64>);
     /// The contact (true force f_WE, depth) at the current state.
     fn contact(&self) -> ContactSample;
+    /// How many control steps so far saturated a joint limit (see [`JointLimits`]).
+    fn saturation(&self) -> Saturation {
+        Saturation::default()
+    }
+}
+
+/// Joint limits a plant enforces, per velocity coordinate (±inf: none).
+///
+/// * position `q_lo ≤ q ≤ q_hi`: after each physics substep q is clamped and the velocity
+///   component that points out of the range is zeroed (an inelastic joint stop);
+/// * velocity `|v| ≤ v_max`: clamped after each substep;
+/// * effort `|τ| ≤ effort` (dynamic plant): the commanded torque is clamped.
+#[derive(Debug, Clone, PartialEq)]
+pub struct JointLimits {
+    /// Lower position limits (rad, m).
+    pub q_lo: DVector<f64>,
+    /// Upper position limits (rad, m).
+    pub q_hi: DVector<f64>,
+    /// Velocity limits (rad/s, m/s), > 0.
+    pub v_max: DVector<f64>,
+    /// Effort limits (N·m, N), > 0.
+    pub effort: DVector<f64>,
+}
+
+impl JointLimits {
+    /// No limits on `n` coordinates.
+    pub fn none(n: usize) -> Self {
+        Self {
+            q_lo: DVector::from_element(n, f64::NEG_INFINITY),
+            q_hi: DVector::from_element(n, f64::INFINITY),
+            v_max: DVector::from_element(n, f64::INFINITY),
+            effort: DVector::from_element(n, f64::INFINITY),
+        }
+    }
+
+    /// Checks sizes and ranges.
+    ///
+    /// # Errors
+    /// Wrong lengths, NaN, `q_lo > q_hi`, non-positive velocity or effort limits.
+    pub fn validate(&self, n: usize) -> Result<(), MmError> {
+        check_len("limits.q_lo", self.q_lo.len(), n)?;
+        check_len("limits.q_hi", self.q_hi.len(), n)?;
+        check_len("limits.v_max", self.v_max.len(), n)?;
+        check_len("limits.effort", self.effort.len(), n)?;
+        for i in 0..n {
+            if self.q_lo[i].is_nan() || self.q_hi[i].is_nan() || self.q_lo[i] > self.q_hi[i] {
+                return Err(MmError::InvalidParameter {
+                    name: "limits.q_lo",
+                    value: self.q_lo[i],
+                    reason: "must be <= q_hi, no NaN",
+                });
+            }
+            for (name, x) in [("limits.v_max", self.v_max[i]), ("limits.effort", self.effort[i])] {
+                if x.is_nan() || x <= 0.0 {
+                    return Err(MmError::InvalidParameter {
+                        name,
+                        value: x,
+                        reason: "must be > 0 (inf = none)",
+                    });
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Clamps `q`, `v` into the position and velocity limits; returns (position clamped,
+    /// velocity clamped).
+    fn clamp_state(&self, q: &mut [f64], v: &mut [f64]) -> (bool, bool) {
+        let (mut pos, mut vel) = (false, false);
+        for i in 0..q.len() {
+            if q[i] < self.q_lo[i] {
+                q[i] = self.q_lo[i];
+                v[i] = v[i].max(0.0);
+                pos = true;
+            } else if q[i] > self.q_hi[i] {
+                q[i] = self.q_hi[i];
+                v[i] = v[i].min(0.0);
+                pos = true;
+            }
+            let vm = self.v_max[i];
+            if v[i].abs() > vm {
+                v[i] = v[i].clamp(-vm, vm);
+                vel = true;
+            }
+        }
+        (pos, vel)
+    }
+}
+
+/// Control steps in which a plant saturated a limit of each kind.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Saturation {
+    /// Steps with a joint at a position limit.
+    pub position: u64,
+    /// Steps with a velocity clamped.
+    pub velocity: u64,
+    /// Steps with a torque command clamped.
+    pub effort: u64,
+}
+
+impl Saturation {
+    fn count(&mut self, pos: bool, vel: bool, eff: bool) {
+        self.position += u64::from(pos);
+        self.velocity += u64::from(vel);
+        self.effort += u64::from(eff);
+    }
 }
 
 /// Number of physics substeps for a control period `dt` and a maximal physics step `h`.
@@ -159,6 +265,8 @@ pub struct DynamicPlant<K, D> {
     state: JointState,
     ee: (Vector3<f64>, Vector3<f64>),
     contact: ContactSample,
+    limits: JointLimits,
+    saturation: Saturation,
 }
 
 impl<K: Kinematics, D: Dynamics> DynamicPlant<K, D> {
@@ -199,9 +307,21 @@ impl<K: Kinematics, D: Dynamics> DynamicPlant<K, D> {
             state: JointState::zeros(nv, nv),
             ee: (Vector3::zeros(), Vector3::zeros()),
             contact: ContactSample::default(),
+            limits: JointLimits::none(nv),
+            saturation: Saturation::default(),
         };
         plant.set_state(q0, &vec![0.0; nv])?;
         Ok(plant)
+    }
+
+    /// Enforces `limits` from now on (default: none).
+    ///
+    /// # Errors
+    /// As [`JointLimits::validate`].
+    pub fn with_limits(mut self, limits: JointLimits) -> Result<Self, MmError> {
+        limits.validate(self.state.v.len())?;
+        self.limits = limits;
+        Ok(self)
     }
 
     /// Kinetic energy `½ vᵀ M(q) v` at the current state, J.
@@ -268,6 +388,13 @@ impl<K: Kinematics, D: Dynamics> Plant for DynamicPlant<K, D> {
         check_positive("dt", dt)?;
         check_finite("t", &[t])?;
         self.sys.tau.copy_from(&command.tau);
+        let mut eff = false;
+        for (t, &e) in self.sys.tau.iter_mut().zip(self.limits.effort.iter()) {
+            if t.abs() > e {
+                *t = t.clamp(-e, e);
+                eff = true;
+            }
+        }
         let n = match self.substeps_of_dt {
             (last_dt, n) if last_dt == dt => n,
             _ => {
@@ -277,6 +404,7 @@ impl<K: Kinematics, D: Dynamics> Plant for DynamicPlant<K, D> {
             }
         };
         let h = dt / n as f64;
+        let (mut pos, mut vel) = (false, false);
         for k in 0..n {
             self.integ.step(
                 &mut self.sys,
@@ -285,7 +413,13 @@ impl<K: Kinematics, D: Dynamics> Plant for DynamicPlant<K, D> {
                 &mut self.state.q,
                 &mut self.state.v,
             )?;
+            let (p, v) = self
+                .limits
+                .clamp_state(self.state.q.as_mut_slice(), self.state.v.as_mut_slice());
+            pos |= p;
+            vel |= v;
         }
+        self.saturation.count(pos, vel, eff);
         self.refresh()
     }
     fn ee(&self) -> (Vector3<f64>, Vector3<f64>) {
@@ -293,6 +427,9 @@ impl<K: Kinematics, D: Dynamics> Plant for DynamicPlant<K, D> {
     }
     fn contact(&self) -> ContactSample {
         self.contact
+    }
+    fn saturation(&self) -> Saturation {
+        self.saturation
     }
 }
 
@@ -303,10 +440,15 @@ pub struct ServoParams {
     pub v_max: DVector<f64>,
     /// Acceleration limits, rad/s² or m/s² (> 0; inf = none).
     pub a_max: DVector<f64>,
-    /// Time constant T of the first-order velocity lag, s (0: no lag).
-    pub time_constant: f64,
-    /// Position-error gain k_p of the servo, 1/s (≥ 0).
-    pub position_gain: f64,
+    /// Time constant T of the first-order velocity lag per coordinate, s (0: no lag).
+    pub time_constant: DVector<f64>,
+    /// Position-error gain k_p of the servo per coordinate, 1/s (≥ 0).
+    pub position_gain: DVector<f64>,
+    /// Position limits per coordinate (rad, m; ±inf: none): q is clamped and the
+    /// outward velocity zeroed.
+    pub q_lo: DVector<f64>,
+    /// Upper position limits.
+    pub q_hi: DVector<f64>,
 }
 
 impl ServoParams {
@@ -315,8 +457,10 @@ impl ServoParams {
         Self {
             v_max: DVector::from_element(nv, f64::INFINITY),
             a_max: DVector::from_element(nv, f64::INFINITY),
-            time_constant: 0.0,
-            position_gain: 0.0,
+            time_constant: DVector::zeros(nv),
+            position_gain: DVector::zeros(nv),
+            q_lo: DVector::from_element(nv, f64::NEG_INFINITY),
+            q_hi: DVector::from_element(nv, f64::INFINITY),
         }
     }
 
@@ -334,8 +478,22 @@ impl ServoParams {
                 }
             }
         }
-        check_non_negative("servo.time_constant", self.time_constant)?;
-        check_non_negative("servo.position_gain", self.position_gain)
+        check_len("servo.time_constant", self.time_constant.len(), nv)?;
+        check_len("servo.position_gain", self.position_gain.len(), nv)?;
+        check_len("servo.q_lo", self.q_lo.len(), nv)?;
+        check_len("servo.q_hi", self.q_hi.len(), nv)?;
+        for i in 0..nv {
+            check_non_negative("servo.time_constant", self.time_constant[i])?;
+            check_non_negative("servo.position_gain", self.position_gain[i])?;
+            if self.q_lo[i].is_nan() || self.q_hi[i].is_nan() || self.q_lo[i] > self.q_hi[i] {
+                return Err(MmError::InvalidParameter {
+                    name: "servo.q_lo",
+                    value: self.q_lo[i],
+                    reason: "must be <= q_hi, no NaN",
+                });
+            }
+        }
+        Ok(())
     }
 }
 
@@ -361,6 +519,7 @@ pub struct ServoPlant<K> {
     x_we: Isometry3<f64>,
     ee: (Vector3<f64>, Vector3<f64>),
     contact: ContactSample,
+    saturation: Saturation,
 }
 
 impl<K: Kinematics> ServoPlant<K> {
@@ -393,6 +552,7 @@ impl<K: Kinematics> ServoPlant<K> {
             x_we: Isometry3::identity(),
             ee: (Vector3::zeros(), Vector3::zeros()),
             contact: ContactSample::default(),
+            saturation: Saturation::default(),
         };
         p.set_state(q0, &vec![0.0; nv])?;
         Ok(p)
@@ -443,27 +603,32 @@ impl<K: Kinematics> Plant for ServoPlant<K> {
         check_finite("t", &[t])?;
         let steps = substeps(dt, self.physics_dt);
         let h = dt / steps as f64;
-        let lag = if self.params.time_constant > 0.0 {
-            1.0 - (-h / self.params.time_constant).exp()
-        } else {
-            1.0
-        };
-        let kp = self.params.position_gain;
         // The coordinates are independent: each runs through all substeps in turn.
         let (q, v) = (self.state.q.as_mut_slice(), self.state.v.as_mut_slice());
         let (cq, cv) = (command.q.as_slice(), command.v.as_slice());
+        let mut pos = false;
         for i in 0..n {
+            let tc = self.params.time_constant[i];
+            let lag = if tc > 0.0 { 1.0 - (-h / tc).exp() } else { 1.0 };
+            let kp = self.params.position_gain[i];
             let vm = self.params.v_max[i];
             let dmax = self.params.a_max[i] * h;
+            let (lo, hi) = (self.params.q_lo[i], self.params.q_hi[i]);
             let (mut qi, mut vi) = (q[i], v[i]);
             for _ in 0..steps {
                 let v_ref = (cv[i] + kp * (cq[i] - qi)).clamp(-vm, vm);
                 let dv = ((v_ref - vi) * lag).clamp(-dmax, dmax);
                 vi = (vi + dv).clamp(-vm, vm);
                 qi += h * vi;
+                if qi < lo {
+                    (qi, vi, pos) = (lo, vi.max(0.0), true);
+                } else if qi > hi {
+                    (qi, vi, pos) = (hi, vi.min(0.0), true);
+                }
             }
             (q[i], v[i]) = (qi, vi);
         }
+        self.saturation.count(pos, false, false);
         check_finite("q (servo)", self.state.q.as_slice())?;
         self.refresh()
     }
@@ -472,5 +637,8 @@ impl<K: Kinematics> Plant for ServoPlant<K> {
     }
     fn contact(&self) -> ContactSample {
         self.contact
+    }
+    fn saturation(&self) -> Saturation {
+        self.saturation
     }
 }

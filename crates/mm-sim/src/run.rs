@@ -13,41 +13,24 @@
 //! (the trace is preallocated).
 #![allow(non_snake_case)]
 
+use crate::blocks::{BuildCtx, ModelCtx};
 use crate::environment::{Environment, Wall};
 use crate::integrator::Method;
 use crate::output::{Row, Trace};
-use crate::plant::{DynamicPlant, Plant, ServoParams, ServoPlant};
-use crate::scenario::{
-    Axes, ComposerConfig, ForceLawConfig, IntegratorName, LoadedScenario, ModelName, MotionConfig,
-    ObserverConfig, PlantConfig, ResolverConfig, RobotConfig, Scenario, ScenarioError,
-    TrajectoryConfig,
-};
+use crate::plant::Plant;
+use crate::scenario::{IntegratorName, LoadedScenario, Scenario, ScenarioError, TrajectoryConfig};
 use crate::sensor::{ForceSensor, ForceSensorParams};
 use crate::trajectory::{
     csv::waypoints_from_csv, letters, Curve, Path, Periodic, PhaseTiming, Trajectory,
 };
-use mm_core::motion::{IdGains, IkLimits, InverseDynamicsController, InverseKinematicsController};
-use mm_core::na::{DVector, Vector3};
+use mm_core::na::Vector3;
 use mm_core::{
-    ArmTask, ArmTaskKind, BaseCoordinates, CommandKind, Composer, ContactObserver, Controller,
+    ArmTask, BaseCoordinates, CommandKind, Composer, ContactObserver, Controller,
     ControllerInput, ControllerOutput, ForceLaw, Measurement, MmError, MotionController,
-    RedundancyResolver, Reference, SplitKinematics,
+    RedundancyResolver, Reference, SplitKinematics, TaskReference,
 };
-use mm_dynamics::{PlanarDynamics, TreeDynamics};
-use mm_force::{
-    ArmGeometry, BiasEstimation, ContactDirection, LowPass, ParallelComposition, PiDecay,
-    PiDecayParams, PreResolutionComposer, RobustObserver, RobustObserverParams, ThresholdObserver,
-    ThresholdObserverParams,
-};
-use mm_kinematics::tree::Model as TreeModel;
 use mm_kinematics::MobileTree;
-use mm_kinematics::{
-    PlanarInertials, PlanarModel, PlanarRhoMap, RhoLimits, SpatialModel, SpatialRhoMap,
-};
-use mm_redundancy::{
-    Band, BaseReference, HeadingPolicy, PlanarAnalyticResolver, PlanarSmoothHandover,
-    SmoothHandover, SpatialAnalyticResolver,
-};
+use mm_kinematics::{PlanarRhoMap, SpatialRhoMap};
 use std::time::Instant;
 
 /// The controller with boxed blocks, as built from a scenario.
@@ -66,17 +49,51 @@ enum RhoOfState {
     Spatial(SpatialRhoMap),
     /// A URDF mobile manipulator: ρ1 = horizontal distance of the EE from the resolver's
     /// arm-frame origin (buffers preallocated).
-    Tree(Box<(MobileTree, ArmTask, Vec<f64>)>),
+    Tree(Box<(MobileTree, ArmTask, Vec<f64>, SpatialRhoMap)>),
 }
 
 impl RhoOfState {
+    fn of(model: &ModelCtx) -> Self {
+        match model {
+            ModelCtx::Planar { map, .. } => RhoOfState::Planar(*map),
+            ModelCtx::Spatial { map, .. } => RhoOfState::Spatial(*map),
+            ModelCtx::Tree { kin, map, .. } => {
+                let nv = kin.nv();
+                RhoOfState::Tree(Box::new((kin.clone(), ArmTask::zeros(nv), vec![0.0; nv], *map)))
+            }
+        }
+    }
+
+    /// The world EE position (m, W) of an arm target `p_AE` (arm frame) with the base at
+    /// `base` = (x_b, y_b, θ): `p_WE = p_WA(base) + R_z(θ) p_AE` (planar: θ = 0, the arm
+    /// frame in the x-y plane); the bypass records it as the EE reference.
+    fn ee_of_split(&self, p_AE: &Vector3<f64>, base: &Vector3<f64>) -> Result<Vector3<f64>, MmError> {
+        let spatial = |map: &SpatialRhoMap| -> Result<Vector3<f64>, MmError> {
+            let p_WA = map.model().arm_base_W(base.x, base.y, base.z)?;
+            let (s, c) = base.z.sin_cos();
+            Ok(Vector3::new(
+                p_WA.x + c * p_AE.x - s * p_AE.y,
+                p_WA.y + s * p_AE.x + c * p_AE.y,
+                p_AE.z,
+            ))
+        };
+        match self {
+            RhoOfState::Planar(m) => {
+                let p_WA = m.model().arm_base_W(base.x)?;
+                Ok(Vector3::new(p_WA.x + p_AE.x, p_WA.y + p_AE.y, 0.0))
+            }
+            RhoOfState::Spatial(m) => spatial(m),
+            RhoOfState::Tree(b) => spatial(&b.3),
+        }
+    }
+
     /// Actual ρ (ρ1) of configuration q with end-effector position `p_WE` (m, W), m.
     fn rho(&mut self, q: &[f64], p_WE: &Vector3<f64>) -> Result<f64, MmError> {
         match self {
             RhoOfState::Planar(m) => m.rho_of_ee(p_WE.x, q[2]),
             RhoOfState::Spatial(m) => Ok(m.rho_of_ee(p_WE, &Vector3::new(q[3], q[4], q[5]))?[0]),
             RhoOfState::Tree(b) => {
-                let (kin, task, zeros) = &mut **b;
+                let (kin, task, zeros, _) = &mut **b;
                 kin.arm_task(q, zeros, task)?;
                 Ok(task.p_AE.x.hypot(task.p_AE.y))
             }
@@ -96,6 +113,8 @@ pub struct Simulation {
     plant: Box<dyn Plant>,
     controller: BoxedController,
     trajectory: Box<dyn Trajectory>,
+    /// The base trajectory of a resolver bypass (the `trajectory` is then the arm target).
+    base_trajectory: Option<Box<dyn Trajectory>>,
     sensor: ForceSensor,
     base: BaseCoordinates,
     rho_of_state: RhoOfState,
@@ -118,10 +137,6 @@ impl std::fmt::Debug for Simulation {
 
 fn v3(a: [f64; 3]) -> Vector3<f64> {
     Vector3::new(a[0], a[1], a[2])
-}
-
-fn axes(a: Axes) -> Vector3<f64> {
-    v3(a.vector())
 }
 
 /// Builds the trajectory of a scenario; `dir` resolves relative CSV paths.
@@ -233,18 +248,12 @@ pub fn build_trajectory(
     })
 }
 
-/// Default servo limits of the spatial model: UR10 joint speeds 2.16, 2.16, 3.15 rad/s and
-/// Ridgeback 1.1, 1.1 m/s, 2.0 rad/s (ROBOT.md); accelerations 4 rad/s² for the arm (our
-/// choice; the UR10 datasheet states none) and 2.5 m/s², 1.0 rad/s² for the base.
-const SPATIAL_V_MAX: [f64; 6] = [2.16, 2.16, 3.15, 1.1, 1.1, 2.0];
-const SPATIAL_A_MAX: [f64; 6] = [4.0, 4.0, 4.0, 2.5, 2.5, 1.0];
-
 impl Simulation {
-    /// Builds every block of `loaded`.
+    /// Builds every block of `loaded` (see [`crate::blocks`]).
     ///
     /// # Errors
-    /// [`ScenarioError::Invalid`] naming the key, or [`ScenarioError::Model`] when a block
-    /// rejects its parameters.
+    /// [`ScenarioError::Invalid`] naming the key, or [`ScenarioError::Model`] naming the
+    /// table whose block rejected its parameters.
     pub fn build(loaded: &LoadedScenario) -> Result<Self, ScenarioError> {
         let file = loaded.file();
         let s: &Scenario = &loaded.scenario;
@@ -253,53 +262,37 @@ impl Simulation {
             key: key.to_string(),
             message,
         };
-        let model_err = |error: MmError| ScenarioError::Model {
-            file: file.clone(),
-            error,
-        };
-        // URDF mobile manipulators (built-in 9-DoF robot or a user file).
-        let tree_robot: Option<(TreeModel, RobotConfig)> = match s.model {
-            ModelName::RidgebackUr10 => Some((
-                mm_kinematics::robots::ridgeback_ur10(),
-                s.robot.clone().unwrap_or_default(),
-            )),
-            ModelName::Urdf => {
-                let r = s.robot.clone().unwrap_or_default();
-                let Some(f) = r.file.as_ref() else {
-                    return Err(invalid(
-                        "robot.file",
-                        "model = \"urdf\" needs the URDF file".into(),
-                    ));
-                };
-                let model = TreeModel::from_urdf_file(loaded.dir().join(f))
-                    .map_err(|e| invalid("robot.file", e.to_string()))?;
-                Some((model, r))
-            }
-            ModelName::Planar3 | ModelName::Spatial6 => None,
-        };
-        let n = match (&s.model, &tree_robot) {
-            (ModelName::Planar3, _) => 3,
-            (ModelName::Spatial6, _) => 6,
-            (_, Some((m, _))) => m.nv(),
-            (_, None) => 0,
-        };
-        if s.initial.q.len() != n {
-            return Err(invalid(
-                "initial.q",
-                format!(
-                    "needs {n} values for {:?}, got {}",
-                    s.model,
-                    s.initial.q.len()
-                ),
-            ));
-        }
+        let c = &s.controller;
+        let planar = s.model == crate::scenario::ModelName::Planar3;
+        let limits = c
+            .resolver
+            .rho_limits(planar)
+            .map_err(|error| ScenarioError::Model {
+                file: file.clone(),
+                key: "controller.resolver".into(),
+                error,
+            })?;
+        let model = ModelCtx::build(s, &file, loaded.dir(), limits, s.plant.gravity())?;
+        let n = model.nv();
         let v0 = s.initial.v.clone().unwrap_or_else(|| vec![0.0; n]);
         let trajectory =
             build_trajectory(&s.trajectory, loaded.dir()).map_err(|(k, m)| invalid(&k, m))?;
+        let base_trajectory = match c.resolver.bypass_base() {
+            Some(cfg) => Some(build_trajectory(cfg, loaded.dir()).map_err(|(k, m)| {
+                invalid(&k.replacen("trajectory", "controller.resolver.base", 1), m)
+            })?),
+            None => None,
+        };
         let mut walls = Vec::with_capacity(s.walls.len());
-        for w in &s.walls {
+        for (i, w) in s.walls.iter().enumerate() {
             walls.push(
-                Wall::new(v3(w.point), v3(w.normal), w.stiffness, w.damping).map_err(model_err)?,
+                Wall::new(v3(w.point), v3(w.normal), w.stiffness, w.damping).map_err(|error| {
+                    ScenarioError::Model {
+                        file: file.clone(),
+                        key: format!("walls[{i}]"),
+                        error,
+                    }
+                })?,
             );
         }
         let env = Environment::new(walls);
@@ -311,252 +304,57 @@ impl Simulation {
             rate_hz: s.sensor.rate_hz,
             delay_s: s.sensor.delay,
         };
-        let sensor = ForceSensor::new(sensor_params, s.control_dt, s.seed).map_err(model_err)?;
+        let sensor =
+            ForceSensor::new(sensor_params, s.control_dt, s.seed).map_err(|error| {
+                ScenarioError::Model {
+                    file: file.clone(),
+                    key: "sensor".into(),
+                    error,
+                }
+            })?;
         let physics_dt = s.physics_dt.unwrap_or(s.control_dt / 10.0);
         let method = match s.integrator {
             IntegratorName::Rk4 => Method::Rk4,
             IntegratorName::SemiImplicitEuler => Method::SemiImplicitEuler,
         };
-        let c = &s.controller;
-        let (rho_min, delta, margin) = match c.resolver {
-            ResolverConfig::Analytic {
-                rho_min,
-                delta,
-                margin,
-                ..
-            }
-            | ResolverConfig::Smooth {
-                rho_min,
-                delta,
-                margin,
-                ..
-            } => (rho_min, delta, margin),
+        let ctx = BuildCtx {
+            file: &file,
+            dir: loaded.dir(),
+            scenario: s,
+            model: &model,
+            env: &env,
         };
-        let default_limits = match s.model {
-            ModelName::Planar3 => RhoLimits::thesis_planar(),
-            _ => RhoLimits::spatial_default(),
-        };
-        let limits = RhoLimits::new(
-            rho_min.unwrap_or(default_limits.rho_min()),
-            margin.unwrap_or(default_limits.margin()),
-            delta.unwrap_or(default_limits.delta()),
-        )
-        .map_err(model_err)?;
-        let band_of = |b: bool| {
-            if b {
-                Band::Manipulability
-            } else {
-                Band::WorkspaceLimits
-            }
-        };
-        let base_ref_of = |m: bool| {
-            if m {
-                BaseReference::Measured
-            } else {
-                BaseReference::LastPlanned
-            }
-        };
-
-        // Observer and force law.
-        let observer: Box<dyn ContactObserver> = match c.observer {
-            ObserverConfig::None => Box::new(mm_core::NoForceControl),
-            ObserverConfig::Threshold {
-                f_desired,
-                threshold,
-            } => Box::new(
-                ThresholdObserver::new(ThresholdObserverParams {
-                    f_desired: axes(f_desired),
-                    threshold: axes(threshold),
-                })
-                .map_err(model_err)?,
-            ),
-            ObserverConfig::Robust {
-                f_desired,
-                on_threshold,
-                off_threshold,
-                debounce,
-                cutoff_hz,
-                bias_time_constant,
-            } => {
-                let fd = axes(f_desired);
-                let dir = |x: f64| {
-                    if x > 0.0 {
-                        ContactDirection::Positive
-                    } else if x < 0.0 {
-                        ContactDirection::Negative
-                    } else {
-                        ContactDirection::Either
-                    }
-                };
-                Box::new(mm_force::ContactGate(
-                    RobustObserver::new(RobustObserverParams {
-                        direction: [dir(fd.x), dir(fd.y), dir(fd.z)],
-                        on_threshold: Vector3::repeat(on_threshold),
-                        off_threshold: Vector3::repeat(off_threshold),
-                        debounce_on: debounce,
-                        debounce_off: debounce,
-                        f_desired: fd,
-                        bias: BiasEstimation {
-                            initial_samples: 10,
-                            time_constant: Some(bias_time_constant),
-                        },
-                        low_pass: LowPass::CutoffHz(cutoff_hz),
-                        max_consecutive_invalid: 5,
-                    })
-                    .map_err(model_err)?,
-                ))
-            }
-        };
-        let force_law: Box<dyn ForceLaw> = match c.force_law {
-            ForceLawConfig::None => Box::new(mm_core::NoForceControl),
-            ForceLawConfig::PiDecay {
-                k_p,
-                k_i,
-                k_d,
-                limit,
-            } => Box::new(
-                PiDecay::new(PiDecayParams {
-                    k_p: axes(k_p),
-                    k_i: axes(k_i),
-                    k_d: axes(k_d),
-                    limit: limit.map_or(Vector3::repeat(f64::INFINITY), axes),
-                })
-                .map_err(model_err)?,
-            ),
-        };
-
-        let (plant, resolver, composer, motion, base, rho_of_state): ModelBlocks = match s.model {
-            ModelName::Planar3 => {
-                let model = PlanarModel::default();
-                let map = PlanarRhoMap::new(model, limits).map_err(model_err)?;
-                let resolver: Box<dyn RedundancyResolver> = match c.resolver {
-                    ResolverConfig::Analytic {
-                        band,
-                        measured_base,
-                        ..
-                    } => Box::new(PlanarAnalyticResolver::new(
-                        map,
-                        base_ref_of(measured_base),
-                        band_of(band),
-                    )),
-                    ResolverConfig::Smooth {
-                        band, width, v_eps, ..
-                    } => Box::new(
-                        PlanarSmoothHandover::new(map, band_of(band), width, v_eps)
-                            .map_err(model_err)?,
-                    ),
-                };
-                let composer: Box<dyn Composer> = match c.composer {
-                    ComposerConfig::Parallel => Box::new(
-                        ParallelComposition::new(ArmGeometry::Planar(map)).map_err(model_err)?,
-                    ),
-                    ComposerConfig::PreResolution => {
-                        Box::new(PreResolutionComposer::new().map_err(model_err)?)
-                    }
-                };
-                let (plant, motion): (Box<dyn Plant>, Box<dyn MotionController>) =
-                    match (&s.plant, &c.motion) {
-                        (
-                            PlantConfig::Dynamic { gravity },
-                            MotionConfig::InverseDynamics { k_p, k_d, damping },
-                        ) => {
-                            let dynamics =
-                                PlanarDynamics::new(model, PlanarInertials::default(), *gravity)
-                                    .map_err(model_err)?;
-                            let plant = DynamicPlant::new(
-                                model,
-                                dynamics,
-                                env.clone(),
-                                method,
-                                physics_dt,
-                                &s.initial.q,
-                            )
-                            .map_err(model_err)?;
-                            let gains = IdGains {
-                                arm_kp: *k_p,
-                                arm_kd: *k_d,
-                                base_kp: *k_p,
-                                base_kd: *k_d,
-                            };
-                            let ctl =
-                                InverseDynamicsController::new(model, dynamics, gains, *damping)
-                                    .map_err(model_err)?;
-                            (Box::new(plant), Box::new(ctl))
-                        }
-                        (PlantConfig::Servo { .. }, MotionConfig::InverseKinematics { .. }) => {
-                            servo_blocks(s, model, &env, physics_dt, None, &invalid, &model_err)?
-                        }
-                        _ => {
-                            return Err(invalid(
-                                "controller.motion.kind",
-                                "does not match plant.kind".into(),
-                            ))
-                        }
-                    };
-                (
-                    plant,
-                    resolver,
-                    composer,
-                    motion,
-                    model.base_coordinates(),
-                    RhoOfState::Planar(map),
-                )
-            }
-            ModelName::Spatial6 => {
-                let model = SpatialModel::default();
-                let map = SpatialRhoMap::new(model, limits).map_err(model_err)?;
-                let heading = HeadingPolicy::Fixed(s.initial.q[5]);
-                let (resolver, composer) = spatial_split_blocks(map, heading, c, &model_err)?;
-                let (plant, motion) = match (&s.plant, &c.motion) {
-                    (PlantConfig::Servo { .. }, MotionConfig::InverseKinematics { .. }) => {
-                        servo_blocks(s, model, &env, physics_dt, Some((&SPATIAL_V_MAX, &SPATIAL_A_MAX)), &invalid, &model_err)?
-                    }
-                    _ => {
-                        return Err(invalid(
-                            "plant.kind",
-                            "spatial6 runs with plant.kind = \"servo\" and the inverse_kinematics controller (thesis §6)"
-                                .into(),
-                        ))
-                    }
-                };
-                (
-                    plant,
-                    resolver,
-                    composer,
-                    motion,
-                    model.base_coordinates(),
-                    RhoOfState::Spatial(map),
-                )
-            }
-            ModelName::RidgebackUr10 | ModelName::Urdf => {
-                let Some((tree, r)) = tree_robot else {
-                    return Err(invalid("model", "the URDF robot did not load".into()));
-                };
-                tree_blocks(
-                    s, tree, &r, limits, c, &env, method, physics_dt, &invalid, &model_err,
-                )?
-            }
-        };
-        let command_kind = match s.plant {
-            PlantConfig::Dynamic { .. } => CommandKind::Torque,
-            PlantConfig::Servo { .. } => CommandKind::Position,
-        };
+        let plant = s.plant.build(&ctx, method, physics_dt)?;
+        let controller = Controller::new(
+            c.resolver.build(&ctx)?,
+            c.observer.build(&ctx)?,
+            c.force_law.build(&ctx)?,
+            c.composer.build(&ctx)?,
+            c.motion.build(&ctx, &plant.v_max, &plant.a_max)?,
+        );
         let mut sim = Self {
             name: loaded.name(),
             file: file.clone(),
             duration: s.duration,
             dt: s.control_dt,
             seed: s.seed,
-            plant,
-            controller: Controller::new(resolver, observer, force_law, composer, motion),
+            plant: plant.plant,
+            controller,
             trajectory,
+            base_trajectory,
             sensor,
-            base,
-            rho_of_state,
+            base: model.base(),
+            rho_of_state: RhoOfState::of(&model),
             env,
-            command_kind,
+            command_kind: s.plant.command_kind(),
         };
-        sim.plant.set_state(&s.initial.q, &v0).map_err(model_err)?;
+        sim.plant
+            .set_state(&s.initial.q, &v0)
+            .map_err(|error| ScenarioError::Model {
+                file: file.clone(),
+                key: "initial".into(),
+                error,
+            })?;
         Ok(sim)
     }
 
@@ -601,12 +399,30 @@ impl Simulation {
         let file = self.file.clone();
         let err = |error: MmError| ScenarioError::Model {
             file: file.clone(),
+            key: "run".into(),
             error,
         };
         let dt = self.dt;
         for k in 0..steps {
             let t = k as f64 * dt;
-            let ee_ref = self.trajectory.sample(t).map_err(err)?;
+            let traj_ref = self.trajectory.sample(t).map_err(err)?;
+            let (reference, p_ref) = match &mut self.base_trajectory {
+                Some(bt) => {
+                    let base: TaskReference = bt.sample(t).map_err(err)?;
+                    let p = self
+                        .rho_of_state
+                        .ee_of_split(&traj_ref.p, &base.p)
+                        .map_err(err)?;
+                    (
+                        Reference::Separate {
+                            arm: traj_ref,
+                            base,
+                        },
+                        p,
+                    )
+                }
+                None => (Reference::EndEffector(traj_ref), traj_ref.p),
+            };
             let contact = self.plant.contact();
             meas.force = self.sensor.measure(t, &contact.f_WE).map_err(err)?;
             meas.joints.q.copy_from(&self.plant.state().q);
@@ -614,7 +430,6 @@ impl Simulation {
             for (j, idx) in self.base.as_array().into_iter().enumerate() {
                 meas.base_pose[j] = idx.map_or(0.0, |i| meas.joints.q[i]);
             }
-            let reference = Reference::EndEffector(ee_ref);
             let input = ControllerInput {
                 reference: &reference,
                 measurement: &meas,
@@ -641,7 +456,7 @@ impl Simulation {
                     out.command.v.as_slice()
                 },
                 p_WE,
-                p_ref: ee_ref.p,
+                p_ref,
                 base: meas.base_pose,
                 rho,
                 rho_cmd: out.split.rho.value[0],
@@ -653,7 +468,7 @@ impl Simulation {
                 p_f: out.p_f,
                 depth: contact.max_depth,
                 in_contact: contact.active > 0,
-                ref_depth: self.env.contact(&ee_ref.p, &Vector3::zeros()).max_depth,
+                ref_depth: self.env.contact(&p_ref, &Vector3::zeros()).max_depth,
             });
             if let Err(e) = self.plant.step(t, dt, &out.command) {
                 return Err(ScenarioError::Invalid {
@@ -667,254 +482,10 @@ impl Simulation {
             }
         }
         trace.wall_time_s = started.elapsed().as_secs_f64();
+        trace.saturation = self.plant.saturation();
         trace.dt = dt;
         Ok(trace)
     }
-}
-
-type ServoBlocks = (Box<dyn Plant>, Box<dyn MotionController>);
-
-/// The model-dependent blocks of a simulation.
-type ModelBlocks = (
-    Box<dyn Plant>,
-    Box<dyn RedundancyResolver>,
-    Box<dyn Composer>,
-    Box<dyn MotionController>,
-    BaseCoordinates,
-    RhoOfState,
-);
-
-/// The servo plant and the inverse-kinematics controller for `model`; `defaults` are the
-/// model's own velocity/acceleration limits (none: unlimited).
-fn servo_blocks<K>(
-    s: &Scenario,
-    model: K,
-    env: &Environment,
-    physics_dt: f64,
-    defaults: Option<(&[f64], &[f64])>,
-    invalid: &dyn Fn(&str, String) -> ScenarioError,
-    model_err: &dyn Fn(MmError) -> ScenarioError,
-) -> Result<ServoBlocks, ScenarioError>
-where
-    K: mm_core::Kinematics + SplitKinematics + Clone + 'static,
-{
-    let n = mm_core::Kinematics::nv(&model);
-    let (
-        PlantConfig::Servo {
-            v_max,
-            a_max,
-            time_constant,
-            position_gain,
-        },
-        MotionConfig::InverseKinematics {
-            gain,
-            v_max: ik_v,
-            a_max: ik_a,
-            damping,
-        },
-    ) = (&s.plant, &s.controller.motion)
-    else {
-        return Err(invalid(
-            "plant.kind",
-            "servo blocks need plant.kind = \"servo\"".into(),
-        ));
-    };
-    let pick = |key: &str,
-                given: &Option<Vec<f64>>,
-                default: Option<&[f64]>|
-     -> Result<DVector<f64>, ScenarioError> {
-        match (given, default) {
-            (Some(v), _) if v.len() != n => {
-                Err(invalid(key, format!("needs {n} values, got {}", v.len())))
-            }
-            (Some(v), _) => Ok(DVector::from_column_slice(v)),
-            (None, Some(d)) => Ok(DVector::from_column_slice(d)),
-            (None, None) => Ok(DVector::from_element(n, f64::INFINITY)),
-        }
-    };
-    let pv = pick("plant.v_max", v_max, defaults.map(|d| d.0))?;
-    let pa = pick("plant.a_max", a_max, defaults.map(|d| d.1))?;
-    let cv = match ik_v {
-        Some(_) => pick("controller.motion.v_max", ik_v, None)?,
-        None => pv.clone(),
-    };
-    let ca = match ik_a {
-        Some(_) => pick("controller.motion.a_max", ik_a, None)?,
-        None => pa.clone(),
-    };
-    let params = ServoParams {
-        v_max: pv,
-        a_max: pa,
-        time_constant: *time_constant,
-        position_gain: *position_gain,
-    };
-    let plant = ServoPlant::new(model.clone(), env.clone(), params, physics_dt, &s.initial.q)
-        .map_err(model_err)?;
-    let ctl = InverseKinematicsController::new(
-        model,
-        *gain,
-        IkLimits {
-            v_max: cv,
-            a_max: ca,
-        },
-        *damping,
-    )
-    .map_err(model_err)?;
-    Ok((Box::new(plant), Box::new(ctl)))
-}
-
-/// The UR10/Ridgeback velocity limits in the built-in 9-DoF order [x, y, θ, q1 … q6].
-const RIDGEBACK_V_MAX: [f64; 9] = [1.1, 1.1, 2.0, 2.16, 2.16, 3.15, 3.2, 3.2, 3.2];
-/// Acceleration limits in the same order.
-const RIDGEBACK_A_MAX: [f64; 9] = [2.5, 2.5, 1.0, 4.0, 4.0, 4.0, 4.0, 4.0, 4.0];
-
-/// A redundancy resolver and the composer that follows it.
-type SplitBlocks = (Box<dyn RedundancyResolver>, Box<dyn Composer>);
-
-/// The thesis' spatial resolver (analytic or smooth handover) and composer on `map`
-/// (shared by `spatial6` and the URDF mobile manipulators).
-fn spatial_split_blocks(
-    map: SpatialRhoMap,
-    heading: HeadingPolicy,
-    c: &crate::scenario::ControllerConfig,
-    model_err: &dyn Fn(MmError) -> ScenarioError,
-) -> Result<SplitBlocks, ScenarioError> {
-    let band_of = |b: bool| {
-        if b {
-            Band::Manipulability
-        } else {
-            Band::WorkspaceLimits
-        }
-    };
-    let resolver: Box<dyn RedundancyResolver> = match c.resolver {
-        ResolverConfig::Analytic {
-            band,
-            measured_base,
-            ..
-        } => Box::new(
-            SpatialAnalyticResolver::new(
-                map,
-                if measured_base {
-                    BaseReference::Measured
-                } else {
-                    BaseReference::LastPlanned
-                },
-                heading,
-                band_of(band),
-            )
-            .map_err(model_err)?,
-        ),
-        ResolverConfig::Smooth {
-            band, width, v_eps, ..
-        } => Box::new(
-            SmoothHandover::new(map, heading, band_of(band), width, v_eps).map_err(model_err)?,
-        ),
-    };
-    let composer: Box<dyn Composer> = match c.composer {
-        ComposerConfig::Parallel => {
-            Box::new(ParallelComposition::new(ArmGeometry::Spatial(map)).map_err(model_err)?)
-        }
-        ComposerConfig::PreResolution => Box::new(PreResolutionComposer::new().map_err(model_err)?),
-    };
-    Ok((resolver, composer))
-}
-
-/// The model-dependent blocks of a URDF mobile manipulator: the thesis' spatial resolver
-/// and composer with the arm geometry of `r`, and the whole-body split task of
-/// [`MobileTree`] (servo plant + inverse kinematics, or rigid-body plant + inverse dynamics
-/// with the tree's dynamics and gravity along −z).
-#[allow(clippy::too_many_arguments)]
-fn tree_blocks(
-    s: &Scenario,
-    tree: TreeModel,
-    r: &RobotConfig,
-    limits: RhoLimits,
-    c: &crate::scenario::ControllerConfig,
-    env: &Environment,
-    method: Method,
-    physics_dt: f64,
-    invalid: &dyn Fn(&str, String) -> ScenarioError,
-    model_err: &dyn Fn(MmError) -> ScenarioError,
-) -> Result<ModelBlocks, ScenarioError> {
-    let [jx, jy, jt] = &r.base_joints;
-    let base = MobileTree::base_coordinates_of(&tree, Some(jx), Some(jy), Some(jt))
-        .map_err(|e| invalid("robot.base_joints", e.to_string()))?;
-    let n_arm = tree.nv() - 3;
-    let kind = match n_arm {
-        3 => ArmTaskKind::Position,
-        6 => ArmTaskKind::Pose,
-        k => {
-            return Err(invalid(
-                "model",
-                format!(
-                    "the arm needs 3 or 6 joints besides the base's x, y, yaw; this robot has {k}"
-                ),
-            ))
-        }
-    };
-    let d = SpatialModel::default();
-    let geometry = SpatialModel::new(
-        r.l1.unwrap_or(d.l1()),
-        r.l2.unwrap_or(d.l2()),
-        r.l3.unwrap_or(d.l3()),
-        r.d.unwrap_or(d.d()),
-    )
-    .map_err(model_err)?;
-    let map = SpatialRhoMap::new(geometry, limits).map_err(model_err)?;
-    let kin = MobileTree::new(tree.clone(), &r.ee, &r.arm_mount, base, kind)
-        .map_err(|e| invalid("robot", e.to_string()))?
-        .with_arm_origin(Vector3::from(r.arm_origin));
-    let theta0 = base.theta.map_or(0.0, |i| s.initial.q[i]);
-    let heading = HeadingPolicy::Fixed(theta0);
-    let (resolver, composer) = spatial_split_blocks(map, heading, c, model_err)?;
-    let builtin_limits = (n_arm == 6
-        && base
-            == BaseCoordinates {
-                x: Some(0),
-                y: Some(1),
-                theta: Some(2),
-            })
-    .then_some((&RIDGEBACK_V_MAX[..], &RIDGEBACK_A_MAX[..]));
-    let (plant, motion): (Box<dyn Plant>, Box<dyn MotionController>) = match (&s.plant, &c.motion) {
-        (PlantConfig::Servo { .. }, MotionConfig::InverseKinematics { .. }) => {
-            servo_blocks(s, kin.clone(), env, physics_dt, builtin_limits, invalid, model_err)?
-        }
-        (PlantConfig::Dynamic { gravity }, MotionConfig::InverseDynamics { k_p, k_d, damping }) => {
-            let g = Vector3::new(0.0, 0.0, -*gravity);
-            let plant = DynamicPlant::new(
-                kin.clone(),
-                TreeDynamics::new(tree.clone(), g).map_err(model_err)?,
-                env.clone(),
-                method,
-                physics_dt,
-                &s.initial.q,
-            )
-            .map_err(model_err)?;
-            let gains = IdGains {
-                arm_kp: *k_p,
-                arm_kd: *k_d,
-                base_kp: *k_p,
-                base_kd: *k_d,
-            };
-            let ctl = InverseDynamicsController::new(
-                kin.clone(),
-                TreeDynamics::new(tree, g).map_err(model_err)?,
-                gains,
-                *damping,
-            )
-            .map_err(model_err)?;
-            (Box::new(plant), Box::new(ctl))
-        }
-        _ => {
-            return Err(invalid(
-                "controller.motion.kind",
-                "does not match plant.kind (servo needs inverse_kinematics, dynamic needs inverse_dynamics)".into(),
-            ))
-        }
-    };
-    let nv = kin.nv();
-    let rho = RhoOfState::Tree(Box::new((kin, ArmTask::zeros(nv), vec![0.0; nv])));
-    Ok((plant, resolver, composer, motion, base, rho))
 }
 
 /// Runs a loaded scenario and writes `OUT/NAME/{trajectory.csv, summary.json, *.svg}`.

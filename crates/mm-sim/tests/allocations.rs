@@ -50,8 +50,8 @@ fn dynamic_plant_step_allocates_nothing() {
 #[test]
 fn servo_plant_step_allocates_nothing() {
     let mut params = ServoParams::ideal(3);
-    params.time_constant = 0.02;
-    params.position_gain = 2.0;
+    params.time_constant = mm_core::na::DVector::from_element(3, 0.02);
+    params.position_gain = mm_core::na::DVector::from_element(3, 2.0);
     let mut plant = ServoPlant::new(
         PlanarModel::default(),
         walls(),

@@ -228,7 +228,7 @@ fn ideal_servo_integrates_the_commanded_velocity_exactly() {
 #[test]
 fn servo_lag_reaches_63_percent_after_one_time_constant() {
     let mut params = ServoParams::ideal(3);
-    params.time_constant = 0.1;
+    params.time_constant = mm_core::na::DVector::from_element(3, 0.1);
     let mut p = servo(params);
     let mut cmd = ActuatorCommand::zeros(CommandKind::Position, 3, 3);
     cmd.v.copy_from_slice(&[0.0, 0.0, 1.0]);
@@ -244,8 +244,8 @@ fn servo_respects_velocity_and_acceleration_limits_and_reaches_its_target() {
     let mut params = ServoParams::ideal(3);
     params.v_max = DVector::from_vec(vec![0.5, 0.5, 1.1]);
     params.a_max = DVector::from_vec(vec![2.0, 2.0, 2.5]);
-    params.time_constant = 0.02;
-    params.position_gain = 5.0;
+    params.time_constant = mm_core::na::DVector::from_element(3, 0.02);
+    params.position_gain = mm_core::na::DVector::from_element(3, 5.0);
     let mut p = servo(params);
     let mut cmd = ActuatorCommand::zeros(CommandKind::Position, 3, 3);
     cmd.q.copy_from_slice(&[1.5, 0.0, 3.0]);
@@ -285,7 +285,7 @@ fn servo_plant_rejects_torques_and_bad_limits() {
     )
     .is_err());
     let mut bad = ServoParams::ideal(3);
-    bad.time_constant = -1.0;
+    bad.time_constant = mm_core::na::DVector::from_element(3, -1.0);
     assert!(ServoPlant::new(
         PlanarModel::default(),
         Environment::default(),

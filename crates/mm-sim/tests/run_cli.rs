@@ -52,16 +52,9 @@ fn scenarios_lists_every_shipped_file_with_its_description() {
     let out = mm_sim(&["scenarios"]);
     assert!(out.status.success());
     let text = String::from_utf8(out.stdout).unwrap();
-    let n_files = std::fs::read_dir(scenarios())
-        .unwrap()
-        .filter(|e| {
-            e.as_ref()
-                .unwrap()
-                .path()
-                .extension()
-                .is_some_and(|x| x == "toml")
-        })
-        .count();
+    // Every `*.toml` of the folder and its subfolders.
+    let n_files = mm_sim::scenario::files_in(&scenarios()).unwrap().len();
+    assert!(n_files > 14, "{n_files}");
     assert_eq!(text.lines().count(), n_files);
     for name in [
         "fig5_10_dsl_band",

@@ -213,6 +213,7 @@ fn planar_smooth_handover_lowers_the_peak_jerk_of_the_dsl_split() {
         rho_min: Some(1.0),
         delta: Some(1.5),
         margin: None,
+        heading: Default::default(),
     };
     let mut sim = Simulation::build(&loaded).unwrap();
     let smooth = Summary::of("smooth", &sim.run(&mut |_| {}).unwrap());

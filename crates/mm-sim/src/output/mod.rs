@@ -61,6 +61,8 @@ pub struct Trace {
     pub dt: f64,
     /// Wall-clock time of the run, s.
     pub wall_time_s: f64,
+    /// The plant's limit saturations over the run.
+    pub saturation: crate::plant::Saturation,
 }
 
 /// Column offsets after the joint blocks (see [`Trace::columns`]).
@@ -116,6 +118,7 @@ impl Trace {
             data,
             dt: 0.0,
             wall_time_s: 0.0,
+            saturation: Default::default(),
         }
     }
 

@@ -44,6 +44,12 @@ pub struct Summary {
     pub ee_peak_jerk_m_s3: f64,
     /// Rows with a non-finite entry.
     pub nan_steps: usize,
+    /// Control steps in which the plant held a joint at a position limit.
+    pub saturated_steps_position: u64,
+    /// Control steps in which the plant clamped a joint velocity.
+    pub saturated_steps_velocity: u64,
+    /// Control steps in which the plant clamped a torque command to its effort limit.
+    pub saturated_steps_effort: u64,
 }
 
 impl Summary {
@@ -78,6 +84,9 @@ impl Summary {
             base_travel_m: 0.0,
             ee_peak_jerk_m_s3: 0.0,
             nan_steps: 0,
+            saturated_steps_position: trace.saturation.position,
+            saturated_steps_velocity: trace.saturation.velocity,
+            saturated_steps_effort: trace.saturation.effort,
         };
         let (mut free_n, mut free_sq) = (0usize, 0.0);
         let (mut fc_n, mut fc_sq) = (0usize, 0.0);

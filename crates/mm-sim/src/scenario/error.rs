@@ -37,6 +37,8 @@ pub enum ScenarioError {
     Model {
         /// File name.
         file: String,
+        /// The dotted key of the table whose block failed (e.g. `controller.motion`).
+        key: String,
         /// The block's error.
         error: mm_core::MmError,
     },
@@ -53,7 +55,7 @@ impl fmt::Display for ScenarioError {
                 message,
             } => write!(f, "{file}:{line}:{column}: {message}"),
             ScenarioError::Invalid { file, key, message } => write!(f, "{file}: {key}: {message}"),
-            ScenarioError::Model { file, error } => write!(f, "{file}: {error}"),
+            ScenarioError::Model { file, key, error } => write!(f, "{file}: {key}: {error}"),
         }
     }
 }

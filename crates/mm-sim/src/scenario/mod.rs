@@ -9,6 +9,16 @@ pub mod error;
 
 pub use error::ScenarioError;
 
+pub use crate::blocks::composer::ComposerConfig;
+pub use crate::blocks::force_law::ForceLawConfig;
+pub use crate::blocks::model::{ModelName, PlanarParams, RobotConfig, SpatialParams};
+pub use crate::blocks::motion::MotionConfig;
+pub use crate::blocks::observer::ObserverConfig;
+pub use crate::blocks::plant::{PerCoordinate, PlantConfig};
+pub use crate::blocks::resolver::{
+    BackendName, HeadingConfig, HeadingName, JointObjectiveConfig, ResolverConfig,
+    RhoConstraintConfig, RhoObjectiveConfig,
+};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 
@@ -29,6 +39,12 @@ pub struct Scenario {
     /// `"ridgeback_ur10"`).
     #[serde(default)]
     pub robot: Option<RobotConfig>,
+    /// Parameters of the planar model (`model = "planar3"` only).
+    #[serde(default)]
+    pub planar: Option<PlanarParams>,
+    /// Geometry of the spatial model (`model = "spatial6"` only).
+    #[serde(default)]
+    pub spatial: Option<SpatialParams>,
     /// Simulated time, s (> 0).
     pub duration: f64,
     /// Control period, s (> 0); the thesis simulated with 0.01 s.
@@ -64,93 +80,6 @@ fn default_control_dt() -> f64 {
     0.01
 }
 
-/// Built-in models.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum ModelName {
-    /// The thesis' planar 3-DoF model, q = [q1, q2, x_b], l1 = l2 = 3.5 m.
-    Planar3,
-    /// The thesis' spatial 6-DoF model, q = [q1, q2, q3, x_b, y_b, θ] (UR10 + Ridgeback).
-    Spatial6,
-    /// The built-in 9-DoF UR10 on a Ridgeback, q = [x_b, y_b, θ, q1 … q6], full-pose arm task.
-    RidgebackUr10,
-    /// A URDF mobile manipulator (`[robot]` table).
-    Urdf,
-}
-
-/// A URDF mobile manipulator: the base written as joints (x, y, yaw), an arm mounted on it.
-///
-/// The spatial resolvers and composers of the thesis (§3.2) split the end-effector task with
-/// the arm geometry `l1, l2, l3, d`; the motion controller then tracks
-/// `[EE in the arm frame; base pose]` on the full tree (`mm_kinematics::MobileTree`).
-#[derive(Debug, Clone, PartialEq, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct RobotConfig {
-    /// URDF file, relative to the scenario file (required for `model = "urdf"`; ignored
-    /// otherwise: `ridgeback_ur10` uses the built-in file).
-    #[serde(default)]
-    pub file: Option<String>,
-    /// End-effector link (default `tool0`).
-    #[serde(default = "default_ee")]
-    pub ee: String,
-    /// Link of the arm mount, the arm frame A (default `arm_base_link`).
-    #[serde(default = "default_mount")]
-    pub arm_mount: String,
-    /// Names of the base's x, y and yaw joints (default the built-in robot's).
-    #[serde(default = "default_base_joints")]
-    pub base_joints: [String; 3],
-    /// Origin of the resolver's arm frame relative to the mount, in mount axes, m
-    /// (default `[0, −0.01, −0.653]`: on the ground below the Ridgeback's mount, as the
-    /// thesis' spatial model).
-    #[serde(default = "default_arm_origin")]
-    pub arm_origin: [f64; 3],
-    /// Shoulder height above the ground, m (resolver geometry; default 0.7803).
-    #[serde(default)]
-    pub l1: Option<f64>,
-    /// Upper-arm length, m (default 0.612).
-    #[serde(default)]
-    pub l2: Option<f64>,
-    /// Forearm length, m (default 0.5723).
-    #[serde(default)]
-    pub l3: Option<f64>,
-    /// Mount offset along the base's x axis, m (default 0.27).
-    #[serde(default)]
-    pub d: Option<f64>,
-}
-
-fn default_ee() -> String {
-    "tool0".into()
-}
-fn default_mount() -> String {
-    "arm_base_link".into()
-}
-fn default_base_joints() -> [String; 3] {
-    [
-        "base_x_joint".into(),
-        "base_y_joint".into(),
-        "base_theta_joint".into(),
-    ]
-}
-fn default_arm_origin() -> [f64; 3] {
-    [0.0, -0.01, -0.653]
-}
-
-impl Default for RobotConfig {
-    fn default() -> Self {
-        Self {
-            file: None,
-            ee: default_ee(),
-            arm_mount: default_mount(),
-            base_joints: default_base_joints(),
-            arm_origin: default_arm_origin(),
-            l1: None,
-            l2: None,
-            l3: None,
-            d: None,
-        }
-    }
-}
-
 /// Integration scheme.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -171,49 +100,6 @@ pub struct Initial {
     /// Velocity (len nv); default zeros.
     #[serde(default)]
     pub v: Option<Vec<f64>>,
-}
-
-/// The plant.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
-#[serde(deny_unknown_fields, tag = "kind", rename_all = "snake_case")]
-pub enum PlantConfig {
-    /// Rigid-body dynamics with contact, Eq. (5.1) (torque commands).
-    Dynamic {
-        /// Gravity magnitude, m/s² (planar: along −y; default 9.81).
-        #[serde(default = "default_gravity")]
-        gravity: f64,
-    },
-    /// Kinematic servo plant (position/velocity commands).
-    Servo {
-        /// Velocity limits per coordinate (default: the UR10/Ridgeback limits for
-        /// spatial6, none for planar3).
-        #[serde(default)]
-        v_max: Option<Vec<f64>>,
-        /// Acceleration limits per coordinate (default as `v_max`).
-        #[serde(default)]
-        a_max: Option<Vec<f64>>,
-        /// First-order lag time constant, s (default 0.02).
-        #[serde(default = "default_lag")]
-        time_constant: f64,
-        /// Position-error gain, 1/s (default 0).
-        #[serde(default)]
-        position_gain: f64,
-    },
-}
-
-fn default_gravity() -> f64 {
-    9.81
-}
-fn default_lag() -> f64 {
-    0.02
-}
-
-impl Default for PlantConfig {
-    fn default() -> Self {
-        PlantConfig::Dynamic {
-            gravity: default_gravity(),
-        }
-    }
 }
 
 /// The end-effector reference, in W.
@@ -420,198 +306,6 @@ pub struct ControllerConfig {
     pub motion: MotionConfig,
 }
 
-/// Redundancy resolvers.
-#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
-#[serde(deny_unknown_fields, tag = "kind", rename_all = "snake_case")]
-pub enum ResolverConfig {
-    /// The thesis' analytic resolver, Eq. (4.7) (errata fixed).
-    Analytic {
-        /// Keep ρ in the manipulability band (true, the thesis' choice) or only in the
-        /// workspace limits (false; Fig. 5.10 "without").
-        #[serde(default = "yes")]
-        band: bool,
-        /// Measure base motion from the measured base (true) or the last planned one (false, default).
-        #[serde(default)]
-        measured_base: bool,
-        /// ρ_min, m (planar default 1, spatial 0.3).
-        #[serde(default)]
-        rho_min: Option<f64>,
-        /// Manipulability half-band Δ, m (planar default 1.5, spatial 0.2).
-        #[serde(default)]
-        delta: Option<f64>,
-        /// Distance of ρ_max inside the workspace boundary, m (default 0.01).
-        #[serde(default)]
-        margin: Option<f64>,
-    },
-    /// Smooth base/arm handover (beyond the thesis, §7.1).
-    Smooth {
-        /// Keep ρ1 in the manipulability band (default true).
-        #[serde(default = "yes")]
-        band: bool,
-        /// Handover zone inside each band edge, m (default 0.05).
-        #[serde(default = "default_width")]
-        width: f64,
-        /// Speed scale of the outward/inward blend, m/s (default 0.01).
-        #[serde(default = "default_v_eps")]
-        v_eps: f64,
-        /// ρ_min, m (planar default 1, spatial 0.3).
-        #[serde(default)]
-        rho_min: Option<f64>,
-        /// Manipulability half-band Δ, m (planar default 1.5, spatial 0.2).
-        #[serde(default)]
-        delta: Option<f64>,
-        /// Distance of ρ_max inside the workspace boundary, m (default 0.01).
-        #[serde(default)]
-        margin: Option<f64>,
-    },
-}
-
-fn yes() -> bool {
-    true
-}
-fn default_width() -> f64 {
-    0.05
-}
-fn default_v_eps() -> f64 {
-    0.01
-}
-
-/// Contact observers, Eq. (4.11).
-#[derive(Debug, Clone, Copy, PartialEq, Default, Deserialize)]
-#[serde(deny_unknown_fields, tag = "kind", rename_all = "snake_case")]
-pub enum ObserverConfig {
-    /// No force control: no contact is ever reported.
-    #[default]
-    None,
-    /// Eq. (4.11) with a per-axis threshold on |f|.
-    Threshold {
-        /// Desired contact force per axis while in contact, N (signed: the direction the
-        /// EE pushes). The thesis never states it; the shipped scenarios use 10 N.
-        f_desired: Axes,
-        /// Per-axis threshold on |f|, N (default 0: the thesis' ideal `f > 0`).
-        #[serde(default = "zero_axes")]
-        threshold: Axes,
-    },
-    /// Hysteresis, debounce, bias estimation and low-pass (robust to a drifting sensor).
-    Robust {
-        /// Desired contact force per axis while in contact, N (signed).
-        f_desired: Axes,
-        /// Contact-on threshold, N (default 3).
-        #[serde(default = "default_on")]
-        on_threshold: f64,
-        /// Contact-off threshold, N (default 1.5).
-        #[serde(default = "default_off")]
-        off_threshold: f64,
-        /// Debounce time, s (default 0.05).
-        #[serde(default = "default_debounce")]
-        debounce: f64,
-        /// Low-pass cut-off, Hz (default 5).
-        #[serde(default = "default_cutoff")]
-        cutoff_hz: f64,
-        /// Bias-tracking time constant in free space, s (default 2).
-        #[serde(default = "default_bias_tc")]
-        bias_time_constant: f64,
-    },
-}
-
-fn zero_axes() -> Axes {
-    Axes::All(0.0)
-}
-fn default_on() -> f64 {
-    3.0
-}
-fn default_off() -> f64 {
-    1.5
-}
-fn default_debounce() -> f64 {
-    0.05
-}
-fn default_cutoff() -> f64 {
-    5.0
-}
-fn default_bias_tc() -> f64 {
-    2.0
-}
-
-/// Force laws.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Deserialize)]
-#[serde(deny_unknown_fields, tag = "kind", rename_all = "snake_case")]
-pub enum ForceLawConfig {
-    /// No force law: p_f = 0.
-    #[default]
-    None,
-    /// PI with integral decay, Eq. (4.10)/(4.12) as a leaky integrator (THESIS-NOTES).
-    PiDecay {
-        /// K_P, m/N.
-        k_p: Axes,
-        /// K_I, m/(N·s).
-        k_i: Axes,
-        /// Decay K_d per control step, in [0, 1].
-        #[serde(default = "zero_axes")]
-        k_d: Axes,
-        /// |p_f| limit per axis, m (default none).
-        #[serde(default)]
-        limit: Option<Axes>,
-    },
-}
-
-/// Composers, Eq. (4.13)-(4.15).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
-#[serde(deny_unknown_fields, tag = "kind", rename_all = "snake_case")]
-pub enum ComposerConfig {
-    /// Parallel composition with both ρ limits (Eq. 4.13-4.15).
-    #[default]
-    Parallel,
-    /// Shift the reference before the resolver (thesis §7.1).
-    PreResolution,
-}
-
-/// Motion controllers.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
-#[serde(deny_unknown_fields, tag = "kind", rename_all = "snake_case")]
-pub enum MotionConfig {
-    /// Task-space inverse dynamics, Eq. (4.8), (2.11), (4.2) (torque commands).
-    InverseDynamics {
-        /// K_P, 1/s² (default 1200, thesis §5).
-        #[serde(default = "default_kp")]
-        k_p: f64,
-        /// K_D, 1/s (default 70).
-        #[serde(default = "default_kd")]
-        k_d: f64,
-        /// Damping of the least-squares fallback near singularities (default 1e-3).
-        #[serde(default = "default_damping")]
-        damping: f64,
-    },
-    /// Closed-loop inverse kinematics (thesis §6, Fig. 6.2).
-    InverseKinematics {
-        /// Task-error gain, 1/s (default 10).
-        #[serde(default = "default_ik_gain")]
-        gain: f64,
-        /// Velocity limits per coordinate (default: the plant's).
-        #[serde(default)]
-        v_max: Option<Vec<f64>>,
-        /// Acceleration limits per coordinate (default: the plant's).
-        #[serde(default)]
-        a_max: Option<Vec<f64>>,
-        /// Damping of the least-squares fallback (default 1e-3).
-        #[serde(default = "default_damping")]
-        damping: f64,
-    },
-}
-
-fn default_kp() -> f64 {
-    1200.0
-}
-fn default_kd() -> f64 {
-    70.0
-}
-fn default_damping() -> f64 {
-    1e-3
-}
-fn default_ik_gain() -> f64 {
-    10.0
-}
-
 /// A parsed scenario with where it came from.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LoadedScenario {
@@ -670,21 +364,37 @@ pub fn load(path: &Path) -> Result<LoadedScenario, ScenarioError> {
     })
 }
 
-/// The scenario files (`*.toml`) of a folder, sorted by name.
+/// The scenario files (`*.toml`) of a folder and its subfolders, sorted by path
+/// (symbolic links are not followed).
 ///
 /// # Errors
-/// [`ScenarioError::Io`] if the folder cannot be read.
+/// [`ScenarioError::Io`] if a folder cannot be read.
 pub fn files_in(dir: &Path) -> Result<Vec<PathBuf>, ScenarioError> {
-    let rd = std::fs::read_dir(dir).map_err(|e| ScenarioError::Io {
+    let mut out = Vec::new();
+    collect_files(dir, &mut out, 0)?;
+    out.sort();
+    Ok(out)
+}
+
+/// Folder depth below a `run DIR` argument that [`files_in`] descends to.
+pub const MAX_FOLDER_DEPTH: usize = 8;
+
+fn collect_files(dir: &Path, out: &mut Vec<PathBuf>, depth: usize) -> Result<(), ScenarioError> {
+    let io = |e: std::io::Error| ScenarioError::Io {
         file: dir.display().to_string(),
         message: e.to_string(),
-    })?;
-    let mut v: Vec<PathBuf> = rd
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
-        .collect();
-    v.sort();
-    Ok(v)
+    };
+    for entry in std::fs::read_dir(dir).map_err(io)? {
+        let entry = entry.map_err(io)?;
+        let path = entry.path();
+        let kind = entry.file_type().map_err(io)?;
+        if kind.is_dir() && depth < MAX_FOLDER_DEPTH {
+            collect_files(&path, out, depth + 1)?;
+        } else if kind.is_file() && path.extension().is_some_and(|x| x == "toml") {
+            out.push(path);
+        }
+    }
+    Ok(())
 }
 
 /// Checks ranges and consistency that do not need the model (the model-dependent checks,
@@ -734,6 +444,49 @@ pub fn validate(file: &str, s: &Scenario) -> Result<(), ScenarioError> {
             ))
         }
         _ => {}
+    }
+    if s.planar.is_some() && s.model != ModelName::Planar3 {
+        return Err(bad("planar", "only for model = \"planar3\"".to_string()));
+    }
+    if s.spatial.is_some() && s.model != ModelName::Spatial6 {
+        return Err(bad("spatial", "only for model = \"spatial6\"".to_string()));
+    }
+    if let Some(p) = &s.planar {
+        for (key, v) in [
+            ("planar.l1", p.l1),
+            ("planar.l2", p.l2),
+            ("planar.m0", p.m0),
+            ("planar.m1", p.m1),
+            ("planar.m2", p.m2),
+        ] {
+            positive(key, v)?;
+        }
+        finite("planar.d", &[p.d])?;
+        finite("planar.h", &[p.h])?;
+        for (key, v) in [
+            ("planar.c1", p.c1),
+            ("planar.c2", p.c2),
+            ("planar.i1", p.i1),
+            ("planar.i2", p.i2),
+        ] {
+            if let Some(v) = v {
+                if !(v.is_finite() && v >= 0.0) {
+                    return Err(bad(key, format!("must be finite and >= 0, got {v}")));
+                }
+            }
+        }
+    }
+    if let Some(p) = &s.spatial {
+        for (key, v) in [("spatial.l2", p.l2), ("spatial.l3", p.l3)] {
+            if let Some(v) = v {
+                positive(key, v)?;
+            }
+        }
+        for (key, v) in [("spatial.l1", p.l1), ("spatial.d", p.d)] {
+            if let Some(v) = v {
+                finite(key, &[v])?;
+            }
+        }
     }
     if let Some(r) = &s.robot {
         finite("robot.arm_origin", &r.arm_origin)?;
@@ -844,17 +597,27 @@ pub fn validate(file: &str, s: &Scenario) -> Result<(), ScenarioError> {
         }
         TrajectoryConfig::Sinusoid { period, .. } => positive("trajectory.period", *period)?,
     }
-    match (&s.plant, &s.controller.motion) {
-        (PlantConfig::Dynamic { .. }, MotionConfig::InverseKinematics { .. }) => Err(bad(
+    if s.plant.command_kind() != s.controller.motion.command_kind() {
+        return Err(bad(
             "controller.motion.kind",
-            "inverse_kinematics commands positions: use plant.kind = \"servo\"".to_string(),
-        )),
-        (PlantConfig::Servo { .. }, MotionConfig::InverseDynamics { .. }) => Err(bad(
-            "controller.motion.kind",
-            "inverse_dynamics commands torques: use plant.kind = \"dynamic\"".to_string(),
-        )),
-        _ => Ok(()),
+            match s.plant.command_kind() {
+                mm_core::CommandKind::Position => {
+                    "the servo plant takes position commands: use inverse_kinematics".to_string()
+                }
+                _ => "the dynamic plant takes torques: use inverse_dynamics (or joint_pd)"
+                    .to_string(),
+            },
+        ));
     }
+    if s.controller.resolver.bypass_base().is_some()
+        && !matches!(s.controller.composer, ComposerConfig::Parallel)
+    {
+        return Err(bad(
+            "controller.composer.kind",
+            "the bypass gives the arm target directly: use the parallel composer".to_string(),
+        ));
+    }
+    Ok(())
 }
 
 #[cfg(test)]
@@ -888,7 +651,7 @@ kind = "inverse_dynamics"
         assert_eq!(s.control_dt, 0.01);
         assert_eq!(s.physics_dt, None);
         assert_eq!(s.integrator, IntegratorName::Rk4);
-        assert_eq!(s.plant, PlantConfig::Dynamic { gravity: 9.81 });
+        assert_eq!(s.plant, PlantConfig::default());
         assert_eq!(s.controller.observer, ObserverConfig::None);
         assert_eq!(s.controller.composer, ComposerConfig::Parallel);
         assert_eq!(
@@ -896,6 +659,8 @@ kind = "inverse_dynamics"
             MotionConfig::InverseDynamics {
                 k_p: 1200.0,
                 k_d: 70.0,
+                base_k_p: None,
+                base_k_d: None,
                 damping: 1e-3
             }
         );
