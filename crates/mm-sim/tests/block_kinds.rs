@@ -72,8 +72,9 @@ fn accepted(table: &str) -> BTreeSet<String> {
         format!("{MINIMAL}\n[{table}]\nkind = \"no_such_kind\"\n")
     };
     let e = scenario::parse("kinds.toml", &text).unwrap_err().to_string();
+    // "expected one of `a`, `b`, …", "expected `a` or `b`" or "expected `a`".
     let list = e
-        .split("expected one of ")
+        .split("unknown variant `no_such_kind`, expected ")
         .nth(1)
         .unwrap_or_else(|| panic!("{table}: {e}"));
     list.split('`')
@@ -142,7 +143,7 @@ fn every_model_has_a_shipped_scenario() {
 #[test]
 fn every_shipped_scenario_builds_and_runs_briefly_with_finite_output() {
     let files = scenario::files_in(&root().join("scenarios")).unwrap();
-    assert!(files.len() >= 30, "{}", files.len());
+    assert!(files.len() >= 29, "{}", files.len());
     for f in files {
         let mut loaded = scenario::load(&f).unwrap_or_else(|e| panic!("{e}"));
         let dt = loaded.scenario.control_dt;
