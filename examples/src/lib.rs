@@ -5,6 +5,11 @@
 //! Run the examples with `cargo run --example NAME` (`thesis_planar`, `custom_resolver`,
 //! `custom_force_law`, `qp_9dof`).
 
+/// The README's Rust snippets, compiled and run as doctests.
+#[doc = include_str!("../../README.md")]
+#[cfg(doctest)]
+pub struct ReadmeDoctests;
+
 use mm_core::na::Vector3;
 use mm_core::{
     CommandKind, Composer, ContactObserver, Controller, ControllerInput, ControllerOutput,

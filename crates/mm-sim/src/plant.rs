@@ -100,7 +100,10 @@ impl JointLimits {
                     reason: "must be <= q_hi, no NaN",
                 });
             }
-            for (name, x) in [("limits.v_max", self.v_max[i]), ("limits.effort", self.effort[i])] {
+            for (name, x) in [
+                ("limits.v_max", self.v_max[i]),
+                ("limits.effort", self.effort[i]),
+            ] {
                 if x.is_nan() || x <= 0.0 {
                     return Err(MmError::InvalidParameter {
                         name,

@@ -25,9 +25,9 @@ use crate::trajectory::{
 };
 use mm_core::na::Vector3;
 use mm_core::{
-    ArmTask, BaseCoordinates, CommandKind, Composer, ContactObserver, Controller,
-    ControllerInput, ControllerOutput, ForceLaw, Measurement, MmError, MotionController,
-    RedundancyResolver, Reference, SplitKinematics, TaskReference,
+    ArmTask, BaseCoordinates, CommandKind, Composer, ContactObserver, Controller, ControllerInput,
+    ControllerOutput, ForceLaw, Measurement, MmError, MotionController, RedundancyResolver,
+    Reference, SplitKinematics, TaskReference,
 };
 use mm_kinematics::MobileTree;
 use mm_kinematics::{PlanarRhoMap, SpatialRhoMap};
@@ -59,7 +59,12 @@ impl RhoOfState {
             ModelCtx::Spatial { map, .. } => RhoOfState::Spatial(*map),
             ModelCtx::Tree { kin, map, .. } => {
                 let nv = kin.nv();
-                RhoOfState::Tree(Box::new((kin.clone(), ArmTask::zeros(nv), vec![0.0; nv], *map)))
+                RhoOfState::Tree(Box::new((
+                    kin.clone(),
+                    ArmTask::zeros(nv),
+                    vec![0.0; nv],
+                    *map,
+                )))
             }
         }
     }
@@ -67,7 +72,11 @@ impl RhoOfState {
     /// The world EE position (m, W) of an arm target `p_AE` (arm frame) with the base at
     /// `base` = (x_b, y_b, θ): `p_WE = p_WA(base) + R_z(θ) p_AE` (planar: θ = 0, the arm
     /// frame in the x-y plane); the bypass records it as the EE reference.
-    fn ee_of_split(&self, p_AE: &Vector3<f64>, base: &Vector3<f64>) -> Result<Vector3<f64>, MmError> {
+    fn ee_of_split(
+        &self,
+        p_AE: &Vector3<f64>,
+        base: &Vector3<f64>,
+    ) -> Result<Vector3<f64>, MmError> {
         let spatial = |map: &SpatialRhoMap| -> Result<Vector3<f64>, MmError> {
             let p_WA = map.model().arm_base_W(base.x, base.y, base.z)?;
             let (s, c) = base.z.sin_cos();
@@ -304,14 +313,13 @@ impl Simulation {
             rate_hz: s.sensor.rate_hz,
             delay_s: s.sensor.delay,
         };
-        let sensor =
-            ForceSensor::new(sensor_params, s.control_dt, s.seed).map_err(|error| {
-                ScenarioError::Model {
-                    file: file.clone(),
-                    key: "sensor".into(),
-                    error,
-                }
-            })?;
+        let sensor = ForceSensor::new(sensor_params, s.control_dt, s.seed).map_err(|error| {
+            ScenarioError::Model {
+                file: file.clone(),
+                key: "sensor".into(),
+                error,
+            }
+        })?;
         let physics_dt = s.physics_dt.unwrap_or(s.control_dt / 10.0);
         let method = match s.integrator {
             IntegratorName::Rk4 => Method::Rk4,

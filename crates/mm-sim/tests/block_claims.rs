@@ -65,7 +65,11 @@ fn pre_resolution_lets_the_base_absorb_the_offset_where_parallel_composition_ret
     let (parallel, _) = run("fig5_13_wall_block");
     let (pre, _) = run("blocks/fig5_13_pre_resolution");
     // Parallel composition (Fig. 5.13): the arm retracts to ρ_min = 1 m.
-    assert!((parallel.rho_min_seen - 1.0).abs() < 1e-6, "{}", parallel.rho_min_seen);
+    assert!(
+        (parallel.rho_min_seen - 1.0).abs() < 1e-6,
+        "{}",
+        parallel.rho_min_seen
+    );
     // Pre-resolution: the arm stays at its initial reach or longer, the base stops early.
     assert!(pre.rho_min_seen > 4.5, "{}", pre.rho_min_seen);
     assert!(
@@ -75,7 +79,11 @@ fn pre_resolution_lets_the_base_absorb_the_offset_where_parallel_composition_ret
         parallel.base_travel_m
     );
     // Both regulate the same 10 N.
-    assert!(rel_err(pre.force_final_n, F_D) < 1e-9, "{}", pre.force_final_n);
+    assert!(
+        rel_err(pre.force_final_n, F_D) < 1e-9,
+        "{}",
+        pre.force_final_n
+    );
 }
 
 #[test]
@@ -86,7 +94,10 @@ fn bypass_drives_base_and_arm_to_their_separate_targets() {
     assert!((bx - 5.472307430931).abs() < 1e-6, "{bx}");
     // The EE reaches the composed target p_WA + p_AE = (5.4723 + 4.0, 2.5).
     let (ex, ey) = (last[trace.col("ee_x")], last[trace.col("ee_y")]);
-    assert!((ex - 9.472307430931).abs() < 1e-6 && (ey - 2.5).abs() < 1e-6, "{ex} {ey}");
+    assert!(
+        (ex - 9.472307430931).abs() < 1e-6 && (ey - 2.5).abs() < 1e-6,
+        "{ex} {ey}"
+    );
     assert!(s.ee_rms_error_free_m < 1e-4, "{}", s.ee_rms_error_free_m);
 }
 
@@ -118,7 +129,11 @@ fn joint_space_resolvers_track_the_line_through_closed_loop_ik() {
         let (s, _) = run(&format!("blocks/{name}"));
         assert_eq!(s.nan_steps, 0, "{name}");
         // First-order CLIK lag at K = 10 1/s on a 0.5 m/s line: a few mm.
-        assert!(s.ee_max_error_free_m < 0.02, "{name}: {}", s.ee_max_error_free_m);
+        assert!(
+            s.ee_max_error_free_m < 0.02,
+            "{name}: {}",
+            s.ee_max_error_free_m
+        );
         assert!(s.base_travel_m > 0.1, "{name}: {}", s.base_travel_m);
     }
 }

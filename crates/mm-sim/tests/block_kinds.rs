@@ -15,9 +15,21 @@ fn root() -> PathBuf {
 const BLOCKS: [(&str, &str, Option<&str>); 6] = [
     ("## `[plant]`", "plant", Some("dynamic")),
     ("### `[controller.resolver]`", "controller.resolver", None),
-    ("### `[controller.observer]`", "controller.observer", Some("none")),
-    ("### `[controller.force_law]`", "controller.force_law", Some("none")),
-    ("### `[controller.composer]`", "controller.composer", Some("parallel")),
+    (
+        "### `[controller.observer]`",
+        "controller.observer",
+        Some("none"),
+    ),
+    (
+        "### `[controller.force_law]`",
+        "controller.force_law",
+        Some("none"),
+    ),
+    (
+        "### `[controller.composer]`",
+        "controller.composer",
+        Some("parallel"),
+    ),
     ("### `[controller.motion]`", "controller.motion", None),
 ];
 
@@ -71,7 +83,9 @@ fn accepted(table: &str) -> BTreeSet<String> {
     } else {
         format!("{MINIMAL}\n[{table}]\nkind = \"no_such_kind\"\n")
     };
-    let e = scenario::parse("kinds.toml", &text).unwrap_err().to_string();
+    let e = scenario::parse("kinds.toml", &text)
+        .unwrap_err()
+        .to_string();
     // "expected one of `a`, `b`, …", "expected `a` or `b`" or "expected `a`".
     let list = e
         .split("unknown variant `no_such_kind`, expected ")
@@ -155,4 +169,18 @@ fn every_shipped_scenario_builds_and_runs_briefly_with_finite_output() {
         assert!(s.ee_max_error_free_m.is_finite(), "{}", f.display());
         assert!(trace.len() >= 25, "{}", f.display());
     }
+}
+
+#[test]
+fn the_readme_scenario_snippet_is_a_valid_scenario() {
+    let readme = std::fs::read_to_string(root().join("README.md")).unwrap();
+    let start = readme.find("```toml\n").expect("a toml snippet") + 8;
+    let len = readme[start..].find("```").unwrap();
+    let s =
+        scenario::parse("README.md", &readme[start..start + len]).unwrap_or_else(|e| panic!("{e}"));
+    let loaded = scenario::LoadedScenario {
+        path: root().join("README.md"),
+        scenario: s,
+    };
+    Simulation::build(&loaded).unwrap_or_else(|e| panic!("{e}"));
 }

@@ -321,11 +321,7 @@ pub trait ModelVisitor {
     /// What the visit builds.
     type Output;
     /// Builds with the kinematics `kin` and fresh dynamics from `dynamics()`.
-    fn visit<K, D>(
-        self,
-        kin: K,
-        dynamics: &dyn Fn() -> Result<D, MmError>,
-    ) -> Self::Output
+    fn visit<K, D>(self, kin: K, dynamics: &dyn Fn() -> Result<D, MmError>) -> Self::Output
     where
         K: Kinematics + SplitKinematics + Clone + 'static,
         D: Dynamics + 'static;
@@ -362,7 +358,8 @@ impl ModelCtx {
                 let model = PlanarModel::new(p.l1, p.l2, p.d, p.h).map_err(model_err("planar"))?;
                 let dynamics = PlanarDynamics::new(model, p.inertials(), gravity)
                     .map_err(model_err("planar"))?;
-                let map = PlanarRhoMap::new(model, limits).map_err(model_err("controller.resolver"))?;
+                let map =
+                    PlanarRhoMap::new(model, limits).map_err(model_err("controller.resolver"))?;
                 ModelCtx::Planar {
                     model,
                     dynamics,
@@ -430,8 +427,8 @@ impl ModelCtx {
                 }
                 .model()
                 .map_err(model_err("robot"))?;
-                let map =
-                    SpatialRhoMap::new(geometry, limits).map_err(model_err("controller.resolver"))?;
+                let map = SpatialRhoMap::new(geometry, limits)
+                    .map_err(model_err("controller.resolver"))?;
                 let kin = MobileTree::new(tree.clone(), &r.ee, &r.arm_mount, base, kind)
                     .map_err(|e| invalid("robot", e.to_string()))?
                     .with_arm_origin(Vector3::from(r.arm_origin));
@@ -490,7 +487,9 @@ impl ModelCtx {
     pub fn limits(&self) -> ModelLimits {
         match self {
             ModelCtx::Planar { .. } => ModelLimits::none(3),
-            ModelCtx::Spatial { tree: Some(t), .. } => ModelLimits::of_tree(t, Some(&SPATIAL6_PERM)),
+            ModelCtx::Spatial { tree: Some(t), .. } => {
+                ModelLimits::of_tree(t, Some(&SPATIAL6_PERM))
+            }
             ModelCtx::Spatial { tree: None, .. } => ModelLimits::none(6),
             ModelCtx::Tree { tree, .. } => ModelLimits::of_tree(tree, None),
         }

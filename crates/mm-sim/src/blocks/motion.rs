@@ -82,14 +82,20 @@ impl MotionConfig {
             if v.is_finite() && v > 0.0 {
                 Ok(())
             } else {
-                Err(ctx.invalid(&format!("{KEY}.{key}"), format!("must be finite and > 0, got {}", crate::fmt_num(v))))
+                Err(ctx.invalid(
+                    &format!("{KEY}.{key}"),
+                    format!("must be finite and > 0, got {}", crate::fmt_num(v)),
+                ))
             }
         };
         let non_negative = |key: &str, v: f64| {
             if v.is_finite() && v >= 0.0 {
                 Ok(())
             } else {
-                Err(ctx.invalid(&format!("{KEY}.{key}"), format!("must be finite and >= 0, got {}", crate::fmt_num(v))))
+                Err(ctx.invalid(
+                    &format!("{KEY}.{key}"),
+                    format!("must be finite and >= 0, got {}", crate::fmt_num(v)),
+                ))
             }
         };
         match self {
@@ -196,7 +202,9 @@ impl ModelVisitor for Build<'_> {
                     v_max: DVector::from_column_slice(v_max.as_deref().unwrap_or(self.plant_v_max)),
                     a_max: DVector::from_column_slice(a_max.as_deref().unwrap_or(self.plant_a_max)),
                 };
-                Box::new(InverseKinematicsController::new(kin, *gain, limits, *damping)?)
+                Box::new(InverseKinematicsController::new(
+                    kin, *gain, limits, *damping,
+                )?)
             }
         })
     }

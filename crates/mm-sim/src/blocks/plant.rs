@@ -10,9 +10,7 @@ use crate::integrator::Method;
 use crate::plant::{DynamicPlant, JointLimits, Plant, ServoParams, ServoPlant};
 use crate::scenario::ScenarioError;
 use mm_core::na::DVector;
-use mm_core::{
-    BaseCoordinates, CommandKind, Dynamics, Kinematics, MmError, SplitKinematics,
-};
+use mm_core::{BaseCoordinates, CommandKind, Dynamics, Kinematics, MmError, SplitKinematics};
 use serde::Deserialize;
 
 const KEY: &str = "plant";
@@ -184,16 +182,17 @@ impl PlantConfig {
     ) -> Result<BuiltPlant, ScenarioError> {
         let n = ctx.model.nv();
         let model = ctx.model.limits();
-        let pick = |key: &str, given: &Option<Vec<f64>>, default: &[f64], enforce: bool, none: f64| {
-            match given {
-                Some(v) => {
-                    ctx.per_coordinate(&format!("{KEY}.{key}"), v)?;
-                    Ok(v.clone())
+        let pick =
+            |key: &str, given: &Option<Vec<f64>>, default: &[f64], enforce: bool, none: f64| {
+                match given {
+                    Some(v) => {
+                        ctx.per_coordinate(&format!("{KEY}.{key}"), v)?;
+                        Ok(v.clone())
+                    }
+                    None if enforce => Ok(default.to_vec()),
+                    None => Ok(vec![none; n]),
                 }
-                None if enforce => Ok(default.to_vec()),
-                None => Ok(vec![none; n]),
-            }
-        };
+            };
         let positive = |key: &str, v: &[f64]| match v.iter().position(|x| !(*x > 0.0)) {
             Some(i) => Err(ctx.invalid(&format!("{KEY}.{key}[{i}]"), "must be > 0")),
             None => Ok(()),
@@ -217,7 +216,13 @@ impl PlantConfig {
                     q_lo: DVector::from_vec(pick("q_min", q_min, &model.q_lo, e, -inf)?),
                     q_hi: DVector::from_vec(pick("q_max", q_max, &model.q_hi, e, inf)?),
                     v_max: DVector::from_vec(pick("v_max", v_max, &model.v_max, e, inf)?),
-                    effort: DVector::from_vec(pick("effort_max", effort_max, &model.effort, e, inf)?),
+                    effort: DVector::from_vec(pick(
+                        "effort_max",
+                        effort_max,
+                        &model.effort,
+                        e,
+                        inf,
+                    )?),
                 };
                 positive("v_max", limits.v_max.as_slice())?;
                 positive("effort_max", limits.effort.as_slice())?;

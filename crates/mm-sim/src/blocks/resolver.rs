@@ -448,10 +448,9 @@ impl ResolverConfig {
             if matches!(ctx.model, ModelCtx::Planar { .. })
                 && k != HeadingConfig::Named(HeadingName::Initial)
             {
-                return Err(ctx.invalid(
-                    &format!("{KEY}.heading"),
-                    "the planar model has no heading",
-                ));
+                return Err(
+                    ctx.invalid(&format!("{KEY}.heading"), "the planar model has no heading")
+                );
             }
         }
         Ok(match self {
@@ -484,8 +483,7 @@ impl ResolverConfig {
                 ..
             } => match ctx.model {
                 ModelCtx::Planar { map, .. } => Box::new(
-                    PlanarSmoothHandover::new(*map, band_of(*band), *width, *v_eps)
-                        .map_err(err)?,
+                    PlanarSmoothHandover::new(*map, band_of(*band), *width, *v_eps).map_err(err)?,
                 ),
                 ModelCtx::Spatial { map, .. } | ModelCtx::Tree { map, .. } => Box::new(
                     SmoothHandover::new(*map, heading_of(*heading), band_of(*band), *width, *v_eps)
@@ -501,10 +499,9 @@ impl ResolverConfig {
                 ..
             } => {
                 if objectives.is_empty() {
-                    return Err(ctx.invalid(
-                        &format!("{KEY}.objectives"),
-                        "needs at least one objective",
-                    ));
+                    return Err(
+                        ctx.invalid(&format!("{KEY}.objectives"), "needs at least one objective")
+                    );
                 }
                 let objs: Vec<RhoObjective> = objectives.iter().map(|o| o.build()).collect();
                 let cons: Vec<RhoConstraint> = constraints
@@ -584,15 +581,16 @@ impl ResolverConfig {
         let n = kin.nv();
         let task = TaskRows::new(rows).map_err(&err)?;
         let ones = vec![1.0; n];
-        let per = |key: &str, v: &Option<Vec<f64>>, default: &[f64]| -> Result<Vec<f64>, ScenarioError> {
-            match v {
-                Some(v) => {
-                    ctx.per_coordinate(&format!("{KEY}.{key}"), v)?;
-                    Ok(v.clone())
+        let per =
+            |key: &str, v: &Option<Vec<f64>>, default: &[f64]| -> Result<Vec<f64>, ScenarioError> {
+                match v {
+                    Some(v) => {
+                        ctx.per_coordinate(&format!("{KEY}.{key}"), v)?;
+                        Ok(v.clone())
+                    }
+                    None => Ok(default.to_vec()),
                 }
-                None => Ok(default.to_vec()),
-            }
-        };
+            };
         fn wrap<R, M>(r: R, split: M, gain: f64) -> Result<Box<dyn RedundancyResolver>, MmError>
         where
             R: mm_redundancy::VelocityResolver + 'static,
@@ -619,8 +617,7 @@ impl ResolverConfig {
             } => {
                 let w = per("weights", weights, &ones)?;
                 let set = joint_objectives(ctx, &kin, objectives)?;
-                let r =
-                    ProjectedGradient::new(kin, task, &w, *damping, set, *k0).map_err(&err)?;
+                let r = ProjectedGradient::new(kin, task, &w, *damping, set, *k0).map_err(&err)?;
                 wrap(r, split, *gain).map_err(&err)
             }
             ResolverConfig::ReducedGradient {
