@@ -116,6 +116,15 @@ impl JointLimits {
         Ok(())
     }
 
+    /// Whether any position or velocity limit is finite.
+    pub fn has_state_limits(&self) -> bool {
+        self.q_lo
+            .iter()
+            .chain(self.q_hi.iter())
+            .chain(self.v_max.iter())
+            .any(|x| x.is_finite())
+    }
+
     /// Clamps `q`, `v` into the position and velocity limits; returns (position clamped,
     /// velocity clamped).
     fn clamp_state(&self, q: &mut [f64], v: &mut [f64]) -> (bool, bool) {
@@ -269,6 +278,10 @@ pub struct DynamicPlant<K, D> {
     ee: (Vector3<f64>, Vector3<f64>),
     contact: ContactSample,
     limits: JointLimits,
+    /// Whether any effort limit is finite (no clamping work otherwise).
+    limit_effort: bool,
+    /// Whether any position or velocity limit is finite.
+    limit_state: bool,
     saturation: Saturation,
 }
 
@@ -311,6 +324,8 @@ impl<K: Kinematics, D: Dynamics> DynamicPlant<K, D> {
             ee: (Vector3::zeros(), Vector3::zeros()),
             contact: ContactSample::default(),
             limits: JointLimits::none(nv),
+            limit_effort: false,
+            limit_state: false,
             saturation: Saturation::default(),
         };
         plant.set_state(q0, &vec![0.0; nv])?;
@@ -323,6 +338,8 @@ impl<K: Kinematics, D: Dynamics> DynamicPlant<K, D> {
     /// As [`JointLimits::validate`].
     pub fn with_limits(mut self, limits: JointLimits) -> Result<Self, MmError> {
         limits.validate(self.state.v.len())?;
+        self.limit_effort = limits.effort.iter().any(|e| e.is_finite());
+        self.limit_state = limits.has_state_limits();
         self.limits = limits;
         Ok(self)
     }
@@ -392,10 +409,12 @@ impl<K: Kinematics, D: Dynamics> Plant for DynamicPlant<K, D> {
         check_finite("t", &[t])?;
         self.sys.tau.copy_from(&command.tau);
         let mut eff = false;
-        for (t, &e) in self.sys.tau.iter_mut().zip(self.limits.effort.iter()) {
-            if t.abs() > e {
-                *t = t.clamp(-e, e);
-                eff = true;
+        if self.limit_effort {
+            for (t, &e) in self.sys.tau.iter_mut().zip(self.limits.effort.iter()) {
+                if t.abs() > e {
+                    *t = t.clamp(-e, e);
+                    eff = true;
+                }
             }
         }
         let n = match self.substeps_of_dt {
@@ -416,13 +435,17 @@ impl<K: Kinematics, D: Dynamics> Plant for DynamicPlant<K, D> {
                 &mut self.state.q,
                 &mut self.state.v,
             )?;
-            let (p, v) = self
-                .limits
-                .clamp_state(self.state.q.as_mut_slice(), self.state.v.as_mut_slice());
-            pos |= p;
-            vel |= v;
+            if self.limit_state {
+                let (p, v) = self
+                    .limits
+                    .clamp_state(self.state.q.as_mut_slice(), self.state.v.as_mut_slice());
+                pos |= p;
+                vel |= v;
+            }
         }
-        self.saturation.count(pos, vel, eff);
+        if pos | vel | eff {
+            self.saturation.count(pos, vel, eff);
+        }
         self.refresh()
     }
     fn ee(&self) -> (Vector3<f64>, Vector3<f64>) {
@@ -447,8 +470,8 @@ pub struct ServoParams {
     pub time_constant: DVector<f64>,
     /// Position-error gain k_p of the servo per coordinate, 1/s (≥ 0).
     pub position_gain: DVector<f64>,
-    /// Position limits per coordinate (rad, m; ±inf: none): q is clamped and the
-    /// outward velocity zeroed.
+    /// Lower position limits per coordinate (rad, m; −inf: none): at the end of each control
+    /// period q is clamped into `[q_lo, q_hi]` and the outward velocity zeroed.
     pub q_lo: DVector<f64>,
     /// Upper position limits.
     pub q_hi: DVector<f64>,
@@ -523,6 +546,8 @@ pub struct ServoPlant<K> {
     ee: (Vector3<f64>, Vector3<f64>),
     contact: ContactSample,
     saturation: Saturation,
+    /// `(dt, substeps, per-coordinate lag factor 1 − e^{−h/T})` of the last control period.
+    lag_of_dt: (f64, usize, DVector<f64>),
 }
 
 impl<K: Kinematics> ServoPlant<K> {
@@ -556,6 +581,7 @@ impl<K: Kinematics> ServoPlant<K> {
             ee: (Vector3::zeros(), Vector3::zeros()),
             contact: ContactSample::default(),
             saturation: Saturation::default(),
+            lag_of_dt: (f64::NAN, 1, DVector::zeros(nv)),
         };
         p.set_state(q0, &vec![0.0; nv])?;
         Ok(p)
@@ -604,15 +630,28 @@ impl<K: Kinematics> Plant for ServoPlant<K> {
         check_vec("command.v", command.v.as_slice(), n)?;
         check_positive("dt", dt)?;
         check_finite("t", &[t])?;
-        let steps = substeps(dt, self.physics_dt);
+        if self.lag_of_dt.0 != dt {
+            let steps = substeps(dt, self.physics_dt);
+            let h = dt / steps as f64;
+            for (l, &tc) in self
+                .lag_of_dt
+                .2
+                .iter_mut()
+                .zip(self.params.time_constant.iter())
+            {
+                *l = if tc > 0.0 { 1.0 - (-h / tc).exp() } else { 1.0 };
+            }
+            self.lag_of_dt.0 = dt;
+            self.lag_of_dt.1 = steps;
+        }
+        let steps = self.lag_of_dt.1;
         let h = dt / steps as f64;
         // The coordinates are independent: each runs through all substeps in turn.
         let (q, v) = (self.state.q.as_mut_slice(), self.state.v.as_mut_slice());
         let (cq, cv) = (command.q.as_slice(), command.v.as_slice());
         let mut pos = false;
         for i in 0..n {
-            let tc = self.params.time_constant[i];
-            let lag = if tc > 0.0 { 1.0 - (-h / tc).exp() } else { 1.0 };
+            let lag = self.lag_of_dt.2[i];
             let kp = self.params.position_gain[i];
             let vm = self.params.v_max[i];
             let dmax = self.params.a_max[i] * h;
@@ -623,15 +662,18 @@ impl<K: Kinematics> Plant for ServoPlant<K> {
                 let dv = ((v_ref - vi) * lag).clamp(-dmax, dmax);
                 vi = (vi + dv).clamp(-vm, vm);
                 qi += h * vi;
-                if qi < lo {
-                    (qi, vi, pos) = (lo, vi.max(0.0), true);
-                } else if qi > hi {
-                    (qi, vi, pos) = (hi, vi.min(0.0), true);
-                }
+            }
+            // The position limits act once per control period (a servo's joint stop).
+            if qi < lo {
+                (qi, vi, pos) = (lo, vi.max(0.0), true);
+            } else if qi > hi {
+                (qi, vi, pos) = (hi, vi.min(0.0), true);
             }
             (q[i], v[i]) = (qi, vi);
         }
-        self.saturation.count(pos, false, false);
+        if pos {
+            self.saturation.count(pos, false, false);
+        }
         check_finite("q (servo)", self.state.q.as_slice())?;
         self.refresh()
     }

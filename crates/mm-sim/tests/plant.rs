@@ -303,3 +303,66 @@ fn servo_plant_rejects_torques_and_bad_limits() {
     )
     .is_err());
 }
+
+#[test]
+fn effort_limit_clamps_the_torque_and_counts_the_step() {
+    // Without gravity, at rest: q̈ = M⁻¹ τ, so the clamped torque is read off q̈ M.
+    let (m, d) = planar(0.0);
+    let q0 = [0.4, 1.1, 0.5];
+    let mut limits = mm_sim::plant::JointLimits::none(3);
+    limits.effort = DVector::from_element(3, 2.0);
+    let mut limited = DynamicPlant::new(m, d, Environment::default(), Method::Rk4, 1e-4, &q0)
+        .unwrap()
+        .with_limits(limits)
+        .unwrap();
+    let mut exact =
+        DynamicPlant::new(m, d, Environment::default(), Method::Rk4, 1e-4, &q0).unwrap();
+    let mut big = ActuatorCommand::zeros(CommandKind::Torque, 3, 3);
+    big.tau.copy_from_slice(&[50.0, -1.0, -9.0]);
+    let mut clamped = big.clone();
+    clamped.tau.copy_from_slice(&[2.0, -1.0, -2.0]);
+    limited.step(0.0, 1e-3, &big).unwrap();
+    exact.step(0.0, 1e-3, &clamped).unwrap();
+    assert_eq!(limited.state().q, exact.state().q);
+    assert_eq!(limited.state().v, exact.state().v);
+    assert_eq!(limited.saturation().effort, 1);
+    // Within the limit nothing is counted.
+    limited.step(1e-3, 1e-3, &clamped).unwrap();
+    assert_eq!(limited.saturation().effort, 1);
+}
+
+#[test]
+fn position_limit_is_an_inelastic_stop_in_both_plants() {
+    // Dynamic plant falling under gravity onto a lower limit of q1.
+    let (m, d) = planar(9.81);
+    let q0 = [0.4, 1.1, 0.5];
+    let mut limits = mm_sim::plant::JointLimits::none(3);
+    limits.q_lo[0] = 0.3;
+    let mut p = DynamicPlant::new(m, d, Environment::default(), Method::Rk4, 1e-3, &q0)
+        .unwrap()
+        .with_limits(limits)
+        .unwrap();
+    let zero = ActuatorCommand::zeros(CommandKind::Torque, 3, 3);
+    for k in 0..200 {
+        p.step(k as f64 * 0.01, 0.01, &zero).unwrap();
+        assert!(p.state().q[0] >= 0.3);
+    }
+    assert!(p.saturation().position > 0);
+    // Servo plant commanded past its upper limit.
+    let mut params = ServoParams::ideal(3);
+    params.q_hi[2] = 0.2;
+    let mut s = servo(params);
+    let mut cmd = ActuatorCommand::zeros(CommandKind::Position, 3, 3);
+    cmd.v[2] = 1.0;
+    for k in 0..50 {
+        s.step(k as f64 * 0.01, 0.01, &cmd).unwrap();
+    }
+    assert_eq!(s.state().q[2], 0.2);
+    assert!(s.state().v[2] <= 0.0);
+    // 0.2 m at 1 m/s: the stop is reached after 20 of the 50 periods (21 with rounding).
+    assert!(
+        (30..=31).contains(&s.saturation().position),
+        "{:?}",
+        s.saturation()
+    );
+}
