@@ -164,12 +164,25 @@ pub fn build_trajectory(
         }
         TrajectoryConfig::Csv { file, speed } => {
             let path = dir.join(file);
-            let text = std::fs::read_to_string(&path).map_err(|e| {
-                (
+            let text =
+                crate::scenario::limits::read_text(&path, crate::scenario::limits::MAX_DATA_BYTES)
+                    .map_err(|e| {
+                        (
+                            "trajectory.file".to_string(),
+                            format!("{}: {e}", path.display()),
+                        )
+                    })?;
+            let rows = text.lines().count();
+            if rows > crate::scenario::limits::MAX_CSV_ROWS + 1 {
+                return Err((
                     "trajectory.file".to_string(),
-                    format!("{}: {e}", path.display()),
-                )
-            })?;
+                    format!(
+                        "{}: {rows} lines, more than {} waypoints",
+                        path.display(),
+                        crate::scenario::limits::MAX_CSV_ROWS
+                    ),
+                ));
+            }
             let p = waypoints_from_csv(&text, *speed, 0.2).map_err(|e| {
                 (
                     "trajectory.file".to_string(),

@@ -12,13 +12,12 @@ use serde::Deserialize;
 const KEY: &str = "controller.force_law";
 
 /// Force laws.
-#[derive(Debug, Clone, PartialEq, Default, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields, tag = "kind", rename_all = "snake_case")]
 #[non_exhaustive]
 pub enum ForceLawConfig {
     /// No force law: p_f = 0.
-    #[default]
-    None,
+    None {},
     /// PI with integral decay, Eq. (4.10)/(4.12) as a leaky integrator:
     /// `I_k = I_{k−1} + Δf dt − K_d I_{k−1}`, `p_f = K_P Δf + K_I I_k`.
     PiDecay {
@@ -93,7 +92,7 @@ impl ForceLawConfig {
     fn build_at(&self, ctx: &BuildCtx<'_>, key: &str) -> Result<Box<dyn ForceLaw>, ScenarioError> {
         let err = ctx.block(key);
         Ok(match self {
-            ForceLawConfig::None => Box::new(mm_core::NoForceControl),
+            ForceLawConfig::None {} => Box::new(mm_core::NoForceControl),
             ForceLawConfig::PiDecay {
                 k_p,
                 k_i,
@@ -147,5 +146,11 @@ impl ForceLawConfig {
                 Box::new(Hybrid::new(*selection, inner).map_err(err)?)
             }
         })
+    }
+}
+
+impl Default for ForceLawConfig {
+    fn default() -> Self {
+        ForceLawConfig::None {}
     }
 }

@@ -174,12 +174,18 @@ pub struct RobotConfig {
     #[serde(default = "default_mount")]
     pub arm_mount: String,
     /// Names of the base's x, y and yaw joints (default the built-in robot's).
-    #[serde(default = "default_base_joints")]
+    #[serde(
+        default = "default_base_joints",
+        deserialize_with = "crate::scenario::exact::array"
+    )]
     pub base_joints: [String; 3],
     /// Origin of the resolver's arm frame relative to the mount, in mount axes, m
     /// (default `[0, −0.01, −0.653]`: on the ground below the Ridgeback's mount, as the
     /// thesis' spatial model).
-    #[serde(default = "default_arm_origin")]
+    #[serde(
+        default = "default_arm_origin",
+        deserialize_with = "crate::scenario::exact::array"
+    )]
     pub arm_origin: [f64; 3],
     /// Shoulder height above the ground, m (resolver geometry; default 0.7803).
     #[serde(default)]
@@ -400,7 +406,13 @@ impl ModelCtx {
                             "model = \"urdf\" needs the URDF file".into(),
                         ));
                     };
-                    TreeModel::from_urdf_file(dir.join(f))
+                    let path = dir.join(f);
+                    let text = crate::scenario::limits::read_text(
+                        &path,
+                        crate::scenario::limits::MAX_DATA_BYTES,
+                    )
+                    .map_err(|e| invalid("robot.file", format!("{}: {e}", path.display())))?;
+                    TreeModel::from_urdf_str(&text, &path.display().to_string())
                         .map_err(|e| invalid("robot.file", e.to_string()))?
                 };
                 let [jx, jy, jt] = &r.base_joints;

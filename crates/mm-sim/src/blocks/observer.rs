@@ -13,14 +13,13 @@ use serde::Deserialize;
 const KEY: &str = "controller.observer";
 
 /// Contact observers.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields, tag = "kind", rename_all = "snake_case")]
 #[non_exhaustive]
 pub enum ObserverConfig {
     /// No force control: no contact is ever reported; the measured force is passed on for
     /// the `Jᵀ f` feed-forward.
-    #[default]
-    None,
+    None {},
     /// Eq. (4.11) with a per-axis threshold on |f|.
     Threshold {
         /// Desired contact force per axis while in contact, N (signed: the direction the
@@ -79,7 +78,7 @@ impl ObserverConfig {
     pub fn build(&self, ctx: &BuildCtx<'_>) -> Result<Box<dyn ContactObserver>, ScenarioError> {
         let err = ctx.block(KEY);
         Ok(match *self {
-            ObserverConfig::None => Box::new(mm_core::NoForceControl),
+            ObserverConfig::None {} => Box::new(mm_core::NoForceControl),
             ObserverConfig::Threshold {
                 f_desired,
                 threshold,
@@ -127,5 +126,11 @@ impl ObserverConfig {
                 ))
             }
         })
+    }
+}
+
+impl Default for ObserverConfig {
+    fn default() -> Self {
+        ObserverConfig::None {}
     }
 }

@@ -6,6 +6,8 @@
 //! here says the same.
 
 pub mod error;
+pub mod exact;
+pub mod limits;
 
 pub use error::ScenarioError;
 
@@ -228,8 +230,10 @@ fn ey() -> [f64; 3] {
 #[serde(deny_unknown_fields)]
 pub struct WallConfig {
     /// A point of the surface, m.
+    #[serde(deserialize_with = "exact::array")]
     pub point: [f64; 3],
     /// Penetration direction (into the wall), any non-zero vector.
+    #[serde(deserialize_with = "exact::array")]
     pub normal: [f64; 3],
     /// Stiffness k_s, N/m (default 1000).
     #[serde(default = "default_stiffness")]
@@ -251,7 +255,7 @@ pub struct SensorConfig {
     #[serde(default)]
     pub noise_std: f64,
     /// Constant bias, N (default 0).
-    #[serde(default)]
+    #[serde(default, deserialize_with = "exact::array")]
     pub bias: [f64; 3],
     /// Drift random-walk intensity, N/√s (default 0).
     #[serde(default)]
@@ -353,11 +357,23 @@ pub fn parse(file: &str, text: &str) -> Result<Scenario, ScenarioError> {
 /// [`ScenarioError::Io`] if unreadable; as [`parse`].
 pub fn load(path: &Path) -> Result<LoadedScenario, ScenarioError> {
     let file = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|e| ScenarioError::Io {
-        file: file.clone(),
-        message: e.to_string(),
+    let text = limits::read_text(path, limits::MAX_SCENARIO_BYTES).map_err(|message| {
+        ScenarioError::Io {
+            file: file.clone(),
+            message,
+        }
     })?;
     let scenario = parse(&file, &text)?;
+    if scenario.name.is_none() {
+        let stem = path
+            .file_stem()
+            .map_or_else(String::new, |s| s.to_string_lossy().into_owned());
+        limits::check_name(&stem).map_err(|m| ScenarioError::Invalid {
+            file: file.clone(),
+            key: "name".to_string(),
+            message: format!("the file stem `{stem}` is no valid name ({m}): set `name`"),
+        })?;
+    }
     Ok(LoadedScenario {
         path: path.to_path_buf(),
         scenario,
@@ -508,16 +524,56 @@ pub fn validate(file: &str, s: &Scenario) -> Result<(), ScenarioError> {
             ));
         }
     }
-    if s.duration / s.control_dt > 5e6 {
+    if s.duration < s.control_dt {
         return Err(bad(
             "duration",
-            "more than 5e6 control steps (the trace of every step is kept in memory)".to_string(),
+            format!(
+                "shorter than one control period ({} s)",
+                crate::fmt_num(s.control_dt)
+            ),
         ));
     }
-    if let Some(name) = &s.name {
-        if name.is_empty() || name.contains(['/', '\\']) || name == "." || name == ".." {
-            return Err(bad("name", format!("`{name}` is not a valid folder name")));
+    if s.duration / s.control_dt > limits::MAX_CONTROL_STEPS {
+        return Err(bad(
+            "duration",
+            format!(
+                "more than {} control steps (duration / control_dt)",
+                crate::fmt_num(limits::MAX_CONTROL_STEPS)
+            ),
+        ));
+    }
+    let physics_dt = s.physics_dt.unwrap_or(s.control_dt / 10.0);
+    if s.control_dt / physics_dt > limits::MAX_SUBSTEPS {
+        return Err(bad(
+            "physics_dt",
+            format!(
+                "more than {} physics substeps per control period (control_dt / physics_dt)",
+                crate::fmt_num(limits::MAX_SUBSTEPS)
+            ),
+        ));
+    }
+    if s.duration / physics_dt > limits::MAX_PHYSICS_STEPS {
+        return Err(bad(
+            "physics_dt",
+            format!(
+                "more than {} physics steps in all (duration / physics_dt)",
+                crate::fmt_num(limits::MAX_PHYSICS_STEPS)
+            ),
+        ));
+    }
+    if let Some(r) = s.sensor.rate_hz {
+        if r.is_finite() && r * s.control_dt > limits::MAX_SUBSTEPS {
+            return Err(bad(
+                "sensor.rate_hz",
+                format!(
+                    "more than {} samples per control period",
+                    crate::fmt_num(limits::MAX_SUBSTEPS)
+                ),
+            ));
         }
+    }
+    if let Some(name) = &s.name {
+        limits::check_name(name).map_err(|m| bad("name", m))?;
     }
     finite("initial.q", &s.initial.q)?;
     if let Some(v) = &s.initial.v {
@@ -610,7 +666,7 @@ pub fn validate(file: &str, s: &Scenario) -> Result<(), ScenarioError> {
         ));
     }
     if s.controller.resolver.bypass_base().is_some()
-        && !matches!(s.controller.composer, ComposerConfig::Parallel)
+        && !matches!(s.controller.composer, ComposerConfig::Parallel {})
     {
         return Err(bad(
             "controller.composer.kind",
@@ -652,8 +708,8 @@ kind = "inverse_dynamics"
         assert_eq!(s.physics_dt, None);
         assert_eq!(s.integrator, IntegratorName::Rk4);
         assert_eq!(s.plant, PlantConfig::default());
-        assert_eq!(s.controller.observer, ObserverConfig::None);
-        assert_eq!(s.controller.composer, ComposerConfig::Parallel);
+        assert_eq!(s.controller.observer, ObserverConfig::None {});
+        assert_eq!(s.controller.composer, ComposerConfig::Parallel {});
         assert_eq!(
             s.controller.motion,
             MotionConfig::InverseDynamics {

@@ -1,0 +1,74 @@
+//! The documented limits of scenario files (`docs/scenarios.md`, "Limits"): every quantity
+//! that sets a loop count or an allocation is bounded and checked by `mm-sim check`, so a
+//! scenario that checks finishes in time proportional to `duration / physics_dt`, at most
+//! [`MAX_PHYSICS_STEPS`] physics steps.
+
+use std::io::Read;
+use std::path::Path;
+
+/// Largest number of control steps, `duration / control_dt`.
+pub const MAX_CONTROL_STEPS: f64 = 5e6;
+/// Largest number of physics substeps per control period, `control_dt / physics_dt`
+/// (also the largest number of sensor samples per control period).
+pub const MAX_SUBSTEPS: f64 = 1e4;
+/// Largest number of physics steps of a run, `duration / physics_dt`.
+pub const MAX_PHYSICS_STEPS: f64 = 5e7;
+/// Largest scenario file, bytes.
+pub const MAX_SCENARIO_BYTES: u64 = 1 << 20;
+/// Largest CSV trajectory or URDF file, bytes.
+pub const MAX_DATA_BYTES: u64 = 16 << 20;
+/// Largest number of CSV waypoints.
+pub const MAX_CSV_ROWS: usize = 1_000_000;
+/// Longest scenario name (output folder), characters.
+pub const MAX_NAME_LEN: usize = 100;
+
+/// Reads a regular file of at most `max_bytes` as UTF-8 text (devices, FIFOs and folders
+/// are refused before anything is read).
+///
+/// # Errors
+/// A one-line message: not a regular file, too large, unreadable, not UTF-8.
+pub fn read_text(path: &Path, max_bytes: u64) -> Result<String, String> {
+    let meta = std::fs::metadata(path).map_err(|e| e.to_string())?;
+    if !meta.is_file() {
+        return Err("not a regular file".to_string());
+    }
+    if meta.len() > max_bytes {
+        return Err(format!(
+            "{} bytes, more than the limit of {max_bytes} bytes",
+            meta.len()
+        ));
+    }
+    let f = std::fs::File::open(path).map_err(|e| e.to_string())?;
+    let mut buf = Vec::with_capacity(meta.len() as usize);
+    // The size may change between the check and the read: never read past the limit.
+    f.take(max_bytes + 1)
+        .read_to_end(&mut buf)
+        .map_err(|e| e.to_string())?;
+    if buf.len() as u64 > max_bytes {
+        return Err(format!("more than the limit of {max_bytes} bytes"));
+    }
+    String::from_utf8(buf).map_err(|_| "not UTF-8 text".to_string())
+}
+
+/// Checks a scenario name: 1 to [`MAX_NAME_LEN`] characters of `A-Z a-z 0-9 _ - .`, not
+/// starting with `.` (it names the output folder).
+///
+/// # Errors
+/// What is wrong, as a message.
+pub fn check_name(name: &str) -> Result<(), String> {
+    if name.is_empty() || name.chars().count() > MAX_NAME_LEN {
+        return Err(format!("must have 1 to {MAX_NAME_LEN} characters"));
+    }
+    if name.starts_with('.') {
+        return Err("must not start with `.`".to_string());
+    }
+    if let Some(c) = name
+        .chars()
+        .find(|c| !(c.is_ascii_alphanumeric() || matches!(c, '_' | '-' | '.')))
+    {
+        return Err(format!(
+            "{c:?} is not allowed (letters, digits, `_`, `-`, `.`)"
+        ));
+    }
+    Ok(())
+}
