@@ -149,11 +149,13 @@ where
         )
     }
 
-    /// Resets every stateful block.
+    /// Resets every block: resolver, observer, force law, composer and motion controller,
+    /// in the order of the diagram.
     pub fn reset(&mut self) {
         self.resolver.reset();
         self.observer.reset();
         self.force_law.reset();
+        self.composer.reset();
         self.motion.reset();
     }
 }
@@ -217,4 +219,5 @@ impl Composer for NoForceControl {
         *out = *split;
         Ok(())
     }
+    fn reset(&mut self) {}
 }

@@ -190,6 +190,12 @@ pub trait Composer {
         p_f: &Vector3<f64>,
         out: &mut Split,
     ) -> Result<(), MmError>;
+    /// Forgets all internal state (e.g. a filtered offset, the last saturation).
+    ///
+    /// Required, like the `reset` of every other block, so that a stateful composer cannot
+    /// silently keep state across [`crate::Controller::reset`]; stateless composers
+    /// implement it as a no-op.
+    fn reset(&mut self);
 }
 
 /// Turns a split (arm and base references) into actuator commands (thesis §4.2, §6).
@@ -328,6 +334,9 @@ impl<T: Composer + ?Sized> Composer for Box<T> {
         out: &mut Split,
     ) -> Result<(), MmError> {
         (**self).after_resolution(split, p_f, out)
+    }
+    fn reset(&mut self) {
+        (**self).reset()
     }
 }
 

@@ -384,3 +384,74 @@ fn pipeline_update_allocates_nothing_and_boxed_blocks_work() {
     boxed.update(1.0, 0.01, &input, &mut out2).unwrap();
     assert_eq!(out.command.tau, out2.command.tau);
 }
+
+/// A stateful composer: shifts the base target by `0.01 m × (calls since reset)`, so its
+/// output shows whether its state was forgotten.
+#[derive(Debug, Default)]
+struct CountingComposer {
+    calls: usize,
+}
+
+impl mm_core::Composer for CountingComposer {
+    fn before_resolution(
+        &mut self,
+        reference: &Reference,
+        _p_f: &Vector3<f64>,
+        out: &mut Reference,
+    ) -> Result<(), MmError> {
+        *out = *reference;
+        Ok(())
+    }
+    fn after_resolution(
+        &mut self,
+        split: &Split,
+        _p_f: &Vector3<f64>,
+        out: &mut Split,
+    ) -> Result<(), MmError> {
+        *out = *split;
+        out.base.p.x += 0.01 * self.calls as f64;
+        self.calls += 1;
+        Ok(())
+    }
+    fn reset(&mut self) {
+        self.calls = 0;
+    }
+}
+
+#[test]
+fn controller_reset_resets_the_composer_also_through_a_box() {
+    let motion = InverseDynamicsController::new(
+        Cartesian { k: 1.0 },
+        CartesianDyn,
+        IdGains::default(),
+        1e-3,
+    )
+    .unwrap();
+    let mut ctrl = Controller::new(
+        FixedReach(0.5),
+        NoForceControl,
+        NoForceControl,
+        Box::new(CountingComposer::default()) as Box<dyn mm_core::Composer>,
+        motion,
+    );
+    let reference = Reference::EndEffector(TaskReference::at_rest(Vector3::new(1.0, 0.2, 0.0)));
+    let meas = Measurement::zeros(3, 3);
+    let input = ControllerInput {
+        reference: &reference,
+        measurement: &meas,
+    };
+    let mut first = ControllerOutput::new(CommandKind::Torque, 3, 3);
+    ctrl.update(0.0, 0.01, &input, &mut first).unwrap();
+    let mut later = ControllerOutput::new(CommandKind::Torque, 3, 3);
+    for k in 1..4 {
+        ctrl.update(k as f64 * 0.01, 0.01, &input, &mut later)
+            .unwrap();
+    }
+    // Three calls after the first: the base target moved by 3 × 0.01 m.
+    assert!((later.split.base.p.x - first.split.base.p.x - 0.03).abs() < 1e-12);
+    ctrl.reset();
+    let mut again = ControllerOutput::new(CommandKind::Torque, 3, 3);
+    ctrl.update(0.0, 0.01, &input, &mut again).unwrap();
+    assert_eq!(again.split, first.split);
+    assert_eq!(again.command, first.command);
+}

@@ -170,4 +170,6 @@ impl Composer for ParallelComposition {
         out.flags.best_effort = best_effort;
         Ok(())
     }
+    /// Stateless (the composition depends only on its inputs): nothing to forget.
+    fn reset(&mut self) {}
 }

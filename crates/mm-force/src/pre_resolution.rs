@@ -74,4 +74,6 @@ impl Composer for PreResolutionComposer {
         *out = *split;
         Ok(())
     }
+    /// Stateless: nothing to forget.
+    fn reset(&mut self) {}
 }
