@@ -455,3 +455,115 @@ fn controller_reset_resets_the_composer_also_through_a_box() {
     assert_eq!(again.split, first.split);
     assert_eq!(again.command, first.command);
 }
+
+#[test]
+fn joint_pd_equals_hand_computation_of_eq_2_20_on_2_18() {
+    use mm_core::motion::{JointPdController, JointPdGains};
+    // k = 2: the arm task p_AE,y = 2 a_y, so q_d,1 = p_y / 2 and q̇_d,1 = ṗ_y / 2.
+    let gains = JointPdGains {
+        kp: DVector::from_vec(vec![4.0, 9.0, 16.0]),
+        kd: DVector::from_vec(vec![3.0, 5.0, 7.0]),
+    };
+    let mut c = JointPdController::new(Cartesian { k: 2.0 }, CartesianDyn, gains, 1e-3).unwrap();
+    let mut meas = Measurement::zeros(3, 3);
+    meas.joints.q.copy_from_slice(&[0.5, 0.2, 1.0]);
+    meas.joints.v.copy_from_slice(&[0.1, -0.1, 0.3]);
+    let mut split = Split::default();
+    split.arm.p = Vector3::new(0.6, 0.4, 0.0);
+    split.arm.v = Vector3::new(0.0, 0.1, 0.0);
+    split.arm.a = Vector3::new(1.0, -0.2, 0.0);
+    split.base.p = Vector3::new(1.5, 0.0, 0.0);
+    split.base.v = Vector3::new(0.2, 0.0, 0.0);
+    split.base.a = Vector3::new(-0.5, 0.0, 0.0);
+    let f = Vector3::new(3.0, -1.0, 0.0);
+    let mut cmd = ActuatorCommand::zeros(CommandKind::Torque, 3, 3);
+    c.update(0.0, 0.01, &split, &meas, &f, &mut cmd).unwrap();
+    let q_d = [0.6, 0.2, 1.5];
+    let v_d = [0.0, 0.05, 0.2];
+    let a_d = [1.0, -0.1, -0.5];
+    for i in 0..3 {
+        assert!((c.target_position()[i] - q_d[i]).abs() < 1e-12);
+        assert!((c.target_velocity()[i] - v_d[i]).abs() < 1e-12);
+        assert!((c.target_acceleration()[i] - a_d[i]).abs() < 1e-12);
+    }
+    let (q, v) = ([0.5, 0.2, 1.0], [0.1, -0.1, 0.3]);
+    let (kp, kd) = ([4.0, 9.0, 16.0], [3.0, 5.0, 7.0]);
+    let alpha = DVector::from_fn(3, |i, _| {
+        a_d[i] + kp[i] * (q_d[i] - q[i]) + kd[i] * (v_d[i] - v[i])
+    });
+    let mut tau = mass() * alpha;
+    tau[1] += MA * G;
+    // + J_WEᵀ f with J_WE,lin = [[1, 0, 1], [0, k, 0], [0, 0, 0]].
+    tau[0] += f.x;
+    tau[1] += 2.0 * f.y;
+    tau[2] += f.x;
+    assert!((&cmd.tau - &tau).amax() < 1e-12, "{} vs {}", cmd.tau, tau);
+    assert_eq!(cmd.kind, CommandKind::Torque);
+    let st = c.target_status();
+    assert!(st.converged && !st.singular && st.residual <= 1e-12);
+    // A linear task: one Newton step reaches the target.
+    assert_eq!(st.iterations, 1);
+}
+
+#[test]
+fn joint_pd_rejects_bad_gains_and_inputs_and_allocates_nothing() {
+    use mm_core::motion::{JointPdController, JointPdGains};
+    let bad = |gains| JointPdController::new(Cartesian { k: 1.0 }, CartesianDyn, gains, 1e-3);
+    assert!(matches!(
+        bad(JointPdGains::uniform(2, 1.0, 1.0)),
+        Err(MmError::DimensionMismatch {
+            what: "gains.kp",
+            ..
+        })
+    ));
+    let mut g = JointPdGains::uniform(3, 1.0, 1.0);
+    g.kd[2] = -1.0;
+    assert!(matches!(
+        bad(g),
+        Err(MmError::InvalidParameter {
+            name: "gains.kd",
+            ..
+        })
+    ));
+    let mut g = JointPdGains::uniform(3, 1.0, 1.0);
+    g.kp[0] = f64::NAN;
+    assert!(bad(g).is_err());
+    assert!(JointPdController::new(
+        Cartesian { k: 1.0 },
+        CartesianDyn,
+        JointPdGains::uniform(3, 1.0, 1.0),
+        0.0
+    )
+    .is_err());
+
+    let mut c = bad(JointPdGains::critically_damped(3, 10.0)).unwrap();
+    assert!(c.set_target_solver(5, 0.0).is_err());
+    let mut meas = Measurement::zeros(3, 3);
+    let mut split = Split::default();
+    split.arm.p = Vector3::new(0.3, 0.1, 0.0);
+    let mut cmd = ActuatorCommand::zeros(CommandKind::Torque, 3, 3);
+    let zero = Vector3::zeros();
+    c.update(0.0, 0.01, &split, &meas, &zero, &mut cmd).unwrap();
+    let n = count_allocations(|| {
+        for k in 0..100 {
+            meas.joints.q[0] = 0.001 * k as f64;
+            c.update(0.0, 0.01, &split, &meas, &zero, &mut cmd).unwrap();
+        }
+    });
+    assert_eq!(n, 0);
+    let before = cmd.clone();
+    let mut nan_split = split;
+    nan_split.base.v.x = f64::NAN;
+    assert!(c
+        .update(0.0, 0.01, &nan_split, &meas, &zero, &mut cmd)
+        .is_err());
+    assert_eq!(cmd, before, "no NaN written on error");
+    let mut short = ActuatorCommand::zeros(CommandKind::Torque, 3, 2);
+    assert!(matches!(
+        c.update(0.0, 0.01, &split, &meas, &zero, &mut short),
+        Err(MmError::DimensionMismatch {
+            what: "command.tau",
+            ..
+        })
+    ));
+}

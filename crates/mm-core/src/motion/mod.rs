@@ -6,17 +6,22 @@
 //! * [`InverseKinematicsController`]: closed-loop inverse kinematics with velocity and
 //!   acceleration limits, the variant the thesis ran on the real robot (§6, Fig. 6.2) —
 //!   commands joint positions and velocities.
+//! * [`JointPdController`]: joint-space PD on inverse dynamics, thesis Eq. (2.20), (2.18):
+//!   joint targets from the split by Newton steps on the split task — commands joint
+//!   torques.
 //!
-//! Both solve the square split-task system `J_task x = b` with
+//! All solve the square split-task system `J_task x = b` with
 //! `J_task = [[J_A (arm rows)], [base unit rows]]`, falling back to damped least squares
 //! near singular arm configurations (reported by `status()`).
 
 mod inverse_dynamics;
 mod inverse_kinematics;
+mod joint_pd;
 mod task_system;
 
 pub use inverse_dynamics::{IdGains, InverseDynamicsController};
 pub use inverse_kinematics::{IkLimits, InverseKinematicsController};
+pub use joint_pd::{JointPdController, JointPdGains, JointTargetStatus};
 pub use task_system::SolveStatus;
 
 /// Wraps an angle to (−π, π].
