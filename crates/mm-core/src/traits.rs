@@ -153,6 +153,14 @@ pub trait ContactObserver {
         f_measured: &Vector3<f64>,
         contact: &mut ContactState,
     ) -> Result<(), MmError>;
+    /// Supplies the end-effector position error `e = p_ee − p_c` (m, in W: desired minus
+    /// current end-effector position) for the next [`observe`](ContactObserver::observe):
+    /// the position condition of Eq. (4.11). The caller that knows both positions (e.g. a
+    /// simulator or the robot driver) calls it before each control update; observers that
+    /// decide on the force alone ignore it, which is the default.
+    fn set_position_error(&mut self, e_we: &Vector3<f64>) {
+        let _ = e_we;
+    }
     /// Forgets all internal state (bias estimate, filter, contact flags).
     fn reset(&mut self);
 }
@@ -297,6 +305,9 @@ impl<T: ContactObserver + ?Sized> ContactObserver for Box<T> {
         contact: &mut ContactState,
     ) -> Result<(), MmError> {
         (**self).observe(t, dt, f_measured, contact)
+    }
+    fn set_position_error(&mut self, e_we: &Vector3<f64>) {
+        (**self).set_position_error(e_we)
     }
     fn reset(&mut self) {
         (**self).reset()

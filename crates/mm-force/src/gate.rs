@@ -35,6 +35,11 @@ impl<O: ContactObserver> ContactObserver for ContactGate<O> {
         Ok(())
     }
 
+    /// Forwarded to the inner observer.
+    fn set_position_error(&mut self, e_we: &Vector3<f64>) {
+        self.0.set_position_error(e_we);
+    }
+
     fn reset(&mut self) {
         self.0.reset();
     }

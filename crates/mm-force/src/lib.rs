@@ -43,4 +43,4 @@ pub use parallel::ParallelComposition;
 pub use pi_decay::{PiDecay, PiDecayParams};
 pub use pre_resolution::PreResolutionComposer;
 pub use robust::{BiasEstimation, ContactDirection, LowPass, RobustObserver, RobustObserverParams};
-pub use threshold::{ThresholdObserver, ThresholdObserverParams};
+pub use threshold::{PositionErrorCondition, ThresholdObserver, ThresholdObserverParams};

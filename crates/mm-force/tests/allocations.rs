@@ -144,3 +144,28 @@ fn pre_resolution_composer_allocates_nothing() {
     });
     assert_eq!(n, 0);
 }
+
+#[test]
+fn threshold_observer_with_position_condition_allocates_nothing() {
+    let mut obs = ThresholdObserver::new(ThresholdObserverParams {
+        f_desired: Vector3::repeat(10.0),
+        threshold: Vector3::repeat(1.0),
+    })
+    .unwrap()
+    .with_position_error(PositionErrorCondition::Norm(0.01))
+    .unwrap();
+    let mut c = ContactState::default();
+    obs.set_position_error(&Vector3::new(0.1, 0.0, 0.0));
+    obs.observe(0.0, 0.01, &Vector3::new(2.0, 0.0, 0.0), &mut c)
+        .unwrap();
+    let n = count_allocations(|| {
+        for k in 0..100 {
+            if k % 5 != 0 {
+                obs.set_position_error(&Vector3::new(0.001 * k as f64, 0.0, 0.0));
+            }
+            // every fifth sample misses the position error: the error path
+            let _ = obs.observe(k as f64 * 0.01, 0.01, &Vector3::new(2.0, 0.0, 0.0), &mut c);
+        }
+    });
+    assert_eq!(n, 0);
+}

@@ -2,8 +2,8 @@
 //! low-pass time constant, invalid-sample policy.
 use mm_core::{ContactObserver, ContactState, MmError};
 use mm_force::{
-    BiasEstimation, ContactDirection, LowPass, RobustObserver, RobustObserverParams,
-    ThresholdObserver, ThresholdObserverParams,
+    BiasEstimation, ContactDirection, ContactGate, LowPass, PositionErrorCondition, RobustObserver,
+    RobustObserverParams, ThresholdObserver, ThresholdObserverParams,
 };
 use nalgebra::Vector3;
 use proptest::prelude::*;
@@ -415,4 +415,136 @@ proptest! {
             }
         }
     }
+}
+
+fn eq_4_11_observer() -> ThresholdObserver {
+    ThresholdObserver::new(ThresholdObserverParams {
+        f_desired: Vector3::new(10.0, -4.0, 0.0),
+        threshold: Vector3::repeat(1.0),
+    })
+    .unwrap()
+}
+
+#[test]
+fn per_axis_position_condition_of_eq_4_11_needs_force_and_position_error() {
+    let mut obs = eq_4_11_observer()
+        .with_position_error(PositionErrorCondition::PerAxis(Vector3::repeat(0.01)))
+        .unwrap();
+    let mut c = ContactState::default();
+    // (force above threshold, |e| above threshold) per axis: x both, y force only,
+    // z position only.
+    obs.set_position_error(&Vector3::new(0.02, 0.005, -0.3));
+    obs.observe(0.0, DT, &Vector3::new(2.0, -2.0, 0.5), &mut c)
+        .unwrap();
+    assert_eq!(c.in_contact, [true, false, false]);
+    assert_eq!(c.f_desired, Vector3::new(10.0, 0.0, 0.0));
+    // Position error on y too (sign irrelevant): y switches on.
+    obs.set_position_error(&Vector3::new(0.02, -0.05, -0.3));
+    obs.observe(DT, DT, &Vector3::new(2.0, -2.0, 0.5), &mut c)
+        .unwrap();
+    assert_eq!(c.in_contact, [true, true, false]);
+    assert_eq!(c.f_desired, Vector3::new(10.0, -4.0, 0.0));
+    // Zero position error: free space whatever the force (an ideal-sensor drift).
+    obs.set_position_error(&Vector3::zeros());
+    obs.observe(2.0 * DT, DT, &Vector3::new(5.0, 5.0, 5.0), &mut c)
+        .unwrap();
+    assert_eq!(c.in_contact, [false; 3]);
+    assert_eq!(c.f_desired, Vector3::zeros());
+    assert_eq!(c.f_filtered, Vector3::repeat(5.0));
+}
+
+#[test]
+fn norm_position_condition_gates_every_axis_on_the_error_norm() {
+    let mut obs = eq_4_11_observer()
+        .with_position_error(PositionErrorCondition::Norm(0.05))
+        .unwrap();
+    let mut c = ContactState::default();
+    // |(0.03, 0.04, 0)| = 0.05: not above the threshold.
+    obs.set_position_error(&Vector3::new(0.03, 0.04, 0.0));
+    obs.observe(0.0, DT, &Vector3::new(2.0, 2.0, 0.0), &mut c)
+        .unwrap();
+    assert_eq!(c.in_contact, [false; 3]);
+    // |(0.03, 0.041, 0)| > 0.05: every axis with enough force is in contact.
+    obs.set_position_error(&Vector3::new(0.03, 0.041, 0.0));
+    obs.observe(DT, DT, &Vector3::new(2.0, 2.0, 0.0), &mut c)
+        .unwrap();
+    assert_eq!(c.in_contact, [true, true, false]);
+}
+
+#[test]
+fn position_condition_needs_a_fresh_finite_error_and_is_off_by_default() {
+    let mut obs = eq_4_11_observer()
+        .with_position_error(PositionErrorCondition::PerAxis(Vector3::repeat(0.01)))
+        .unwrap();
+    let mut c = ContactState::default();
+    let before = c;
+    // Never supplied.
+    assert!(matches!(
+        obs.observe(0.0, DT, &Vector3::new(2.0, 0.0, 0.0), &mut c),
+        Err(MmError::Unsupported(_))
+    ));
+    assert_eq!(c, before);
+    // Supplied once, consumed by one observe: the next one errors again.
+    obs.set_position_error(&Vector3::new(0.1, 0.0, 0.0));
+    obs.observe(0.0, DT, &Vector3::new(2.0, 0.0, 0.0), &mut c)
+        .unwrap();
+    assert!(c.in_contact[0]);
+    assert!(obs
+        .observe(DT, DT, &Vector3::new(2.0, 0.0, 0.0), &mut c)
+        .is_err());
+    // Reset forgets a supplied error.
+    obs.set_position_error(&Vector3::new(0.1, 0.0, 0.0));
+    obs.reset();
+    assert!(obs
+        .observe(DT, DT, &Vector3::new(2.0, 0.0, 0.0), &mut c)
+        .is_err());
+    // NaN error is an error, not a contact decision.
+    obs.set_position_error(&Vector3::new(f64::NAN, 0.0, 0.0));
+    assert!(matches!(
+        obs.observe(DT, DT, &Vector3::new(2.0, 0.0, 0.0), &mut c),
+        Err(MmError::NonFinite {
+            what: "position_error",
+            ..
+        })
+    ));
+    // Invalid thresholds.
+    assert!(eq_4_11_observer()
+        .with_position_error(PositionErrorCondition::Norm(-1.0))
+        .is_err());
+    assert!(eq_4_11_observer()
+        .with_position_error(PositionErrorCondition::PerAxis(Vector3::new(
+            0.0,
+            f64::NAN,
+            0.0
+        )))
+        .is_err());
+    // Default: the force alone decides; a supplied error changes nothing.
+    let mut plain = eq_4_11_observer();
+    assert_eq!(plain.position_condition(), PositionErrorCondition::None);
+    let (mut a, mut b) = (ContactState::default(), ContactState::default());
+    plain
+        .observe(0.0, DT, &Vector3::new(2.0, 0.5, 0.0), &mut a)
+        .unwrap();
+    plain.set_position_error(&Vector3::zeros());
+    plain
+        .observe(0.0, DT, &Vector3::new(2.0, 0.5, 0.0), &mut b)
+        .unwrap();
+    assert_eq!(a, b);
+    assert_eq!(a.in_contact, [true, false, false]);
+}
+
+#[test]
+fn gate_and_box_forward_the_position_error() {
+    let obs = eq_4_11_observer()
+        .with_position_error(PositionErrorCondition::PerAxis(Vector3::repeat(0.01)))
+        .unwrap();
+    let mut boxed: Box<dyn ContactObserver> = Box::new(ContactGate(obs));
+    let mut c = ContactState::default();
+    boxed.set_position_error(&Vector3::new(0.1, 0.0, 0.0));
+    boxed
+        .observe(0.0, DT, &Vector3::new(2.0, 2.0, 0.0), &mut c)
+        .unwrap();
+    assert_eq!(c.in_contact, [true, false, false]);
+    // The gate zeroed the force on y, which the position condition kept out of contact.
+    assert_eq!(c.f_filtered, Vector3::new(2.0, 0.0, 0.0));
 }
