@@ -9,9 +9,15 @@
 //!
 //! Anti-windup: `|p_f,i| ≤ limit_i`; at the limit the outward velocity is zeroed.
 //!
+//! Steady state against a wall of stiffness `k_s` with reference penetration δ
+//! ([`SpringSteadyState`], derivation in [`crate::steady_state`]):
+//! `p_f,ss = (f_d − k_s δ) / (K_S + k_s)`, `f_ss = k_s (K_S δ + f_d) / (K_S + k_s)`, so with
+//! `K_S = 0` the force reaches `f_d` exactly.
+//!
 //! Real-time safe: yes.
 
 use crate::second_order::SecondOrder;
+use crate::steady_state::{self, SpringSteadyState, SteadyState};
 use crate::util::{
     check_axes_finite, check_axes_limit, check_axes_non_negative, check_axes_positive, check_dt,
 };
@@ -110,5 +116,21 @@ impl ForceLaw for Admittance {
     /// Zeroes offset and velocity.
     fn reset(&mut self) {
         self.core.reset();
+    }
+}
+
+impl SpringSteadyState for Admittance {
+    /// Static stiffness `K_S`, drive `f_d`: `(K_S + k_s) p_f = f_d − k_s δ` per axis
+    /// (independent of `dt`: the discretisation is exact).
+    fn spring_steady_state(
+        &self,
+        dt: f64,
+        k_s: &Vector3<f64>,
+        delta: &Vector3<f64>,
+        f_desired: &Vector3<f64>,
+    ) -> Result<SteadyState, MmError> {
+        steady_state::check_inputs(dt, k_s, delta, f_desired)?;
+        let p = &self.params;
+        steady_state::solve(&p.k_s, k_s, f_desired, delta, &p.limit)
     }
 }

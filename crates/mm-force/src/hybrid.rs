@@ -7,8 +7,12 @@
 //! reference there (the Ψ terms of Eq. 2.24), while the force axes follow the inner law
 //! (the Γ terms). Only the translational part of the thesis' 6-vector is used.
 //!
+//! Steady state against a wall ([`SpringSteadyState`], see [`crate::steady_state`]): the
+//! inner law's on the force axes; `p_f = 0` and `f_ss = k_s δ` on the position axes.
+//!
 //! Real-time safe: yes if the inner law is.
 
+use crate::steady_state::{self, SpringSteadyState, SteadyState};
 use mm_core::{ForceLaw, MmError};
 use nalgebra::Vector3;
 
@@ -77,5 +81,38 @@ impl<L: ForceLaw> ForceLaw for Hybrid<L> {
     /// Resets the inner law.
     fn reset(&mut self) {
         self.inner.reset();
+    }
+}
+
+impl<L: ForceLaw + SpringSteadyState> SpringSteadyState for Hybrid<L> {
+    /// The inner law's steady state on the force axes (it sees no wall and no desired
+    /// force on the position axes); `p_f = 0`, `f = k_s δ` on the position axes.
+    fn spring_steady_state(
+        &self,
+        dt: f64,
+        k_s: &Vector3<f64>,
+        delta: &Vector3<f64>,
+        f_desired: &Vector3<f64>,
+    ) -> Result<SteadyState, MmError> {
+        steady_state::check_inputs(dt, k_s, delta, f_desired)?;
+        let mut k_inner = *k_s;
+        let mut f_inner = *f_desired;
+        for i in 0..3 {
+            if !self.selection[i] {
+                k_inner[i] = 0.0;
+                f_inner[i] = 0.0;
+            }
+        }
+        let mut out = self
+            .inner
+            .spring_steady_state(dt, &k_inner, delta, &f_inner)?;
+        for i in 0..3 {
+            if !self.selection[i] {
+                out.p_f[i] = 0.0;
+                out.f[i] = k_s[i] * delta[i];
+                out.saturated[i] = false;
+            }
+        }
+        Ok(out)
     }
 }

@@ -15,9 +15,14 @@
 //! to a desired value: `f_desired` is ignored. Discretisation: exact under a zero-order
 //! hold of `f` (as [`crate::Admittance`]).
 //!
+//! Steady state against a wall of stiffness `k_s` with reference penetration δ
+//! ([`SpringSteadyState`], derivation in [`crate::steady_state`]): the two springs in
+//! series, `p_f,ss = −k_s δ / (K_P + k_s)`, `f_ss = k_s K_P δ / (K_P + k_s)`.
+//!
 //! Real-time safe: yes.
 
 use crate::second_order::SecondOrder;
+use crate::steady_state::{self, SpringSteadyState, SteadyState};
 use crate::util::{
     check_axes_finite, check_axes_limit, check_axes_non_negative, check_axes_positive, check_dt,
 };
@@ -112,5 +117,21 @@ impl ForceLaw for Impedance {
     /// Zeroes offset and velocity.
     fn reset(&mut self) {
         self.core.reset();
+    }
+}
+
+impl SpringSteadyState for Impedance {
+    /// Static stiffness `K_P`, drive 0: `(K_P + k_s) p_f = −k_s δ` per axis; `f_desired`
+    /// is checked but unused (independent of `dt`: the discretisation is exact).
+    fn spring_steady_state(
+        &self,
+        dt: f64,
+        k_s: &Vector3<f64>,
+        delta: &Vector3<f64>,
+        f_desired: &Vector3<f64>,
+    ) -> Result<SteadyState, MmError> {
+        steady_state::check_inputs(dt, k_s, delta, f_desired)?;
+        let p = &self.params;
+        steady_state::solve(&p.k_p, k_s, &Vector3::zeros(), delta, &p.limit)
     }
 }

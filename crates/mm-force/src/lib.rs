@@ -31,6 +31,7 @@ pub mod pi_decay;
 pub mod pre_resolution;
 pub mod robust;
 mod second_order;
+pub mod steady_state;
 pub mod threshold;
 mod util;
 
@@ -43,4 +44,5 @@ pub use parallel::ParallelComposition;
 pub use pi_decay::{PiDecay, PiDecayParams};
 pub use pre_resolution::PreResolutionComposer;
 pub use robust::{BiasEstimation, ContactDirection, LowPass, RobustObserver, RobustObserverParams};
+pub use steady_state::{SpringSteadyState, SteadyState};
 pub use threshold::{PositionErrorCondition, ThresholdObserver, ThresholdObserverParams};

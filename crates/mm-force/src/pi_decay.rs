@@ -40,10 +40,13 @@
 //! the limit (`|p_f,ss| ≤ limit`) and the loop is stable (small `k_s K_P`, `k_s K_I dt`).
 //! With `K_d = 0` the only fixed point has `Δf = 0`: the PI law converges to `f_d`. Which
 //! sample the force is measured at (before or after the command) does not change the
-//! fixed point. See [`PiDecay::steady_state_force_error`].
+//! fixed point. See [`PiDecay::steady_state_force_error`] (one axis) and the
+//! [`SpringSteadyState`] implementation (all axes, with the limits; static stiffness
+//! `1 / G`, see [`crate::steady_state`]).
 //!
 //! Real-time safe: yes.
 
+use crate::steady_state::{self, SpringSteadyState, SteadyState};
 use crate::util::{check_axes_finite, check_axes_limit, check_axes_non_negative, check_dt};
 use mm_core::{ForceLaw, MmError};
 use nalgebra::Vector3;
@@ -203,5 +206,33 @@ impl ForceLaw for PiDecay {
     fn reset(&mut self) {
         self.integral = Vector3::zeros();
         self.saturated = [false; 3];
+    }
+}
+
+impl SpringSteadyState for PiDecay {
+    /// Static stiffness `1 / G`, `G = K_P + K_I dt / K_d` (`K_I dt / K_d = 0` for
+    /// `K_I = 0`, `+inf` for `K_I > 0 = K_d`: the integral drives Δf to 0), drive `f_d`.
+    fn spring_steady_state(
+        &self,
+        dt: f64,
+        k_s: &Vector3<f64>,
+        delta: &Vector3<f64>,
+        f_desired: &Vector3<f64>,
+    ) -> Result<SteadyState, MmError> {
+        steady_state::check_inputs(dt, k_s, delta, f_desired)?;
+        let p = &self.params;
+        let mut s = Vector3::zeros();
+        for i in 0..3 {
+            let integral_gain = if p.k_i[i] == 0.0 {
+                0.0
+            } else if p.k_d[i] == 0.0 {
+                f64::INFINITY
+            } else {
+                p.k_i[i] * dt / p.k_d[i]
+            };
+            // 1 / G, with 1 / 0 = +inf (no force law: the offset stays 0).
+            s[i] = 1.0 / (p.k_p[i] + integral_gain);
+        }
+        steady_state::solve(&s, k_s, f_desired, delta, &p.limit)
     }
 }
