@@ -1,6 +1,6 @@
 //! Which arm geometry a composer works with, and its ρ bounds.
 //!
-//! The ρ formulas (Eq. 3.6, 3.17 with the errata of THESIS-NOTES, Eq. 4.6) live in
+//! The ρ formulas (Eq. 3.6, 3.17 with their errata corrected, Eq. 4.6) live in
 //! `mm_kinematics::rho`; this enum only selects between the planar and the spatial map
 //! and expresses their inputs in terms of the arm target p_AE.
 #![allow(non_snake_case)]
@@ -11,6 +11,7 @@ use nalgebra::Vector3;
 
 /// The model geometry a [`crate::ParallelComposition`] saturates against.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
 pub enum ArmGeometry {
     /// Planar 3-DoF model (§3.1): arm target `p_AE = (ρ, y_WE − h, ·)`, base `(x_b, 0, 0)`.
     Planar(PlanarRhoMap),

@@ -8,7 +8,7 @@
 //! ```
 //!
 //! Eq. (4.12) of the thesis subtracts `K_d ∫_0^{t−1} Δf` from p_f; read literally that
-//! only rescales K_I. We follow THESIS-NOTES and implement the decay inside the integrator
+//! only rescales K_I. We implement the decay inside the integrator
 //! (a leaky integrator), which is the only reading under which the integral remainder
 //! decays back to zero as in the thesis' Fig. 5.14. `K_d` is a per-sample factor (no
 //! unit, in `[0, 1]`), so its effect depends on `dt`.
@@ -76,7 +76,7 @@ impl PiDecayParams {
     }
 }
 
-/// PI force law with leaky integrator and anti-windup (Eq. 4.10, 4.12 as THESIS-NOTES).
+/// PI force law with leaky integrator and anti-windup (Eq. 4.10, 4.12 in leaky form).
 #[derive(Debug, Clone)]
 pub struct PiDecay {
     params: PiDecayParams,

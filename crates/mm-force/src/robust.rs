@@ -64,6 +64,7 @@ impl ContactDirection {
 
 /// First-order low-pass filter setting.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
 pub enum LowPass {
     /// No filtering (`y = f_raw − b`).
     None,

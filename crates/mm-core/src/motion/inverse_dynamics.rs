@@ -6,7 +6,7 @@
 //!   τ = M(q) α + C(q, q̇) q̇ + G(q) + J_WEᵀ f           Eq. (4.2) / (2.18)
 //! ```
 //! with the task `x = [p_AE (arm frame); base pose]` of [`crate::task`]. `f` is the force
-//! the end-effector exerts on the environment (THESIS-NOTES sign convention), so the
+//! the end-effector exerts on the environment (the project's sign convention, see the crate docs), so the
 //! feed-forward adds `+J_WEᵀ f`. Near a singular arm configuration `α` is computed by
 //! damped least squares and [`InverseDynamicsController::status`] reports it.
 //!
