@@ -153,6 +153,14 @@ pub trait ContactObserver {
         f_measured: &Vector3<f64>,
         contact: &mut ContactState,
     ) -> Result<(), MmError>;
+    /// Supplies the end-effector position error `e = p_ee − p_c` (m, in W: desired minus
+    /// current end-effector position) for the next [`observe`](ContactObserver::observe):
+    /// the position condition of Eq. (4.11). The caller that knows both positions (e.g. a
+    /// simulator or the robot driver) calls it before each control update; observers that
+    /// decide on the force alone ignore it, which is the default.
+    fn set_position_error(&mut self, e_we: &Vector3<f64>) {
+        let _ = e_we;
+    }
     /// Forgets all internal state (bias estimate, filter, contact flags).
     fn reset(&mut self);
 }
@@ -190,6 +198,12 @@ pub trait Composer {
         p_f: &Vector3<f64>,
         out: &mut Split,
     ) -> Result<(), MmError>;
+    /// Forgets all internal state (e.g. a filtered offset, the last saturation).
+    ///
+    /// Required, like the `reset` of every other block, so that a stateful composer cannot
+    /// silently keep state across [`crate::Controller::reset`]; stateless composers
+    /// implement it as a no-op.
+    fn reset(&mut self);
 }
 
 /// Turns a split (arm and base references) into actuator commands (thesis §4.2, §6).
@@ -292,6 +306,9 @@ impl<T: ContactObserver + ?Sized> ContactObserver for Box<T> {
     ) -> Result<(), MmError> {
         (**self).observe(t, dt, f_measured, contact)
     }
+    fn set_position_error(&mut self, e_we: &Vector3<f64>) {
+        (**self).set_position_error(e_we)
+    }
     fn reset(&mut self) {
         (**self).reset()
     }
@@ -328,6 +345,9 @@ impl<T: Composer + ?Sized> Composer for Box<T> {
         out: &mut Split,
     ) -> Result<(), MmError> {
         (**self).after_resolution(split, p_f, out)
+    }
+    fn reset(&mut self) {
+        (**self).reset()
     }
 }
 
