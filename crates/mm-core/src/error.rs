@@ -5,6 +5,7 @@
 
 /// Errors raised by the models, algorithms and controller blocks of `mm`.
 #[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum MmError {
     /// A vector or matrix has the wrong size.
     #[error("{what}: expected length {expected}, got {got}")]

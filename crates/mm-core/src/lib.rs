@@ -30,6 +30,7 @@ pub mod linalg;
 pub mod motion;
 pub mod notation;
 pub mod pipeline;
+pub mod prelude;
 pub mod state;
 pub mod task;
 pub mod traits;
@@ -39,6 +40,8 @@ pub mod validate;
 pub mod testing;
 
 pub use error::MmError;
+pub use nalgebra;
+/// Short alias of [`nalgebra`] (the same crate).
 pub use nalgebra as na;
 pub use pipeline::{Controller, ControllerInput, ControllerOutput, NoForceControl};
 pub use state::{

@@ -29,6 +29,7 @@
 
 /// The frames the project refers to.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[non_exhaustive]
 pub enum Frame {
     /// W: the inertial world frame; z up in the spatial model, y up in the planar model.
     World,

@@ -66,6 +66,7 @@ impl TaskReference {
 
 /// What the controller is asked to track.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
 pub enum Reference {
     /// An end-effector reference in the world frame (p_WE and derivatives); the
     /// redundancy resolver splits it between base and arm.

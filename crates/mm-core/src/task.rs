@@ -35,6 +35,7 @@ impl BaseCoordinates {
 
 /// Which part of the end-effector pose the arm task controls.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
 pub enum ArmTaskKind {
     /// Position in the vertical x-y plane of the arm frame (planar arms): 2 rows.
     PlanarPosition,

@@ -60,6 +60,11 @@ impl Composer for PreResolutionComposer {
                 arm.p.z += p_f.z;
                 *out = Reference::Separate { arm, base: *base };
             }
+            _ => {
+                return Err(MmError::Unsupported(
+                    "PreResolution shifts end-effector or separate arm/base references only",
+                ))
+            }
         }
         Ok(())
     }

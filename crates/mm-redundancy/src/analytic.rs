@@ -82,6 +82,9 @@ pub(crate) fn ee_reference(reference: &Reference) -> Result<TaskReference, MmErr
         Reference::Separate { .. } => Err(MmError::Unsupported(
             "this resolver needs an end-effector reference; use Bypass for separate arm/base references",
         )),
+        _ => Err(MmError::Unsupported(
+            "this resolver needs an end-effector reference",
+        )),
     }
 }
 

@@ -40,6 +40,9 @@ impl RedundancyResolver for Bypass {
             Reference::EndEffector(_) => Err(MmError::Unsupported(
                 "Bypass passes separate arm/base references through; an end-effector reference needs a resolver",
             )),
+            _ => Err(MmError::Unsupported(
+                "Bypass passes separate arm/base references through only",
+            )),
         }
     }
 

@@ -23,6 +23,7 @@ use nalgebra::{Matrix6, Vector3, Vector6};
 
 /// What the IK should reach, in world coordinates.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
 pub enum IkTarget {
     /// The frame origin at `p_WF*` (m); orientation free.
     Position(Vector3<f64>),
@@ -68,6 +69,7 @@ pub struct IkSolution {
 
 /// Why [`solve_ik`] failed.
 #[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum IkError {
     /// Bad input (lengths, NaN/inf, frame, options).
     #[error(transparent)]

@@ -53,6 +53,7 @@ impl AxisKind {
 
 /// A movable joint, with its unit axis in the joint frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
 pub enum Joint {
     /// Rotation by `q` (rad) about `axis` (URDF `revolute` and `continuous`).
     Revolute {

@@ -26,6 +26,7 @@ use std::path::Path;
 
 /// What is wrong with a URDF element (the payload of [`UrdfError::Invalid`]).
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum UrdfProblem {
     /// A required attribute is absent.
     #[error("missing attribute `{0}`")]
@@ -96,6 +97,7 @@ pub enum UrdfProblem {
 
 /// A URDF that cannot be loaded.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum UrdfError {
     /// The file cannot be read.
     #[error("{file}: cannot read: {message}")]
