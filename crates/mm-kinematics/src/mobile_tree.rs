@@ -16,10 +16,11 @@
 use crate::tree::fk::frame_pose;
 use crate::tree::jacobian::frame_jacobian;
 use crate::tree::jdot::frame_jdot_v_at_last_fk;
-use crate::tree::{FrameId, Model, TreeKinematics};
+use crate::tree::{FrameId, Model, ModelError, TreeKinematics};
 use mm_core::validate::check_vec;
 use mm_core::{ArmTask, ArmTaskKind, BaseCoordinates, Kinematics, MmError, SplitKinematics};
 use nalgebra::{DMatrix, DVector, Isometry3, Vector3, Vector6};
+use std::sync::Arc;
 
 /// A URDF tree with an end-effector frame, an arm-mount frame and base coordinates.
 #[derive(Debug, Clone)]
@@ -36,29 +37,28 @@ pub struct MobileTree {
 }
 
 impl MobileTree {
-    /// Builds the split-task view of `model`.
+    /// Builds the split-task view of `model` (a `Model`, moved into a new [`Arc`], or a
+    /// shared `Arc<Model>`: the model is immutable, so views share one copy).
     ///
     /// * `ee`, `mount`: link names of the end-effector and of the arm frame A;
     /// * `base`: indices of x_b, y_b, θ in `q`/`v`;
     /// * `kind`: the arm task rows ([`ArmTaskKind::Pose`] for a 6-joint arm).
     ///
     /// # Errors
-    /// Unknown link names; base indices out of range or repeated; a mount frame that moves
-    /// with a non-base joint; a task that is not square (arm rows + base coordinates ≠ nv).
+    /// [`ModelError::UnknownFrame`] for an unknown link name;
+    /// [`ModelError::MountMovesWithArm`] for a mount frame that moves with a non-base joint;
+    /// [`ModelError::Invalid`] for base indices out of range or repeated and for a task
+    /// that is not square (arm rows + base coordinates ≠ nv).
     pub fn new(
-        model: Model,
+        model: impl Into<Arc<Model>>,
         ee: &str,
         mount: &str,
         base: BaseCoordinates,
         kind: ArmTaskKind,
-    ) -> Result<Self, MmError> {
-        let unknown = |name: &'static str| MmError::InvalidParameter {
-            name,
-            value: f64::NAN,
-            reason: "no link of that name in the model",
-        };
-        let ee = model.frame_id(ee).ok_or(unknown("ee"))?;
-        let mount = model.frame_id(mount).ok_or(unknown("mount"))?;
+    ) -> Result<Self, ModelError> {
+        let model: Arc<Model> = model.into();
+        let ee = model.frame_id(ee)?;
+        let mount_id = model.frame_id(mount)?;
         let nv = model.nv();
         let idx: Vec<usize> = base.as_array().into_iter().flatten().collect();
         for (k, &i) in idx.iter().enumerate() {
@@ -67,7 +67,8 @@ impl MobileTree {
                     name: "base coordinate index",
                     value: i as f64,
                     reason: "must be < nv and distinct",
-                });
+                }
+                .into());
             }
         }
         if kind.dim() + idx.len() != nv {
@@ -75,16 +76,16 @@ impl MobileTree {
                 what: "arm task rows + base coordinates vs nv",
                 expected: nv,
                 got: kind.dim() + idx.len(),
-            });
+            }
+            .into());
         }
         // The mount may move only with base joints.
-        let mut body = model.frame(mount).body();
+        let mut body = model.frame(mount_id).body();
         while let Some(b) = body {
             if !idx.contains(&model.body(b).idx_v()) {
-                return Err(MmError::InvalidParameter {
-                    name: "mount",
-                    value: b as f64,
-                    reason: "the arm frame must move only with the base joints",
+                return Err(ModelError::MountMovesWithArm {
+                    mount: mount.to_string(),
+                    joint: model.body(b).joint_name().to_string(),
                 });
             }
             body = model.body(b).parent();
@@ -94,7 +95,7 @@ impl MobileTree {
             v_arm: DVector::zeros(nv),
             origin_offset: Vector3::zeros(),
             kin,
-            mount,
+            mount: mount_id,
             base,
             kind,
         })
@@ -104,27 +105,17 @@ impl MobileTree {
     /// `None`).
     ///
     /// # Errors
-    /// [`MmError::InvalidParameter`] if a name is not a movable joint of `model`.
+    /// [`ModelError::UnknownJoint`] (with close candidates) if a name is not a movable
+    /// joint of `model`.
     pub fn base_coordinates_of(
         model: &Model,
         x: Option<&str>,
         y: Option<&str>,
         theta: Option<&str>,
-    ) -> Result<BaseCoordinates, MmError> {
-        let find = |name: Option<&str>| -> Result<Option<usize>, MmError> {
-            match name {
-                None => Ok(None),
-                Some(n) => model
-                    .bodies()
-                    .iter()
-                    .find(|b| b.joint_name() == n)
-                    .map(|b| Some(b.idx_v()))
-                    .ok_or(MmError::InvalidParameter {
-                        name: "base joint",
-                        value: f64::NAN,
-                        reason: "no movable joint of that name in the model",
-                    }),
-            }
+    ) -> Result<BaseCoordinates, ModelError> {
+        let find = |name: Option<&str>| -> Result<Option<usize>, ModelError> {
+            name.map(|n| model.joint_id(n).map(|j| model.joint_body(j).idx_v()))
+                .transpose()
         };
         Ok(BaseCoordinates {
             x: find(x)?,
@@ -136,7 +127,7 @@ impl MobileTree {
     /// The built-in 9-DoF UR10 on a Ridgeback (`robots::ridgeback_ur10`): EE `tool0`, arm
     /// frame `arm_base_link`, base `q[0..3] = (x_b, y_b, θ)`, full-pose arm task.
     pub fn ridgeback_ur10() -> Result<Self, MmError> {
-        Self::new(
+        Ok(Self::new(
             crate::robots::ridgeback_ur10(),
             "tool0",
             "arm_base_link",
@@ -146,7 +137,7 @@ impl MobileTree {
                 theta: Some(2),
             },
             ArmTaskKind::Pose,
-        )
+        )?)
     }
 
     /// Reports p_AE relative to a point `p_MO` (m, in the mount frame's axes) instead of the
@@ -171,6 +162,11 @@ impl MobileTree {
     /// The underlying model.
     pub fn model(&self) -> &Model {
         self.kin.model()
+    }
+
+    /// The shared model (clone the `Arc` to build another view of the same tree).
+    pub fn shared_model(&self) -> &Arc<Model> {
+        self.kin.shared_model()
     }
 
     /// The end-effector frame.

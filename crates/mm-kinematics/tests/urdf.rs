@@ -93,7 +93,7 @@ fn missing_parent_or_child_is_an_error_naming_the_joint() {
         e.problem(),
         Some(&UrdfProblem::MissingAttribute("link".into()))
     );
-    assert_names(&e, 13, "parent");
+    assert_names(&e, 13, "<joint name=\"j1\"> <parent>");
 }
 
 #[test]
@@ -182,14 +182,14 @@ fn unknown_and_unsupported_joint_types_are_clear_errors() {
         matches!(e.problem(), Some(UrdfProblem::Unsupported(_))),
         "{e}"
     );
-    assert_names(&e, 24, "mimic");
+    assert_names(&e, 24, "<joint name=\"j2\"> <mimic>");
 }
 
 #[test]
 fn negative_mass_is_an_error() {
     let e = broken("<mass value=\"1.0\"/>", "<mass value=\"-1.0\"/>");
     assert_eq!(e.problem(), Some(&UrdfProblem::NegativeMass(-1.0)));
-    assert_names(&e, 7, "mass");
+    assert_names(&e, 7, "<link name=\"l1\"> <inertial> <mass>");
 }
 
 #[test]
@@ -200,7 +200,7 @@ fn negative_principal_moment_is_an_error() {
         "{e}"
     );
     assert!(e.to_string().contains("positive semi-definite"), "{e}");
-    assert_names(&e, 8, "inertia");
+    assert_names(&e, 8, "<link name=\"l1\"> <inertial> <inertia>");
 }
 
 #[test]
@@ -218,7 +218,7 @@ fn non_finite_and_malformed_numbers_are_errors() {
         "{e}"
     );
     assert!(e.to_string().contains("not finite"), "{e}");
-    assert_names(&e, 15, "origin");
+    assert_names(&e, 15, "<joint name=\"j1\"> <origin>");
     let e = broken("xyz=\"0 0 0.5\"", "xyz=\"0 0\"");
     assert!(e.to_string().contains("expected 3 numbers"), "{e}");
     let e = broken("rpy=\"0 0 0\"", "rpy=\"0 zero 0\"");
@@ -233,13 +233,14 @@ fn non_finite_and_malformed_numbers_are_errors() {
         matches!(e.problem(), Some(UrdfProblem::InvalidLimit(_))),
         "{e}"
     );
+    assert_names(&e, 17, "<joint name=\"j1\"> <limit>");
 }
 
 #[test]
 fn zero_axis_is_an_error_and_axes_are_normalised() {
     let e = broken("<axis xyz=\"1 0 0\"/>", "<axis xyz=\"0 0 0\"/>");
     assert_eq!(e.problem(), Some(&UrdfProblem::ZeroAxis));
-    assert_names(&e, 23, "axis");
+    assert_names(&e, 23, "<joint name=\"j2\"> <axis>");
     let text = GOOD.replacen("<axis xyz=\"1 0 0\"/>", "<axis xyz=\"0 3 4\"/>", 1);
     let m = Model::from_urdf_str(&text, "x.urdf").unwrap();
     assert_close(

@@ -7,15 +7,23 @@ use crate::tree::data::Data;
 use crate::tree::fk::{check_frame, fk_frame};
 use crate::tree::jacobian::frame_jacobian;
 use crate::tree::jdot::frame_jdot_v;
+use crate::tree::error::ModelError;
 use crate::tree::model::{FrameId, Model};
 use mm_core::validate::check_len;
 use mm_core::{Kinematics, MmError};
 use nalgebra::{DMatrix, Isometry3, Vector6};
+use std::sync::Arc;
 
 /// A kinematic tree, its workspace and the end-effector frame E.
+///
+/// The model is held in an [`Arc`]: it is immutable after loading, so several views (one
+/// per end-effector, a [`crate::MobileTree`], a dynamics model) can share one copy, and
+/// cloning a `TreeKinematics` copies only the pointer and the workspace. Constructors take
+/// `impl Into<Arc<Model>>`: pass a `Model` (moved into a new `Arc`) or an `Arc<Model>`
+/// (shared).
 #[derive(Debug, Clone)]
 pub struct TreeKinematics {
-    model: Model,
+    model: Arc<Model>,
     data: Data,
     ee: FrameId,
 }
@@ -25,7 +33,8 @@ impl TreeKinematics {
     ///
     /// # Errors
     /// `MmError::InvalidParameter` if `ee` is not a frame of `model`.
-    pub fn new(model: Model, ee: FrameId) -> Result<Self, MmError> {
+    pub fn new(model: impl Into<Arc<Model>>, ee: FrameId) -> Result<Self, MmError> {
+        let model = model.into();
         check_frame(&model, ee)?;
         let data = Data::new(&model);
         Ok(Self { model, data, ee })
@@ -36,7 +45,8 @@ impl TreeKinematics {
     /// # Errors
     /// `MmError::Unsupported` if the model has no unique leaf link (name the frame with
     /// [`TreeKinematics::with_ee_name`]).
-    pub fn with_default_ee(model: Model) -> Result<Self, MmError> {
+    pub fn with_default_ee(model: impl Into<Arc<Model>>) -> Result<Self, MmError> {
+        let model = model.into();
         let ee = model.default_ee().ok_or(MmError::Unsupported(
             "the model has no unique leaf link: name the end-effector frame",
         ))?;
@@ -46,18 +56,21 @@ impl TreeKinematics {
     /// Wraps `model` with the end-effector frame of the link called `name`.
     ///
     /// # Errors
-    /// `MmError::InvalidParameter` if there is no such link.
-    pub fn with_ee_name(model: Model, name: &str) -> Result<Self, MmError> {
-        let ee = model.frame_id(name).ok_or(MmError::InvalidParameter {
-            name: "ee",
-            value: f64::NAN,
-            reason: "no link of that name in the model",
-        })?;
-        Self::new(model, ee)
+    /// [`ModelError::UnknownFrame`] (naming the link and close candidates) if there is no
+    /// such link. It converts into [`MmError`] for callers returning that.
+    pub fn with_ee_name(model: impl Into<Arc<Model>>, name: &str) -> Result<Self, ModelError> {
+        let model = model.into();
+        let ee = model.frame_id(name)?;
+        Ok(Self::new(model, ee)?)
     }
 
     /// The model.
     pub fn model(&self) -> &Model {
+        &self.model
+    }
+
+    /// The shared model (clone the `Arc` to build another view of the same tree).
+    pub fn shared_model(&self) -> &Arc<Model> {
         &self.model
     }
 

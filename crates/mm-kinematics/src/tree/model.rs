@@ -21,6 +21,7 @@
 #![allow(non_snake_case)]
 
 use crate::algebra::{rotation_from_sin_cos, sin_cos, Inertia, Motion, Transform};
+use crate::tree::error::{close_names, ModelError};
 use nalgebra::{Matrix3, Vector3};
 
 /// Which coordinate axis a unit joint axis is, if any (a fast path for FK).
@@ -270,6 +271,11 @@ pub(crate) fn joint_placement(
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct FrameId(pub usize);
 
+/// Identifier of a movable joint of a [`Model`]: the index of the [`Body`] it moves
+/// (an index into [`Model::bodies`]; its coordinates are [`Body::idx_q`] / [`Body::idx_v`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct JointId(pub usize);
+
 /// A named frame rigidly attached to a body (or to the root link = world).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Frame {
@@ -353,9 +359,47 @@ impl Model {
     pub fn frame(&self, id: FrameId) -> &Frame {
         &self.frames[id.0]
     }
-    /// The frame of the link called `name`, if any.
-    pub fn frame_id(&self, name: &str) -> Option<FrameId> {
+    /// The frame of the link called `name`.
+    ///
+    /// # Errors
+    /// [`ModelError::UnknownFrame`] naming the model, `name` and the close link names.
+    pub fn frame_id(&self, name: &str) -> Result<FrameId, ModelError> {
+        self.find_frame(name)
+            .ok_or_else(|| ModelError::UnknownFrame {
+                model: self.name.clone(),
+                name: name.to_string(),
+                candidates: close_names(name, self.frames.iter().map(|f| f.name.as_str())),
+            })
+    }
+    /// The frame of the link called `name`, if any (the lookup of [`Model::frame_id`]
+    /// without the error; does not allocate).
+    pub fn find_frame(&self, name: &str) -> Option<FrameId> {
         self.frames.iter().position(|f| f.name == name).map(FrameId)
+    }
+    /// The movable joint called `name`.
+    ///
+    /// # Errors
+    /// [`ModelError::UnknownJoint`] naming the model, `name` and the close movable joint
+    /// names (fixed joints are merged into their parent body and have no id).
+    pub fn joint_id(&self, name: &str) -> Result<JointId, ModelError> {
+        self.find_joint(name)
+            .ok_or_else(|| ModelError::UnknownJoint {
+                model: self.name.clone(),
+                name: name.to_string(),
+                candidates: close_names(name, self.joint_names()),
+            })
+    }
+    /// The movable joint called `name`, if any (the lookup of [`Model::joint_id`] without
+    /// the error; does not allocate).
+    pub fn find_joint(&self, name: &str) -> Option<JointId> {
+        self.bodies
+            .iter()
+            .position(|b| b.joint_name == name)
+            .map(JointId)
+    }
+    /// The body moved by joint `id`. Panics if `id` does not come from this model.
+    pub fn joint_body(&self, id: JointId) -> &Body {
+        &self.bodies[id.0]
     }
     /// The default end-effector frame: the unique leaf link of the URDF (a link that is no
     /// joint's parent), if there is exactly one; otherwise `None` and the caller must name

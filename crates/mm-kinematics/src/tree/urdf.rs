@@ -120,13 +120,15 @@ pub enum UrdfError {
         message: String,
     },
     /// An element is invalid.
-    #[error("{file}:{line}: <{element}>: {problem}")]
+    #[error("{file}:{line}: {element}: {problem}")]
     Invalid {
         /// The source name.
         file: String,
         /// 1-based line of the element.
         line: u32,
-        /// Element, with its name attribute if it has one, e.g. `joint name="elbow"`.
+        /// The element with its name attribute, e.g. `<joint name="elbow">`; an element
+        /// without a name is shown below the named link or joint that contains it, e.g.
+        /// `<joint name="elbow"> <axis>` or `<link name="l1"> <inertial> <mass>`.
         element: String,
         /// What is wrong.
         problem: UrdfProblem,
@@ -159,11 +161,28 @@ struct Ctx<'a> {
 impl Ctx<'_> {
     fn err(&self, node: Node<'_, '_>, problem: UrdfProblem) -> UrdfError {
         let pos = node.document().text_pos_at(node.range().start);
-        let tag = node.tag_name().name();
-        let element = match node.attribute("name") {
-            Some(n) => format!("{tag} name=\"{n}\""),
-            None => tag.to_string(),
+        let describe = |n: Node<'_, '_>| {
+            let tag = n.tag_name().name();
+            match n.attribute("name") {
+                Some(name) => format!("<{tag} name=\"{name}\">"),
+                None => format!("<{tag}>"),
+            }
         };
+        // The element, preceded by its ancestors up to the nearest named link or joint.
+        let mut path = vec![describe(node)];
+        if node.attribute("name").is_none() {
+            for a in node.ancestors().skip(1).filter(|a| a.is_element()) {
+                if a.has_tag_name("robot") {
+                    break;
+                }
+                path.push(describe(a));
+                if a.attribute("name").is_some() {
+                    break;
+                }
+            }
+        }
+        path.reverse();
+        let element = path.join(" ");
         UrdfError::Invalid {
             file: self.file.to_string(),
             line: pos.row,

@@ -211,7 +211,7 @@ impl Subject {
         }
         let default_ee = tree.default_ee();
         let ee_frame = match ee {
-            Some(name) => tree.frame_id(name).ok_or_else(|| {
+            Some(name) => tree.find_frame(name).ok_or_else(|| {
                 CliError::new(format!(
                     "--ee: no link `{name}` in {model} (links: {})",
                     link_list(&tree)
