@@ -14,15 +14,25 @@
 //! * [`analytic_ik`]: closed-form IK of the thesis' arms (elbow branches, workspace errors).
 //! * [`mobile_tree`]: a URDF tree as a mobile manipulator (the split task of `mm_core::task`).
 //! * [`rho`]: redundancy-parameter maps, bounds and the manipulability band (errata fixed).
+//! * [`prelude`]: one glob import with the above and [`mm_core::prelude`].
+//! * `testing` (feature `testing`): random URDF trees, configuration strategies and the
+//!   Jacobian / J̇v / IK consistency checks users property-test their models with.
 
 pub mod algebra;
 pub mod analytic_ik;
 pub mod mobile_tree;
 pub mod planar;
+pub mod prelude;
 pub mod rho;
 pub mod robots;
 pub mod spatial;
 pub mod tree;
+
+/// The shared vocabulary crate (traits, state types, `MmError`), re-exported so that a
+/// program depending only on `mm-kinematics` can name it.
+pub use mm_core;
+/// The linear-algebra crate of every public signature (the same version as `mm_core`'s).
+pub use nalgebra;
 
 pub use analytic_ik::Elbow;
 pub use mobile_tree::MobileTree;

@@ -2,29 +2,27 @@
 #![allow(non_snake_case)]
 
 use mm_core::MmError;
-use mm_kinematics::algebra::{log3, Transform};
+use mm_kinematics::algebra::Transform;
+use mm_kinematics::testing::{check_ik_round_trip, RoundTripTarget};
 use mm_kinematics::robots::{ridgeback_ur10, ur10};
 use mm_kinematics::tree::{fk_frame, solve_ik, Data, IkError, IkOptions, IkTarget, Model};
 use nalgebra::Vector3;
 use proptest::prelude::*;
 
+/// IK from `q_true + offset` reaches the default EE's pose (or position) at `q_true`
+/// (`mm_kinematics::testing::check_ik_round_trip`).
 fn round_trip(m: &Model, q_true: &[f64], offset: &[f64], pose: bool) -> Result<(), TestCaseError> {
-    let mut d = Data::new(m);
     let ee = m.default_ee().unwrap();
-    let X_target = fk_frame(m, &mut d, q_true, ee).unwrap();
-    let target = if pose {
-        IkTarget::Pose(X_target)
+    let kind = if pose {
+        RoundTripTarget::Pose
     } else {
-        IkTarget::Position(X_target.translation)
+        RoundTripTarget::Position
     };
-    let mut q: Vec<f64> = q_true.iter().zip(offset).map(|(a, b)| a + b).collect();
-    let sol = solve_ik(m, &mut d, ee, &target, &mut q, &IkOptions::default())
+    let r = check_ik_round_trip(m, ee, kind, q_true, offset, &IkOptions::default())
         .map_err(|e| TestCaseError::fail(format!("{e}")))?;
-    prop_assert!(sol.residual <= 1e-10);
-    let X = fk_frame(m, &mut d, &q, ee).unwrap();
-    prop_assert!((X.translation - X_target.translation).norm() < 1e-9);
+    prop_assert!(r.position_error < 1e-9, "{:?}", r);
     if pose {
-        prop_assert!(log3(&(X.rotation * X_target.rotation.transpose())).norm() < 1e-9);
+        prop_assert!(r.orientation_error < 1e-9, "{:?}", r);
     }
     Ok(())
 }

@@ -2,48 +2,17 @@
 #![allow(non_snake_case)]
 
 use mm_core::MmError;
-use mm_kinematics::algebra::log3;
 use mm_kinematics::robots::{ridgeback_ur10, ur10};
-use mm_kinematics::testing::{arb_model, max_abs_diff};
+use mm_kinematics::testing::{arb_model, check_all_frames_jacobian_fd};
 use mm_kinematics::tree::{fk_frame, frame_jacobian, Data, FrameId, Model};
-use nalgebra::{DMatrix, Vector3};
+use nalgebra::Vector3;
 use proptest::prelude::*;
 
-/// Central-difference Jacobian: linear rows from the frame origin, angular rows from
-/// log(R(q + h e_k) R(q − h e_k)ᵀ) / 2h.
-fn fd_jacobian(m: &Model, q: &[f64], f: FrameId) -> DMatrix<f64> {
-    let h = 1e-6;
-    let mut d = Data::new(m);
-    let mut J = DMatrix::zeros(6, m.nv());
-    for k in 0..m.nv() {
-        let mut qp = q.to_vec();
-        let mut qm = q.to_vec();
-        qp[k] += h;
-        qm[k] -= h;
-        let Xp = fk_frame(m, &mut d, &qp, f).unwrap();
-        let Xm = fk_frame(m, &mut d, &qm, f).unwrap();
-        let lin = (Xp.translation - Xm.translation) / (2.0 * h);
-        let ang: Vector3<f64> = log3(&(Xp.rotation * Xm.rotation.transpose())) / (2.0 * h);
-        for r in 0..3 {
-            J[(r, k)] = lin[r];
-            J[(r + 3, k)] = ang[r];
-        }
-    }
-    J
-}
-
+/// The frame Jacobian of every frame against the central difference of FK
+/// (`mm_kinematics::testing::check_all_frames_jacobian_fd`).
 fn check_all_frames(m: &Model, q: &[f64]) -> Result<(), TestCaseError> {
-    let mut d = Data::new(m);
-    for f in 0..m.frames().len() {
-        let J = frame_jacobian(m, &mut d, q, FrameId(f)).unwrap().clone();
-        let fd = fd_jacobian(m, q, FrameId(f));
-        let e = max_abs_diff(&J, &fd);
-        prop_assert!(
-            e < 1e-6,
-            "frame {}: |J - fd| = {e:e}\nJ = {J}\nfd = {fd}",
-            f
-        );
-    }
+    let e = check_all_frames_jacobian_fd(m, q, 1e-6).unwrap();
+    prop_assert!(e < 1e-6, "|J - fd| = {e:e}");
     Ok(())
 }
 

@@ -4,27 +4,18 @@
 
 use mm_kinematics::robots::{ridgeback_ur10, ur10};
 use mm_kinematics::testing::arb_model;
-use mm_kinematics::tree::{fk_frame, frame_jacobian, frame_jdot_v, Data, FrameId, Model};
-use nalgebra::{DVector, Vector6};
+use mm_kinematics::tree::{fk_frame, frame_jdot_v, Data, FrameId, Model, TreeKinematics};
+use nalgebra::Vector6;
 use proptest::prelude::*;
 
 fn along(q: &[f64], v: &[f64], t: f64) -> Vec<f64> {
     q.iter().zip(v).map(|(a, b)| a + t * b).collect()
 }
 
-/// (J(q + h v) − J(q − h v)) v / 2h.
+/// (J(q + h v) − J(q − h v)) v / 2h (`mm_kinematics::testing::fd_jdot_v`).
 fn fd_jdot_v(m: &Model, q: &[f64], v: &[f64], f: FrameId) -> Vector6<f64> {
-    let h = 1e-6;
-    let mut d = Data::new(m);
-    let vv = DVector::from_column_slice(v);
-    let Jp = frame_jacobian(m, &mut d, &along(q, v, h), f)
-        .unwrap()
-        .clone();
-    let Jm = frame_jacobian(m, &mut d, &along(q, v, -h), f)
-        .unwrap()
-        .clone();
-    let r = (Jp - Jm) * vv / (2.0 * h);
-    Vector6::from_column_slice(r.as_slice())
+    let mut kin = TreeKinematics::new(m.clone(), f).unwrap();
+    mm_kinematics::testing::fd_jdot_v(&mut kin, q, v, 1e-6).unwrap()
 }
 
 /// Linear part: p(q + h v) − 2 p(q) + p(q − h v) over h²: the classical acceleration.
