@@ -22,8 +22,7 @@
 
 use crate::algebra::log3;
 use crate::tree::{
-    fk_frame, solve_ik, Data, FrameId, IkError, IkOptions, IkTarget, Joint, Model,
-    TreeKinematics,
+    fk_frame, solve_ik, Data, FrameId, IkError, IkOptions, IkTarget, Joint, Model, TreeKinematics,
 };
 use mm_core::{Kinematics, MmError};
 use nalgebra::{DMatrix, Dim, Isometry3, Matrix, Matrix3, Storage, Vector3, Vector6};

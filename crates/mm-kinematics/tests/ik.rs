@@ -3,8 +3,8 @@
 
 use mm_core::MmError;
 use mm_kinematics::algebra::Transform;
-use mm_kinematics::testing::{check_ik_round_trip, RoundTripTarget};
 use mm_kinematics::robots::{ridgeback_ur10, ur10};
+use mm_kinematics::testing::{check_ik_round_trip, RoundTripTarget};
 use mm_kinematics::tree::{fk_frame, solve_ik, Data, IkError, IkOptions, IkTarget, Model};
 use nalgebra::Vector3;
 use proptest::prelude::*;

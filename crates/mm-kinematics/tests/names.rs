@@ -79,8 +79,14 @@ fn constructors_by_name_report_the_missing_link() {
         MmError::from(e),
         MmError::InvalidParameter { name: "frame", .. }
     ));
-    let e = MobileTree::new(ridgeback_ur10(), "tool0", "arm_base", BASE, ArmTaskKind::Pose)
-        .unwrap_err();
+    let e = MobileTree::new(
+        ridgeback_ur10(),
+        "tool0",
+        "arm_base",
+        BASE,
+        ArmTaskKind::Pose,
+    )
+    .unwrap_err();
     assert!(
         matches!(&e, ModelError::UnknownFrame { name, candidates, .. }
             if name == "arm_base" && candidates.contains(&"arm_base_link".to_string())),
@@ -134,7 +140,12 @@ fn views_built_from_one_arc_share_the_model() {
     )
     .unwrap();
     let c = a.clone();
-    for view in [a.shared_model(), b.shared_model(), m.shared_model(), c.shared_model()] {
+    for view in [
+        a.shared_model(),
+        b.shared_model(),
+        m.shared_model(),
+        c.shared_model(),
+    ] {
         assert!(Arc::ptr_eq(view, &model));
     }
     assert_eq!(Arc::strong_count(&model), 5);

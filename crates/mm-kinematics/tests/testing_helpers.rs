@@ -157,7 +157,10 @@ fn fd_checks_reject_bad_input_with_errors() {
     q[3] = f64::NAN;
     assert!(matches!(
         check_jacobian_fd(&mut k, &q, H),
-        Err(MmError::NonFinite { what: "q", index: 3 })
+        Err(MmError::NonFinite {
+            what: "q",
+            index: 3
+        })
     ));
     assert!(check_jdot_v_fd(&mut k, &Q6, &V6[..4], H).is_err());
     let mut extra = Corrupt {
@@ -177,7 +180,10 @@ fn ik_round_trip_reaches_ur10_poses_and_reports_failure_as_an_error() {
     let offset = [0.2, -0.1, 0.15, -0.2, 0.1, 0.2];
     let opts = IkOptions::default();
     let r = check_ik_round_trip(&m, ee, RoundTripTarget::Pose, &Q6, &offset, &opts).unwrap();
-    assert!(r.position_error < 1e-9 && r.orientation_error < 1e-9, "{r:?}");
+    assert!(
+        r.position_error < 1e-9 && r.orientation_error < 1e-9,
+        "{r:?}"
+    );
     assert!(r.iterations > 0);
     let r = check_ik_round_trip(&m, ee, RoundTripTarget::Position, &Q6, &offset, &opts).unwrap();
     assert!(r.position_error < 1e-9, "{r:?}");
@@ -243,7 +249,11 @@ fn configuration_ranges_follow_joint_types_and_limits() {
     }
     // The samples spread over the range (not stuck at a point).
     for k in 0..6 {
-        assert!(reached[k] > 0.8 * bounds[k], "v[{k}] reached only {}", reached[k]);
+        assert!(
+            reached[k] > 0.8 * bounds[k],
+            "v[{k}] reached only {}",
+            reached[k]
+        );
     }
 }
 

@@ -93,7 +93,11 @@ pub(crate) fn close_names<'a>(wanted: &str, names: impl Iterator<Item = &'a str>
         .collect();
     scored.sort_by(|a, b| a.0.cmp(&b.0).then_with(|| a.1.cmp(b.1)));
     scored.dedup_by(|a, b| a.1 == b.1);
-    scored.into_iter().take(5).map(|(_, n)| n.to_string()).collect()
+    scored
+        .into_iter()
+        .take(5)
+        .map(|(_, n)| n.to_string())
+        .collect()
 }
 
 /// Levenshtein distance over chars (insertions, deletions, substitutions).
@@ -130,7 +134,13 @@ mod tests {
 
     #[test]
     fn close_names_are_sorted_by_distance_and_exclude_far_names() {
-        let names = ["tool0", "wrist_1_link", "wrist_2_link", "base_link", "Tool1"];
+        let names = [
+            "tool0",
+            "wrist_1_link",
+            "wrist_2_link",
+            "base_link",
+            "Tool1",
+        ];
         let c = close_names("tool", names.iter().copied());
         assert_eq!(c, ["Tool1", "tool0"]);
         let c = close_names("wrist_3_link", names.iter().copied());

@@ -4,10 +4,10 @@
 #![allow(non_snake_case)]
 
 use crate::tree::data::Data;
+use crate::tree::error::ModelError;
 use crate::tree::fk::{check_frame, fk_frame};
 use crate::tree::jacobian::frame_jacobian;
 use crate::tree::jdot::frame_jdot_v;
-use crate::tree::error::ModelError;
 use crate::tree::model::{FrameId, Model};
 use mm_core::validate::check_len;
 use mm_core::{Kinematics, MmError};
