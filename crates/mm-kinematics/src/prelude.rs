@@ -24,7 +24,7 @@
 //! and their redundancy maps ([`PlanarRhoMap`], [`SpatialRhoMap`], [`RhoLimits`],
 //! [`Elbow`]); URDF trees ([`Model`], [`Data`], [`FrameId`], [`JointId`],
 //! [`TreeKinematics`], [`MobileTree`], [`ModelError`], [`UrdfError`]); the tree algorithms
-//! ([`fk`], [`fk_frame`], [`frame_pose`], [`frame_jacobian`], [`frame_jdot_v`],
+//! ([`fk()`], [`fk_frame`], [`frame_pose`], [`frame_jacobian`], [`frame_jdot_v`],
 //! [`solve_ik`] with [`IkTarget`], [`IkOptions`], [`IkSolution`], [`IkError`]); the
 //! rigid transform [`Transform`]; the built-in robots module [`robots`]; and everything of
 //! [`mm_core::prelude`] (traits, state types, `MmError`, `Controller`, nalgebra types).

@@ -81,3 +81,39 @@ fn tree_kinematics_methods_allocate_nothing() {
     assert_eq!(count_allocations(|| k.ee_jacobian(&q, &mut j)), 0);
     assert_eq!(count_allocations(|| k.ee_jdot_v(&q, &v, &mut a)), 0);
 }
+
+#[test]
+fn option_lookups_by_name_allocate_nothing() {
+    let m = ridgeback_ur10();
+    assert_eq!(count_allocations(|| m.find_frame("tool0").is_some()), 0);
+    assert_eq!(
+        count_allocations(|| m.find_frame("no_such_link").is_none()),
+        0
+    );
+    assert_eq!(
+        count_allocations(|| m.find_joint("elbow_joint").is_some()),
+        0
+    );
+    assert_eq!(
+        count_allocations(|| m.find_joint("no_such_joint").is_none()),
+        0
+    );
+    // The found lookups of the Result forms allocate nothing either (only a miss builds
+    // the error with its names).
+    assert_eq!(count_allocations(|| m.frame_id("tool0").is_ok()), 0);
+    assert_eq!(count_allocations(|| m.joint_id("elbow_joint").is_ok()), 0);
+}
+
+#[test]
+fn views_sharing_one_model_allocate_nothing_per_call() {
+    let shared = std::sync::Arc::new(ridgeback_ur10());
+    let ee = shared.frame_id("tool0").unwrap();
+    let mut a = TreeKinematics::new(std::sync::Arc::clone(&shared), ee).unwrap();
+    let mut b = a.clone();
+    let q = [1.5, -0.7, 0.9, 0.3, -1.2, 0.8, 0.1, -0.5, 2.0];
+    let mut j = DMatrix::zeros(6, 9);
+    a.ee_jacobian(&q, &mut j).unwrap();
+    b.ee_jacobian(&q, &mut j).unwrap();
+    assert_eq!(count_allocations(|| a.ee_jacobian(&q, &mut j)), 0);
+    assert_eq!(count_allocations(|| b.ee_jacobian(&q, &mut j)), 0);
+}
