@@ -36,6 +36,7 @@ pub mod pseudo_inverse;
 pub mod qp;
 pub mod qp_resolver;
 pub mod reduced_gradient;
+pub mod rho_objective;
 pub mod smooth;
 pub mod task;
 pub mod velocity;
@@ -50,8 +51,12 @@ pub use integrating::{ConfigurationSplit, IntegratingResolver};
 pub use objectives::{JointRange, Manipulability, Objective, ObjectiveSet, ObstacleClearance};
 pub use projected_gradient::ProjectedGradient;
 pub use pseudo_inverse::WeightedPseudoInverse;
-pub use qp_resolver::{PlanarQpResolver, RhoConstraint, RhoObjective, SpatialQpResolver};
+pub use qp_resolver::{PlanarQpResolver, RhoConstraint, SpatialQpResolver};
 pub use reduced_gradient::ReducedGradient;
+pub use rho_objective::{
+    BaseMotion, ManipulabilityMeasure, ManipulabilityOptimum, PanCentring, Quadratic,
+    ReachCentring, RhoGeometry, RhoModel, RhoObjective, RhoQpContext,
+};
 pub use smooth::{PlanarSmoothHandover, SmoothHandover};
 pub use task::{PinvWorkspace, TaskRows};
 pub use velocity::{AccelerationResolver, VelocityResolver};

@@ -15,8 +15,15 @@
 //!   solution lies on that ray, in particular for the thesis' objective). Terms in ρ1 are
 //!   likewise written `(û·r − t)²`.
 //!
-//! With only [`RhoObjective::BaseMotion`] the QP is Eq. 4.7 (errata) and its solution is the
-//! analytic one (`tests/qp_resolver.rs` checks 1e-6 agreement on random inputs).
+//! # Objectives
+//! Any set of [`RhoObjective`] trait objects (the open contract of
+//! [`crate::rho_objective`]): each adds its weighted convex quadratic model per call; the
+//! thesis' terms are [`BaseMotion`], [`ManipulabilityOptimum`],
+//! [`crate::rho_objective::ReachCentring`], [`crate::rho_objective::PanCentring`],
+//! [`crate::rho_objective::Quadratic`] and the measure of Eq. 4.3 itself,
+//! [`crate::rho_objective::ManipulabilityMeasure`] (one sequential-QP step per call).
+//! With only [`BaseMotion`] the QP is Eq. 4.7 (errata) and its solution is the analytic one
+//! (`tests/position.rs` checks 1e-6 agreement on random inputs).
 //!
 //! # Velocities and accelerations
 //! Backward differences over `dt` of the planned base (zero at the first call and after
@@ -29,60 +36,19 @@
 
 use crate::analytic::{ee_reference, spatial_split, Band, BaseReference, HeadingPolicy};
 use crate::qp::DenseQp;
+use crate::rho_objective::{BaseMotion, RhoGeometry, RhoModel, RhoObjective, RhoQpContext};
 use clarabel::solver::SupportedConeT::{NonnegativeConeT, SecondOrderConeT};
-use mm_core::validate::{check_finite, check_non_negative};
+use mm_core::validate::check_finite;
 use mm_core::{
     Measurement, MmError, RedundancyResolver, Reference, Split, SplitFlags, TaskReference,
 };
 use mm_kinematics::{PlanarRhoMap, SpatialRhoMap};
 use nalgebra::{Matrix2, Vector2, Vector3};
 
-/// One weighted term of the QP objective (all weights ≥ 0).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum RhoObjective {
-    /// `w ‖p_WB − p̄_WB‖²`: base motion away from x̄_b (Eq. 4.2 / 4.7, errata).
-    BaseMotion {
-        /// Weight (1/m²).
-        weight: f64,
-    },
-    /// `w (ρ1 − ρ_opt)²`: distance to the manipulability optimum (Eq. 4.5-4.6, errata);
-    /// where ρ_opt does not exist (`|h| ≥ d_opt`), ρ_min (Listing 5.1).
-    ManipulabilityOptimum {
-        /// Weight (1/m²).
-        weight: f64,
-    },
-    /// `w (ρ1 − (ρ_min + ρ_max)/2)²`: centring of the reach in its workspace limits
-    /// (Eq. 3.6 / 3.17). ρ1 fixes the elbow angle at a given height, so this is the
-    /// joint-range centring of the elbow within its reachable range.
-    ReachCentring {
-        /// Weight (1/m²).
-        weight: f64,
-    },
-    /// Spatial model only: joint-range centring of the arm's first (pan) joint, `q1 = ρ2`
-    /// (Eq. 3.16-3.17), about `center` (rad; e.g. the middle of the joint's range). With θ
-    /// fixed per call, ρ2 is the direction of r relative to the heading, and the term is the
-    /// convex `w (n̂ · r)² = w ρ1² sin²(ρ2 − center)`, `n̂` the horizontal normal of the
-    /// direction `θ + center`: the squared lateral distance of the EE from the ray along
-    /// which q1 is centred (for |ρ2 − center| ≪ 1, `w ρ1² (ρ2 − center)²`).
-    /// [`PlanarQpResolver::new`] rejects it (the planar model has no ρ2).
-    PanCentring {
-        /// Weight (1/m²).
-        weight: f64,
-        /// Centre of the pan joint's range, rad (relative to the base heading).
-        center: f64,
-    },
-    /// `w (½ xᵀ H x + cᵀ x)` in the QP variables (planar: only `H[0][0]`, `c[0]` are used).
-    Quadratic {
-        /// Weight (≥ 0).
-        weight: f64,
-        /// Symmetric PSD Hessian.
-        h: Matrix2<f64>,
-        /// Linear term.
-        c: Vector2<f64>,
-    },
-}
+#[cfg(doc)]
+use crate::rho_objective::ManipulabilityOptimum;
 
-/// A linear constraint `lo ≤ aᵀ x ≤ hi` on the QP variables (planar: `a[0]` only).
+/// A linear constraint `lo ≤ aᵀ x ≤ hi` on the QP variables (planar: `a[1]` must be 0).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RhoConstraint {
     /// Row `a`.
@@ -93,32 +59,13 @@ pub struct RhoConstraint {
     pub hi: f64,
 }
 
-fn validate(objectives: &[RhoObjective], constraints: &[RhoConstraint]) -> Result<(), MmError> {
+fn validate(
+    model: RhoModel,
+    objectives: &[Box<dyn RhoObjective>],
+    constraints: &[RhoConstraint],
+) -> Result<(), MmError> {
     for o in objectives {
-        match o {
-            RhoObjective::BaseMotion { weight }
-            | RhoObjective::ManipulabilityOptimum { weight }
-            | RhoObjective::ReachCentring { weight } => check_non_negative("weight", *weight)?,
-            RhoObjective::PanCentring { weight, center } => {
-                check_non_negative("weight", *weight)?;
-                check_finite("center", &[*center])?;
-            }
-            RhoObjective::Quadratic { weight, h, c } => {
-                check_non_negative("weight", *weight)?;
-                check_finite("H", h.as_slice())?;
-                check_finite("c", c.as_slice())?;
-                if (h[(0, 1)] - h[(1, 0)]).abs() > 1e-12
-                    || h[(0, 0)] < 0.0
-                    || h.determinant() < -1e-12
-                {
-                    return Err(MmError::InvalidParameter {
-                        name: "H",
-                        value: h.determinant(),
-                        reason: "must be symmetric positive semidefinite",
-                    });
-                }
-            }
-        }
+        o.validate(model)?;
     }
     for c in constraints {
         check_finite("constraint", &[c.a.x, c.a.y, c.lo, c.hi])?;
@@ -127,6 +74,13 @@ fn validate(objectives: &[RhoObjective], constraints: &[RhoConstraint]) -> Resul
                 name: "constraint lo",
                 value: c.lo,
                 reason: "must be ≤ hi",
+            });
+        }
+        if model == RhoModel::Planar && c.a.y != 0.0 {
+            return Err(MmError::InvalidParameter {
+                name: "constraint a[1]",
+                value: c.a.y,
+                reason: "the planar model has one variable: a[1] must be 0",
             });
         }
     }
@@ -138,6 +92,48 @@ fn validate(objectives: &[RhoObjective], constraints: &[RhoConstraint]) -> Resul
         });
     }
     Ok(())
+}
+
+/// Sums the objectives' quadratic models and checks the sum (finite, symmetric PSD; planar:
+/// nothing outside the one variable).
+fn assemble(
+    objectives: &[Box<dyn RhoObjective>],
+    ctx: &RhoQpContext<'_>,
+) -> Result<(Matrix2<f64>, Vector2<f64>), MmError> {
+    let mut h = Matrix2::zeros();
+    let mut c = Vector2::zeros();
+    for o in objectives {
+        o.add_terms(ctx, &mut h, &mut c)?;
+    }
+    check_finite("objective H", h.as_slice())?;
+    check_finite("objective c", c.as_slice())?;
+    let asym = (h[(0, 1)] - h[(1, 0)]).abs();
+    let scale = h[(0, 0)].abs() + h[(1, 1)].abs();
+    if asym > 1e-12 * scale.max(1.0) {
+        return Err(MmError::InvalidParameter {
+            name: "objective H",
+            value: asym,
+            reason: "the objectives' Hessian must be symmetric",
+        });
+    }
+    if ctx.model() == RhoModel::Planar {
+        let unused = h[(0, 1)].abs() + h[(1, 0)].abs() + h[(1, 1)].abs() + c[1].abs();
+        if unused != 0.0 {
+            return Err(MmError::InvalidParameter {
+                name: "objective terms",
+                value: unused,
+                reason: "the planar model has one variable: H[0][1], H[1][1], c[1] must be 0",
+            });
+        }
+    }
+    if h[(0, 0)] < 0.0 || h[(1, 1)] < 0.0 || h.determinant() < -1e-12 * scale * scale {
+        return Err(MmError::InvalidParameter {
+            name: "objective H",
+            value: h.determinant(),
+            reason: "the objectives' Hessian must be positive semidefinite",
+        });
+    }
+    Ok((h, c))
 }
 
 /// Backward-difference state of a planned base (for velocities/accelerations).
@@ -168,41 +164,34 @@ pub struct PlanarQpResolver {
     map: PlanarRhoMap,
     base_reference: BaseReference,
     band: Band,
-    objectives: Vec<RhoObjective>,
+    objectives: Vec<Box<dyn RhoObjective>>,
     constraints: Vec<RhoConstraint>,
     qp: DenseQp,
     hist: History,
 }
 
 impl PlanarQpResolver {
-    /// Builds the QP (allocates).
+    /// Builds the QP (allocates) minimising the sum of `objectives` (each validated with
+    /// [`RhoModel::Planar`]) subject to the band and `constraints` (`a[1]` must be 0).
     ///
     /// # Errors
-    /// Negative weights, a non-PSD `H`, `lo > hi`, no objective, or a clarabel setup error.
+    /// An objective's [`RhoObjective::validate`] error (negative weight, non-PSD or
+    /// two-variable `Quadratic`, `PanCentring`), `lo > hi` or `a[1] ≠ 0` in a constraint, no
+    /// objective, or a clarabel setup error.
     pub fn new(
         map: PlanarRhoMap,
         base_reference: BaseReference,
         band: Band,
-        objectives: &[RhoObjective],
+        objectives: Vec<Box<dyn RhoObjective>>,
         constraints: &[RhoConstraint],
     ) -> Result<Self, MmError> {
-        validate(objectives, constraints)?;
-        if objectives
-            .iter()
-            .any(|o| matches!(o, RhoObjective::PanCentring { .. }))
-        {
-            return Err(MmError::InvalidParameter {
-                name: "objectives",
-                value: f64::NAN,
-                reason: "PanCentring needs the spatial model (the planar model has no ρ2)",
-            });
-        }
+        validate(RhoModel::Planar, &objectives, constraints)?;
         let qp = DenseQp::new(1, &[NonnegativeConeT(2 + 2 * constraints.len())])?;
         Ok(Self {
             map,
             base_reference,
             band,
-            objectives: objectives.to_vec(),
+            objectives,
             constraints: constraints.to_vec(),
             qp,
             hist: History::default(),
@@ -218,7 +207,7 @@ impl PlanarQpResolver {
             map,
             base_reference,
             Band::Manipulability,
-            &[RhoObjective::BaseMotion { weight: 1.0 }],
+            vec![Box::new(BaseMotion { weight: 1.0 })],
             &[],
         )
     }
@@ -249,24 +238,19 @@ impl RedundancyResolver for PlanarQpResolver {
             _ => measurement.base_pose.x,
         };
         let d = self.map.model().d();
-        let opt = self.map.rho_opt(y)?.unwrap_or(self.map.limits().rho_min());
-        let (mut p, mut c) = (0.0, 0.0);
-        for o in &self.objectives {
-            let (w, t) = match *o {
-                RhoObjective::BaseMotion { weight } => (weight, x - d - xb_bar),
-                RhoObjective::ManipulabilityOptimum { weight } => (weight, opt),
-                RhoObjective::ReachCentring { weight } => (weight, 0.5 * (limits[0] + limits[1])),
-                RhoObjective::Quadratic { weight, h, c: cc } => {
-                    p += weight * h[(0, 0)];
-                    c += weight * cc[0];
-                    continue;
-                }
-                // Rejected by `new`.
-                RhoObjective::PanCentring { .. } => continue,
-            };
-            p += 2.0 * w;
-            c -= 2.0 * w * t;
-        }
+        let ctx = RhoQpContext {
+            geometry: RhoGeometry::Planar(&self.map),
+            p_ee: Vector3::new(x, y, 0.0),
+            x_bar: Vector2::new(x - d - xb_bar, 0.0),
+            u: Vector2::new(1.0, 0.0),
+            theta: 0.0,
+            height: y - self.map.model().h(),
+            band,
+            limits,
+            rho_opt: self.map.rho_opt(y)?,
+        };
+        let (h, cv) = assemble(&self.objectives, &ctx)?;
+        let (p, c) = (h[(0, 0)], cv[0]);
         if p <= 0.0 {
             return Err(MmError::InvalidParameter {
                 name: "objective curvature",
@@ -322,14 +306,16 @@ pub struct SpatialQpResolver {
     base_reference: BaseReference,
     heading: HeadingPolicy,
     band: Band,
-    objectives: Vec<RhoObjective>,
+    objectives: Vec<Box<dyn RhoObjective>>,
     constraints: Vec<RhoConstraint>,
     qp: DenseQp,
     hist: History,
 }
 
 impl SpatialQpResolver {
-    /// Builds the QP (allocates).
+    /// Builds the QP (allocates) minimising the sum of `objectives` (each validated with
+    /// [`RhoModel::Spatial`]) subject to `|r| ≤ ρ_hi`, the tangent half-plane of `|r| ≥ ρ_lo`
+    /// and `constraints`.
     ///
     /// # Errors
     /// As [`PlanarQpResolver::new`]; a non-finite fixed heading.
@@ -338,10 +324,10 @@ impl SpatialQpResolver {
         base_reference: BaseReference,
         heading: HeadingPolicy,
         band: Band,
-        objectives: &[RhoObjective],
+        objectives: Vec<Box<dyn RhoObjective>>,
         constraints: &[RhoConstraint],
     ) -> Result<Self, MmError> {
-        validate(objectives, constraints)?;
+        validate(RhoModel::Spatial, &objectives, constraints)?;
         if let HeadingPolicy::Fixed(th) = heading {
             check_finite("heading", &[th])?;
         }
@@ -357,7 +343,7 @@ impl SpatialQpResolver {
             base_reference,
             heading,
             band,
-            objectives: objectives.to_vec(),
+            objectives,
             constraints: constraints.to_vec(),
             qp,
             hist: History::default(),
@@ -378,7 +364,7 @@ impl SpatialQpResolver {
             base_reference,
             heading,
             Band::Manipulability,
-            &[RhoObjective::BaseMotion { weight: 1.0 }],
+            vec![Box::new(BaseMotion { weight: 1.0 })],
             &[],
         )
     }
@@ -419,35 +405,18 @@ impl RedundancyResolver for SpatialQpResolver {
         } else {
             Vector2::new(theta.cos(), theta.sin())
         };
-        let opt = self.map.rho1_opt(z)?.unwrap_or(self.map.limits().rho_min());
-        let mut P = Matrix2::zeros();
-        let mut c = Vector2::zeros();
-        let uut = u * u.transpose();
-        for o in &self.objectives {
-            match *o {
-                RhoObjective::BaseMotion { weight } => {
-                    P += Matrix2::identity() * (2.0 * weight);
-                    c -= rbar * (2.0 * weight);
-                }
-                RhoObjective::ManipulabilityOptimum { weight } => {
-                    P += uut * (2.0 * weight);
-                    c -= u * (2.0 * weight * opt);
-                }
-                RhoObjective::ReachCentring { weight } => {
-                    P += uut * (2.0 * weight);
-                    c -= u * (weight * (limits[0] + limits[1]));
-                }
-                RhoObjective::PanCentring { weight, center } => {
-                    let (s, co) = (theta + center).sin_cos();
-                    let n = Vector2::new(-s, co);
-                    P += n * n.transpose() * (2.0 * weight);
-                }
-                RhoObjective::Quadratic { weight, h, c: cc } => {
-                    P += h * weight;
-                    c += cc * weight;
-                }
-            }
-        }
+        let ctx = RhoQpContext {
+            geometry: RhoGeometry::Spatial(&self.map),
+            p_ee: r.p,
+            x_bar: rbar,
+            u,
+            theta,
+            height: z - self.map.model().l1(),
+            band,
+            limits,
+            rho_opt: self.map.rho1_opt(z)?,
+        };
+        let (P, c) = assemble(&self.objectives, &ctx)?;
         self.qp.set_p(0, 0, P[(0, 0)]);
         self.qp.set_p(0, 1, P[(0, 1)]);
         self.qp.set_p(1, 1, P[(1, 1)]);

@@ -8,13 +8,14 @@ use mm_core::{Measurement, RedundancyResolver, Reference, Split, TaskReference};
 use mm_kinematics::{PlanarModel, PlanarRhoMap, RhoLimits, SpatialModel, SpatialRhoMap};
 use mm_redundancy::velocity_qp::VelocityQpConfig;
 use mm_redundancy::{
-    AccelerationResolver, Band, BaseReference, Bypass, HeadingPolicy, IntegratingResolver,
-    JointRange, Manipulability, ObjectiveSet, ObstacleClearance, PlanarAnalyticResolver,
-    PlanarQpResolver, ProjectedAcceleration, ProjectedGradient, ReducedGradient, SmoothHandover,
-    SpatialAnalyticResolver, SpatialQpResolver, TaskRows, VelocityQp, VelocityResolver,
-    WeightedPseudoInverse,
+    AccelerationResolver, Band, BaseMotion, BaseReference, Bypass, HeadingPolicy,
+    IntegratingResolver, JointRange, Manipulability, ManipulabilityMeasure, ManipulabilityOptimum,
+    ObjectiveSet, ObstacleClearance, PanCentring, PlanarAnalyticResolver, PlanarQpResolver,
+    ProjectedAcceleration, ProjectedGradient, Quadratic, ReachCentring, ReducedGradient,
+    RhoGeometry, RhoObjective, RhoQpContext, SmoothHandover, SpatialAnalyticResolver,
+    SpatialQpResolver, TaskRows, VelocityQp, VelocityResolver, WeightedPseudoInverse,
 };
-use nalgebra::Vector3;
+use nalgebra::{Matrix2, Vector2, Vector3};
 
 #[global_allocator]
 static ALLOC: CountingAlloc = CountingAlloc;
@@ -228,8 +229,96 @@ fn qp_resolvers_allocate_only_clarabels_per_solve_blocks() {
     let mut out = [0.0; 6];
     vq.solve(&Q, &[0.1, 0.0, 0.0], &mut out).unwrap();
     let nv = count_allocations(|| vq.solve(&Q, &[0.1, 0.0, 0.0], &mut out).unwrap());
-    println!("allocations per call: planar QP {np}, spatial QP {ns}, velocity QP {nv}");
-    for n in [np, ns, nv] {
+    // Every thesis objective at once: still only clarabel's allocation.
+    let mut pall = PlanarQpResolver::new(
+        pmap,
+        BaseReference::LastPlanned,
+        Band::WorkspaceLimits,
+        vec![
+            Box::new(BaseMotion { weight: 1.0 }),
+            Box::new(ManipulabilityOptimum { weight: 0.1 }),
+            Box::new(ReachCentring { weight: 0.1 }),
+            Box::new(ManipulabilityMeasure { weight: 0.1 }),
+            Box::new(Quadratic {
+                weight: 0.1,
+                h: Matrix2::new(1.0, 0.0, 0.0, 0.0),
+                c: Vector2::new(-0.5, 0.0),
+            }),
+        ],
+        &[],
+    )
+    .unwrap();
+    let mut sall = SpatialQpResolver::new(
+        smap,
+        BaseReference::LastPlanned,
+        HeadingPolicy::Free,
+        Band::WorkspaceLimits,
+        vec![
+            Box::new(BaseMotion { weight: 1.0 }),
+            Box::new(ManipulabilityOptimum { weight: 0.1 }),
+            Box::new(ReachCentring { weight: 0.1 }),
+            Box::new(PanCentring {
+                weight: 0.1,
+                center: 0.2,
+            }),
+            Box::new(ManipulabilityMeasure { weight: 0.1 }),
+            Box::new(Quadratic {
+                weight: 0.1,
+                h: Matrix2::identity(),
+                c: Vector2::new(-0.5, 0.1),
+            }),
+        ],
+        &[],
+    )
+    .unwrap();
+    let npa = resolve_zero_alloc(&mut pall, &pref, "planar qp, all objectives");
+    let nsa = resolve_zero_alloc(&mut sall, &sref, "spatial qp, all objectives");
+    println!(
+        "allocations per call: planar QP {np} ({npa} all objectives), spatial QP {ns} ({nsa}), \
+         velocity QP {nv}"
+    );
+    for n in [np, ns, nv, npa, nsa] {
         assert!(n <= 1, "a QP call allocated {n} times");
     }
+}
+
+#[test]
+fn rho_objectives_add_their_terms_without_allocating() {
+    let smap = SpatialRhoMap::new(SpatialModel::default(), RhoLimits::spatial_default()).unwrap();
+    let z = 0.9;
+    let ctx = RhoQpContext {
+        geometry: RhoGeometry::Spatial(&smap),
+        p_ee: Vector3::new(1.3, 0.4, z),
+        x_bar: Vector2::new(0.8, 0.3),
+        u: Vector2::new(0.8, 0.3).normalize(),
+        theta: 0.1,
+        height: z - smap.model().l1(),
+        band: smap.manipulability_band(z).unwrap(),
+        limits: smap.rho1_bounds(z).unwrap(),
+        rho_opt: smap.rho1_opt(z).unwrap(),
+    };
+    let terms: Vec<Box<dyn RhoObjective>> = vec![
+        Box::new(BaseMotion { weight: 1.0 }),
+        Box::new(ManipulabilityOptimum { weight: 0.1 }),
+        Box::new(ReachCentring { weight: 0.1 }),
+        Box::new(PanCentring {
+            weight: 0.1,
+            center: 0.2,
+        }),
+        Box::new(ManipulabilityMeasure { weight: 0.1 }),
+        Box::new(Quadratic {
+            weight: 0.1,
+            h: Matrix2::identity(),
+            c: Vector2::new(-0.5, 0.1),
+        }),
+    ];
+    let mut h = Matrix2::zeros();
+    let mut c = Vector2::zeros();
+    let n = count_allocations(|| {
+        for t in &terms {
+            t.add_terms(&ctx, &mut h, &mut c).unwrap();
+        }
+    });
+    assert_eq!(n, 0, "objective terms allocated {n} times");
+    assert!(h.determinant() > 0.0);
 }

@@ -5,8 +5,9 @@ use mm_core::{Measurement, MmError, RedundancyResolver, Reference, Split, TaskRe
 use mm_kinematics::analytic_ik::{planar_arm_ik, spatial_arm_ik};
 use mm_kinematics::{Elbow, PlanarModel, PlanarRhoMap, RhoLimits, SpatialModel, SpatialRhoMap};
 use mm_redundancy::{
-    Band, BaseReference, Bypass, HeadingPolicy, PlanarAnalyticResolver, PlanarQpResolver,
-    RhoConstraint, RhoObjective, SmoothHandover, SpatialAnalyticResolver, SpatialQpResolver,
+    Band, BaseMotion, BaseReference, Bypass, HeadingPolicy, ManipulabilityOptimum, PanCentring,
+    PlanarAnalyticResolver, PlanarQpResolver, Quadratic, ReachCentring, RhoConstraint,
+    SmoothHandover, SpatialAnalyticResolver, SpatialQpResolver,
 };
 use nalgebra::{Matrix2, Vector2, Vector3};
 use proptest::prelude::*;
@@ -338,9 +339,9 @@ fn qp_objectives_compose_and_constraints_hold() {
         planar_map(),
         BaseReference::Measured,
         Band::WorkspaceLimits,
-        &[
-            RhoObjective::BaseMotion { weight: 1e-6 },
-            RhoObjective::ManipulabilityOptimum { weight: 1.0 },
+        vec![
+            Box::new(BaseMotion { weight: 1e-6 }),
+            Box::new(ManipulabilityOptimum { weight: 1.0 }),
         ],
         &[],
     )
@@ -367,7 +368,7 @@ fn qp_objectives_compose_and_constraints_hold() {
         planar_map(),
         BaseReference::Measured,
         Band::WorkspaceLimits,
-        &[RhoObjective::ManipulabilityOptimum { weight: 1.0 }],
+        vec![Box::new(ManipulabilityOptimum { weight: 1.0 })],
         &[RhoConstraint {
             a: Vector2::new(1.0, 0.0),
             lo: -100.0,
@@ -394,17 +395,17 @@ fn qp_objectives_compose_and_constraints_hold() {
         planar_map(),
         BaseReference::Measured,
         Band::WorkspaceLimits,
-        &[
-            RhoObjective::Quadratic {
+        vec![
+            Box::new(Quadratic {
                 weight: 1.0,
-                h: Matrix2::identity() * 2.0,
+                h: Matrix2::new(2.0, 0.0, 0.0, 0.0),
                 c: Vector2::new(-2.0 * 2.0, 0.0),
-            },
-            RhoObjective::Quadratic {
+            }),
+            Box::new(Quadratic {
                 weight: 1.0,
-                h: Matrix2::identity() * 2.0,
+                h: Matrix2::new(2.0, 0.0, 0.0, 0.0),
                 c: Vector2::new(-2.0 * 4.0, 0.0),
-            },
+            }),
         ],
         &[],
     )
@@ -430,9 +431,9 @@ fn qp_objectives_compose_and_constraints_hold() {
         BaseReference::Measured,
         HeadingPolicy::Fixed(0.0),
         Band::WorkspaceLimits,
-        &[
-            RhoObjective::ReachCentring { weight: 1.0 },
-            RhoObjective::BaseMotion { weight: 1e-8 },
+        vec![
+            Box::new(ReachCentring { weight: 1.0 }),
+            Box::new(BaseMotion { weight: 1e-8 }),
         ],
         &[],
     )
@@ -454,7 +455,7 @@ fn qp_objectives_compose_and_constraints_hold() {
         planar_map(),
         BaseReference::Measured,
         Band::Manipulability,
-        &[RhoObjective::BaseMotion { weight: -1.0 }],
+        vec![Box::new(BaseMotion { weight: -1.0 })],
         &[]
     )
     .is_err());
@@ -462,7 +463,7 @@ fn qp_objectives_compose_and_constraints_hold() {
         planar_map(),
         BaseReference::Measured,
         Band::Manipulability,
-        &[],
+        Vec::new(),
         &[]
     )
     .is_err());
@@ -677,12 +678,12 @@ fn pan_centring_moves_rho2_to_the_closed_form_optimum_and_onto_the_centre() {
             BaseReference::Measured,
             HeadingPolicy::Fixed(theta),
             Band::WorkspaceLimits,
-            &[
-                RhoObjective::BaseMotion { weight: 1.0 },
-                RhoObjective::PanCentring {
+            vec![
+                Box::new(BaseMotion { weight: 1.0 }),
+                Box::new(PanCentring {
                     weight: w_p,
                     center,
-                },
+                }),
             ],
             &[],
         )
@@ -702,12 +703,12 @@ fn pan_centring_moves_rho2_to_the_closed_form_optimum_and_onto_the_centre() {
             BaseReference::Measured,
             HeadingPolicy::Fixed(theta),
             Band::WorkspaceLimits,
-            &[
-                RhoObjective::BaseMotion { weight: 1e-4 },
-                RhoObjective::PanCentring {
+            vec![
+                Box::new(BaseMotion { weight: 1e-4 }),
+                Box::new(PanCentring {
                     weight: 1e3,
                     center,
-                },
+                }),
             ],
             &[],
         )
@@ -719,12 +720,12 @@ fn pan_centring_moves_rho2_to_the_closed_form_optimum_and_onto_the_centre() {
         planar_map(),
         BaseReference::Measured,
         Band::Manipulability,
-        &[
-            RhoObjective::BaseMotion { weight: 1.0 },
-            RhoObjective::PanCentring {
+        vec![
+            Box::new(BaseMotion { weight: 1.0 }),
+            Box::new(PanCentring {
                 weight: 1.0,
                 center: 0.0,
-            },
+            }),
         ],
         &[],
     );
@@ -734,10 +735,10 @@ fn pan_centring_moves_rho2_to_the_closed_form_optimum_and_onto_the_centre() {
         BaseReference::Measured,
         HeadingPolicy::Fixed(0.0),
         Band::WorkspaceLimits,
-        &[RhoObjective::PanCentring {
+        vec![Box::new(PanCentring {
             weight: 1.0,
             center: f64::NAN,
-        }],
+        })],
         &[],
     );
     assert!(nan_centre.is_err());
