@@ -47,7 +47,9 @@ pub use analytic::{
     Band, BaseReference, HeadingPolicy, PlanarAnalyticResolver, SpatialAnalyticResolver,
 };
 pub use bypass::Bypass;
-pub use integrating::{ConfigurationSplit, IntegratingResolver};
+pub use integrating::{
+    ConfigurationSplit, IntegratingAccelerationResolver, IntegratingResolver, TreeSplit,
+};
 pub use objectives::{JointRange, Manipulability, Objective, ObjectiveSet, ObstacleClearance};
 pub use projected_gradient::ProjectedGradient;
 pub use pseudo_inverse::WeightedPseudoInverse;

@@ -9,11 +9,12 @@ use mm_kinematics::{PlanarModel, PlanarRhoMap, RhoLimits, SpatialModel, SpatialR
 use mm_redundancy::velocity_qp::VelocityQpConfig;
 use mm_redundancy::{
     AccelerationResolver, Band, BaseMotion, BaseReference, Bypass, HeadingPolicy,
-    IntegratingResolver, JointRange, Manipulability, ManipulabilityMeasure, ManipulabilityOptimum,
-    ObjectiveSet, ObstacleClearance, PanCentring, PlanarAnalyticResolver, PlanarQpResolver,
-    ProjectedAcceleration, ProjectedGradient, Quadratic, ReachCentring, ReducedGradient,
-    RhoGeometry, RhoObjective, RhoQpContext, SmoothHandover, SpatialAnalyticResolver,
-    SpatialQpResolver, TaskRows, VelocityQp, VelocityResolver, WeightedPseudoInverse,
+    IntegratingAccelerationResolver, IntegratingResolver, JointRange, Manipulability,
+    ManipulabilityMeasure, ManipulabilityOptimum, ObjectiveSet, ObstacleClearance, PanCentring,
+    PlanarAnalyticResolver, PlanarQpResolver, ProjectedAcceleration, ProjectedGradient, Quadratic,
+    ReachCentring, ReducedGradient, RhoGeometry, RhoObjective, RhoQpContext, SmoothHandover,
+    SpatialAnalyticResolver, SpatialQpResolver, TaskRows, TreeSplit, VelocityQp, VelocityResolver,
+    WeightedPseudoInverse,
 };
 use nalgebra::{Matrix2, Vector2, Vector3};
 
@@ -321,4 +322,88 @@ fn rho_objectives_add_their_terms_without_allocating() {
     });
     assert_eq!(n, 0, "objective terms allocated {n} times");
     assert!(h.determinant() > 0.0);
+}
+
+#[test]
+fn integrating_resolvers_on_the_9dof_tree_and_at_acceleration_level_allocate_nothing() {
+    let q0 = [0.0, 0.0, 0.0, 0.0, -1.0, 1.4, -1.97, -1.5708, 0.0];
+    let mut tmeas = Measurement::zeros(9, 9);
+    tmeas.joints.q.copy_from_slice(&q0);
+    let mut smeas = Measurement::zeros(6, 6);
+    smeas.joints.q.copy_from_slice(&Q);
+    let reference = Reference::EndEffector(TaskReference {
+        p: Vector3::new(1.3, 0.3, 0.9),
+        v: Vector3::new(0.2, 0.1, 0.05),
+        a: Vector3::new(0.1, 0.0, 0.0),
+    });
+    let tree = || mm_kinematics::MobileTree::ridgeback_ur10().unwrap();
+    let smap = SpatialRhoMap::new(SpatialModel::default(), RhoLimits::spatial_default()).unwrap();
+    let pa = |m| {
+        ProjectedAcceleration::new(
+            m,
+            TaskRows::position(),
+            &[1.0; 9],
+            0.0,
+            ObjectiveSet::new(9),
+            0.0,
+            2.0,
+        )
+        .unwrap()
+    };
+    let cases: Vec<(Box<dyn RedundancyResolver>, &Measurement, &str)> = vec![
+        (
+            Box::new(
+                IntegratingResolver::new(
+                    WeightedPseudoInverse::new(tree(), TaskRows::position(), &[1.0; 9], 0.0)
+                        .unwrap(),
+                    TreeSplit::ridgeback_ur10().unwrap(),
+                    10.0,
+                )
+                .unwrap(),
+            ),
+            &tmeas,
+            "integrating pseudo-inverse on the tree",
+        ),
+        (
+            Box::new(
+                IntegratingAccelerationResolver::new(
+                    pa(tree()),
+                    TreeSplit::ridgeback_ur10().unwrap(),
+                    25.0,
+                    10.0,
+                )
+                .unwrap(),
+            ),
+            &tmeas,
+            "integrating projected acceleration on the tree",
+        ),
+        (
+            Box::new(
+                IntegratingAccelerationResolver::new(
+                    ProjectedAcceleration::new(
+                        SpatialModel::default(),
+                        TaskRows::position(),
+                        &[1.0; 6],
+                        0.0,
+                        objectives(),
+                        1.0,
+                        2.0,
+                    )
+                    .unwrap(),
+                    smap,
+                    25.0,
+                    10.0,
+                )
+                .unwrap(),
+            ),
+            &smeas,
+            "integrating projected acceleration, spatial",
+        ),
+    ];
+    for (mut r, meas, name) in cases {
+        let mut split = Split::default();
+        r.resolve(0.0, 0.01, &reference, meas, &mut split).unwrap();
+        let n = count_allocations(|| r.resolve(0.01, 0.01, &reference, meas, &mut split).unwrap());
+        assert_eq!(n, 0, "{name} allocated {n} times");
+    }
 }
