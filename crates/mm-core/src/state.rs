@@ -81,6 +81,13 @@ pub enum Reference {
 }
 
 /// The redundancy parameters of a split and the range they were chosen in.
+///
+/// Spatial model (Eq. 3.16): `ρ1` is the horizontal distance arm base A → EE, `ρ2` the
+/// direction of the EE relative to the base heading (`q1` of the arm), `ρ3 = ρ2 + θ` the
+/// same direction in W; planar model (Eq. 3.4): `value = [ρ, 0, 0]`. `limits` and `band` are
+/// evaluated at the EE height of the split (they shrink with it) and satisfy
+/// `limits[0] ≤ band[0] ≤ band[1] ≤ limits[1]`; a resolver that does not use a band writes
+/// the interval it constrained ρ1 to (e.g. the limits) in `band`.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Rho {
     /// `[ρ1, ρ2, ρ3]` (m, rad, rad); the planar model uses only `ρ1` = ρ of Eq. (3.4).
@@ -91,7 +98,9 @@ pub struct Rho {
     pub band: [f64; 2],
 }
 
-/// Conditions a block met while producing a split.
+/// Conditions a block met while producing a split (all false unless a block sets them:
+/// resolvers set `best_effort`, and `saturated` where they document a limiter that acted;
+/// composers set `saturated`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct SplitFlags {
     /// The target was outside the workspace; the split is a documented best effort
@@ -103,11 +112,18 @@ pub struct SplitFlags {
 
 /// The redundancy resolution's output: how the end-effector task is split between the
 /// arm and the base.
+///
+/// Invariant (what every [`crate::RedundancyResolver`] guarantees, see its contract): the
+/// base pose and the arm target compose to the EE reference, `p_WE = p_WA(base) + R_WA(θ)
+/// p_AE`, and the `v`/`a` fields are the time derivatives of `p` (arm: of the arm-frame
+/// coordinates), so the composition holds for velocities and accelerations too. Planar
+/// convention: `arm = (x_AE, y_AE, 0)`, `base = (x_b, 0, 0)`, `p_WA = (x_b + d, h)`.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Split {
-    /// End-effector reference relative to the arm base, in the arm frame (p_AE), m.
+    /// End-effector reference relative to the arm base, in the arm frame (p_AE), m, with
+    /// its time derivatives (m/s, m/s²).
     pub arm: TaskReference,
-    /// Base pose reference `(x_b, y_b, θ)` in W (m, m, rad).
+    /// Base pose reference `(x_b, y_b, θ)` in W (m, m, rad), with its time derivatives.
     pub base: TaskReference,
     /// Redundancy parameters of this split.
     pub rho: Rho,

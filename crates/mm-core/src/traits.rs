@@ -127,9 +127,39 @@ impl DynamicsWorkspace {
 }
 
 /// Splits an end-effector reference between the mobile base and the arm (thesis §4.1).
+///
+/// # Contract
+/// Each call of [`resolve`](RedundancyResolver::resolve) overwrites every field of the
+/// [`Split`] (fields left from an earlier call are not meaningful to the blocks downstream):
+/// * `arm`: the EE target **relative to the arm base, in the arm frame A** (p_AE, m) with its
+///   first two time derivatives (of the arm-frame coordinates, m/s, m/s²);
+/// * `base`: the base pose `(x_b, y_b, θ)` in W (m, m, rad) with its derivatives;
+/// * consistency: base and arm together reproduce the EE reference, `FK(base, arm) = p_WE`
+///   (to the resolver's documented accuracy, exactly for the thesis' resolvers), and the
+///   velocities and accelerations are the time derivatives of that composition (so that
+///   `base + arm = EE` also holds for ṗ and p̈; velocity-level schemes that have no
+///   accelerations say so and write zeros);
+/// * `rho`: the redundancy parameters of the split (`value`), the hard `limits` and the
+///   preferred `band` they were chosen in (both on ρ1, at the current EE height; see
+///   [`Rho`](crate::Rho));
+/// * `flags`: set `best_effort` when the target was outside the workspace and the split is
+///   the documented closest reachable one; `saturated` only where the resolver documents a
+///   limiter of its own that acted (e.g. a rate limit on ρ), else false (composers set it
+///   when they saturate the arm).
+///
+/// Planar convention (thesis §3.1, 3-DoF model `q = [q1, q2, x_b]`): the EE lives in the x-y
+/// plane of W, `arm = (x_AE, y_AE, 0)`, `base = (x_b, 0, 0)`, `rho.value = [ρ, 0, 0]` with
+/// `ρ = x_WE − (x_b + d)` (Eq. 3.4), and z components (and base y, θ) are zero in all three
+/// derivatives.
+///
+/// [`reset`](RedundancyResolver::reset) must forget everything that depends on earlier
+/// calls: the last planned base or ρ, backward-difference and filter states, integrated
+/// configurations, hysteresis or handover phases and warm starts. The next call then
+/// behaves as the first after construction (e.g. it starts from the measurement).
+/// Parameters fixed at construction (maps, weights, gains) are kept.
 pub trait RedundancyResolver {
     /// Computes the split for the reference at time `t` (s) with control period `dt` (s),
-    /// given the latest measurement.
+    /// given the latest measurement (see the trait docs for what it must fill in).
     fn resolve(
         &mut self,
         t: f64,
@@ -138,7 +168,7 @@ pub trait RedundancyResolver {
         measurement: &Measurement,
         split: &mut Split,
     ) -> Result<(), MmError>;
-    /// Forgets all internal state (e.g. the last planned base position).
+    /// Forgets all internal state (e.g. the last planned base position); see the trait docs.
     fn reset(&mut self);
 }
 
