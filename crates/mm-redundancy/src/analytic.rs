@@ -44,6 +44,7 @@ use nalgebra::{Vector2, Vector3};
 
 /// Which base position x̄_b the base-motion objective of Eq. 4.7 measures from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[non_exhaustive]
 pub enum BaseReference {
     /// The measured base pose of the latest [`Measurement`] (`base_pose`).
     Measured,
@@ -55,6 +56,7 @@ pub enum BaseReference {
 
 /// How the spatial resolvers choose the base heading θ (thesis Def. 6 fixes θ = 0).
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
 pub enum HeadingPolicy {
     /// θ is this constant (rad); `Fixed(0.0)` is the thesis' Definition 6.
     Fixed(f64),
@@ -65,6 +67,7 @@ pub enum HeadingPolicy {
 
 /// Which interval ρ (ρ1) is confined to.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[non_exhaustive]
 pub enum Band {
     /// The manipulability band of Eq. 4.6 inside the limits (the thesis' choice).
     #[default]

@@ -10,11 +10,14 @@
 //!   [`ProjectedAcceleration`] (Eq. 2.11-2.13) and [`VelocityQp`] (weighted QP with joint
 //!   velocity/acceleration limits; clarabel or the allocation-free active-set backend);
 //!   any of them becomes a
-//!   [`mm_core::RedundancyResolver`] through [`IntegratingResolver`] (closed-loop IK).
+//!   [`mm_core::RedundancyResolver`] through [`IntegratingResolver`] (closed-loop IK) or,
+//!   at acceleration level, [`IntegratingAccelerationResolver`], on the planar and spatial
+//!   models and on URDF mobile manipulators ([`TreeSplit`], e.g. the 9-DoF Ridgeback + UR10).
 //! * Position-level resolvers on the redundancy parameters ρ (thesis §4.1), implementing
 //!   [`mm_core::RedundancyResolver`]: [`PlanarAnalyticResolver`] / [`SpatialAnalyticResolver`]
 //!   (Eq. 4.5-4.7 in closed form, errata fixed), [`PlanarQpResolver`] /
-//!   [`SpatialQpResolver`] (Listing 5.1 as a clarabel QP with composable objectives),
+//!   [`SpatialQpResolver`] (Listing 5.1 as a clarabel QP with an open set of objectives,
+//!   the trait [`RhoObjective`]: the thesis' terms of Eq. 4.2-4.7 and user-defined ones),
 //!   [`SmoothHandover`] / [`PlanarSmoothHandover`] (C¹ base/arm handover, beyond the
 //!   thesis) and [`Bypass`] (§4.4).
 //! * Small dense QP machinery: [`qp::DenseQp`] on clarabel and the allocation-free
@@ -23,6 +26,17 @@
 //! Real-time safety: every resolver except the clarabel-based ones allocates nothing per call
 //! after construction (`tests/allocations.rs` proves it); those allocate once per call.
 //! Times per call: `benches/README.md`.
+//!
+//! [`prelude`] gathers the traits and types most users need; [`mm_core`], [`mm_kinematics`]
+//! and [`nalgebra`] are re-exported.
+
+/// The core crate (traits, state types, errors), re-exported so that users of this crate
+/// need no separate dependency with a matching version.
+pub use mm_core;
+/// The kinematics crate (models, ρ maps, URDF trees), re-exported.
+pub use mm_kinematics;
+/// The linear-algebra crate of the public API (`Vector3`, `Matrix2`, …), re-exported.
+pub use nalgebra;
 
 pub mod acceleration;
 pub mod active_set;
@@ -63,3 +77,18 @@ pub use smooth::{PlanarSmoothHandover, SmoothHandover};
 pub use task::{PinvWorkspace, TaskRows};
 pub use velocity::{AccelerationResolver, VelocityResolver};
 pub use velocity_qp::{QpBackend, VelocityQp, VelocityQpConfig};
+
+/// The traits and types most users need: `use mm_redundancy::prelude::*;`.
+pub mod prelude {
+    pub use crate::{
+        AccelerationResolver, Band, BaseMotion, BaseReference, Bypass, ConfigurationSplit,
+        HeadingPolicy, IntegratingAccelerationResolver, IntegratingResolver, JointRange,
+        Manipulability, ManipulabilityMeasure, ManipulabilityOptimum, Objective, ObjectiveSet,
+        ObstacleClearance, PanCentring, PlanarAnalyticResolver, PlanarQpResolver,
+        PlanarSmoothHandover, ProjectedAcceleration, ProjectedGradient, QpBackend, Quadratic,
+        ReachCentring, ReducedGradient, RhoConstraint, RhoGeometry, RhoModel, RhoObjective,
+        RhoQpContext, SmoothHandover, SpatialAnalyticResolver, SpatialQpResolver, TaskRows,
+        TreeSplit, VelocityQp, VelocityQpConfig, VelocityResolver, WeightedPseudoInverse,
+    };
+    pub use mm_core::{MmError, RedundancyResolver, Reference, Split, TaskReference};
+}

@@ -26,6 +26,7 @@ use nalgebra::DMatrix;
 
 /// Which solver a [`VelocityQp`] uses.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[non_exhaustive]
 pub enum QpBackend {
     /// clarabel 0.11 (interior point); allocates once per call.
     #[default]

@@ -326,7 +326,17 @@ fn rho_objectives_add_their_terms_without_allocating() {
 
 #[test]
 fn integrating_resolvers_on_the_9dof_tree_and_at_acceleration_level_allocate_nothing() {
-    let q0 = [0.0, 0.0, 0.0, 0.0, -1.0, 1.4, -1.97, -1.5708, 0.0];
+    let q0 = [
+        0.0,
+        0.0,
+        0.0,
+        0.0,
+        -1.0,
+        1.4,
+        -1.97,
+        -std::f64::consts::FRAC_PI_2,
+        0.0,
+    ];
     let mut tmeas = Measurement::zeros(9, 9);
     tmeas.joints.q.copy_from_slice(&q0);
     let mut smeas = Measurement::zeros(6, 6);

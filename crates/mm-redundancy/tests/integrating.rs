@@ -80,7 +80,17 @@ use mm_redundancy::{
 };
 
 /// Initial configuration of the E1 experiment on the 9-DoF robot.
-const Q0: [f64; 9] = [0.0, 0.0, 0.0, 0.0, -1.0, 1.4, -1.97, -1.5708, 0.0];
+const Q0: [f64; 9] = [
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    -1.0,
+    1.4,
+    -1.97,
+    -std::f64::consts::FRAC_PI_2,
+    0.0,
+];
 
 /// The mount frame's pose through an independent view of the tree (the mount as "EE").
 fn mount_pose(q: &[f64]) -> nalgebra::Isometry3<f64> {
