@@ -18,11 +18,12 @@ use mm_core::na::{Matrix2, Vector2, Vector3};
 use mm_core::{Kinematics, MmError, RedundancyResolver};
 use mm_kinematics::RhoLimits;
 use mm_redundancy::{
-    Band, BaseReference, Bypass, ConfigurationSplit, HeadingPolicy, IntegratingResolver,
-    JointRange, Manipulability, ObjectiveSet, ObstacleClearance, PlanarAnalyticResolver,
-    PlanarQpResolver, PlanarSmoothHandover, ProjectedGradient, QpBackend, ReducedGradient,
-    RhoConstraint, RhoObjective, SmoothHandover, SpatialAnalyticResolver, SpatialQpResolver,
-    TaskRows, VelocityQp, VelocityQpConfig, WeightedPseudoInverse,
+    Band, BaseMotion, BaseReference, Bypass, ConfigurationSplit, HeadingPolicy,
+    IntegratingResolver, JointRange, Manipulability, ManipulabilityOptimum, ObjectiveSet,
+    ObstacleClearance, PanCentring, PlanarAnalyticResolver, PlanarQpResolver, PlanarSmoothHandover,
+    ProjectedGradient, QpBackend, Quadratic, ReachCentring, ReducedGradient, RhoConstraint,
+    RhoObjective, SmoothHandover, SpatialAnalyticResolver, SpatialQpResolver, TaskRows, VelocityQp,
+    VelocityQpConfig, WeightedPseudoInverse,
 };
 use serde::Deserialize;
 
@@ -102,21 +103,21 @@ pub enum RhoObjectiveConfig {
 }
 
 impl RhoObjectiveConfig {
-    fn build(&self) -> RhoObjective {
+    fn build(&self) -> Box<dyn RhoObjective> {
         match *self {
-            RhoObjectiveConfig::BaseMotion { weight } => RhoObjective::BaseMotion { weight },
+            RhoObjectiveConfig::BaseMotion { weight } => Box::new(BaseMotion { weight }),
             RhoObjectiveConfig::ManipulabilityOptimum { weight } => {
-                RhoObjective::ManipulabilityOptimum { weight }
+                Box::new(ManipulabilityOptimum { weight })
             }
-            RhoObjectiveConfig::ReachCentring { weight } => RhoObjective::ReachCentring { weight },
+            RhoObjectiveConfig::ReachCentring { weight } => Box::new(ReachCentring { weight }),
             RhoObjectiveConfig::PanCentring { weight, center } => {
-                RhoObjective::PanCentring { weight, center }
+                Box::new(PanCentring { weight, center })
             }
-            RhoObjectiveConfig::Quadratic { weight, h, c } => RhoObjective::Quadratic {
+            RhoObjectiveConfig::Quadratic { weight, h, c } => Box::new(Quadratic {
                 weight,
                 h: Matrix2::new(h[0][0], h[0][1], h[1][0], h[1][1]),
                 c: Vector2::new(c[0], c[1]),
-            },
+            }),
         }
     }
 }
@@ -503,7 +504,8 @@ impl ResolverConfig {
                         ctx.invalid(&format!("{KEY}.objectives"), "needs at least one objective")
                     );
                 }
-                let objs: Vec<RhoObjective> = objectives.iter().map(|o| o.build()).collect();
+                let objs: Vec<Box<dyn RhoObjective>> =
+                    objectives.iter().map(|o| o.build()).collect();
                 let cons: Vec<RhoConstraint> = constraints
                     .iter()
                     .map(|c| RhoConstraint {
@@ -518,7 +520,7 @@ impl ResolverConfig {
                             *map,
                             base_ref_of(*measured_base),
                             band_of(*band),
-                            &objs,
+                            objs,
                             &cons,
                         )
                         .map_err(err)?,
@@ -529,7 +531,7 @@ impl ResolverConfig {
                             base_ref_of(*measured_base),
                             heading_of(*heading),
                             band_of(*band),
-                            &objs,
+                            objs,
                             &cons,
                         )
                         .map_err(err)?,
