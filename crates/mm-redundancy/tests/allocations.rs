@@ -8,13 +8,15 @@ use mm_core::{Measurement, RedundancyResolver, Reference, Split, TaskReference};
 use mm_kinematics::{PlanarModel, PlanarRhoMap, RhoLimits, SpatialModel, SpatialRhoMap};
 use mm_redundancy::velocity_qp::VelocityQpConfig;
 use mm_redundancy::{
-    AccelerationResolver, Band, BaseReference, Bypass, HeadingPolicy, IntegratingResolver,
-    JointRange, Manipulability, ObjectiveSet, ObstacleClearance, PlanarAnalyticResolver,
-    PlanarQpResolver, ProjectedAcceleration, ProjectedGradient, ReducedGradient, SmoothHandover,
-    SpatialAnalyticResolver, SpatialQpResolver, TaskRows, VelocityQp, VelocityResolver,
+    AccelerationResolver, Band, BaseMotion, BaseReference, Bypass, HeadingPolicy,
+    IntegratingAccelerationResolver, IntegratingResolver, JointRange, Manipulability,
+    ManipulabilityMeasure, ManipulabilityOptimum, ObjectiveSet, ObstacleClearance, PanCentring,
+    PlanarAnalyticResolver, PlanarQpResolver, ProjectedAcceleration, ProjectedGradient, Quadratic,
+    ReachCentring, ReducedGradient, RhoGeometry, RhoObjective, RhoQpContext, SmoothHandover,
+    SpatialAnalyticResolver, SpatialQpResolver, TaskRows, TreeSplit, VelocityQp, VelocityResolver,
     WeightedPseudoInverse,
 };
-use nalgebra::Vector3;
+use nalgebra::{Matrix2, Vector2, Vector3};
 
 #[global_allocator]
 static ALLOC: CountingAlloc = CountingAlloc;
@@ -228,8 +230,190 @@ fn qp_resolvers_allocate_only_clarabels_per_solve_blocks() {
     let mut out = [0.0; 6];
     vq.solve(&Q, &[0.1, 0.0, 0.0], &mut out).unwrap();
     let nv = count_allocations(|| vq.solve(&Q, &[0.1, 0.0, 0.0], &mut out).unwrap());
-    println!("allocations per call: planar QP {np}, spatial QP {ns}, velocity QP {nv}");
-    for n in [np, ns, nv] {
+    // Every thesis objective at once: still only clarabel's allocation.
+    let mut pall = PlanarQpResolver::new(
+        pmap,
+        BaseReference::LastPlanned,
+        Band::WorkspaceLimits,
+        vec![
+            Box::new(BaseMotion { weight: 1.0 }),
+            Box::new(ManipulabilityOptimum { weight: 0.1 }),
+            Box::new(ReachCentring { weight: 0.1 }),
+            Box::new(ManipulabilityMeasure { weight: 0.1 }),
+            Box::new(Quadratic {
+                weight: 0.1,
+                h: Matrix2::new(1.0, 0.0, 0.0, 0.0),
+                c: Vector2::new(-0.5, 0.0),
+            }),
+        ],
+        &[],
+    )
+    .unwrap();
+    let mut sall = SpatialQpResolver::new(
+        smap,
+        BaseReference::LastPlanned,
+        HeadingPolicy::Free,
+        Band::WorkspaceLimits,
+        vec![
+            Box::new(BaseMotion { weight: 1.0 }),
+            Box::new(ManipulabilityOptimum { weight: 0.1 }),
+            Box::new(ReachCentring { weight: 0.1 }),
+            Box::new(PanCentring {
+                weight: 0.1,
+                center: 0.2,
+            }),
+            Box::new(ManipulabilityMeasure { weight: 0.1 }),
+            Box::new(Quadratic {
+                weight: 0.1,
+                h: Matrix2::identity(),
+                c: Vector2::new(-0.5, 0.1),
+            }),
+        ],
+        &[],
+    )
+    .unwrap();
+    let npa = resolve_zero_alloc(&mut pall, &pref, "planar qp, all objectives");
+    let nsa = resolve_zero_alloc(&mut sall, &sref, "spatial qp, all objectives");
+    println!(
+        "allocations per call: planar QP {np} ({npa} all objectives), spatial QP {ns} ({nsa}), \
+         velocity QP {nv}"
+    );
+    for n in [np, ns, nv, npa, nsa] {
         assert!(n <= 1, "a QP call allocated {n} times");
+    }
+}
+
+#[test]
+fn rho_objectives_add_their_terms_without_allocating() {
+    let smap = SpatialRhoMap::new(SpatialModel::default(), RhoLimits::spatial_default()).unwrap();
+    let z = 0.9;
+    let ctx = RhoQpContext {
+        geometry: RhoGeometry::Spatial(&smap),
+        p_ee: Vector3::new(1.3, 0.4, z),
+        x_bar: Vector2::new(0.8, 0.3),
+        u: Vector2::new(0.8, 0.3).normalize(),
+        theta: 0.1,
+        height: z - smap.model().l1(),
+        band: smap.manipulability_band(z).unwrap(),
+        limits: smap.rho1_bounds(z).unwrap(),
+        rho_opt: smap.rho1_opt(z).unwrap(),
+    };
+    let terms: Vec<Box<dyn RhoObjective>> = vec![
+        Box::new(BaseMotion { weight: 1.0 }),
+        Box::new(ManipulabilityOptimum { weight: 0.1 }),
+        Box::new(ReachCentring { weight: 0.1 }),
+        Box::new(PanCentring {
+            weight: 0.1,
+            center: 0.2,
+        }),
+        Box::new(ManipulabilityMeasure { weight: 0.1 }),
+        Box::new(Quadratic {
+            weight: 0.1,
+            h: Matrix2::identity(),
+            c: Vector2::new(-0.5, 0.1),
+        }),
+    ];
+    let mut h = Matrix2::zeros();
+    let mut c = Vector2::zeros();
+    let n = count_allocations(|| {
+        for t in &terms {
+            t.add_terms(&ctx, &mut h, &mut c).unwrap();
+        }
+    });
+    assert_eq!(n, 0, "objective terms allocated {n} times");
+    assert!(h.determinant() > 0.0);
+}
+
+#[test]
+fn integrating_resolvers_on_the_9dof_tree_and_at_acceleration_level_allocate_nothing() {
+    let q0 = [
+        0.0,
+        0.0,
+        0.0,
+        0.0,
+        -1.0,
+        1.4,
+        -1.97,
+        -std::f64::consts::FRAC_PI_2,
+        0.0,
+    ];
+    let mut tmeas = Measurement::zeros(9, 9);
+    tmeas.joints.q.copy_from_slice(&q0);
+    let mut smeas = Measurement::zeros(6, 6);
+    smeas.joints.q.copy_from_slice(&Q);
+    let reference = Reference::EndEffector(TaskReference {
+        p: Vector3::new(1.3, 0.3, 0.9),
+        v: Vector3::new(0.2, 0.1, 0.05),
+        a: Vector3::new(0.1, 0.0, 0.0),
+    });
+    let tree = || mm_kinematics::MobileTree::ridgeback_ur10().unwrap();
+    let smap = SpatialRhoMap::new(SpatialModel::default(), RhoLimits::spatial_default()).unwrap();
+    let pa = |m| {
+        ProjectedAcceleration::new(
+            m,
+            TaskRows::position(),
+            &[1.0; 9],
+            0.0,
+            ObjectiveSet::new(9),
+            0.0,
+            2.0,
+        )
+        .unwrap()
+    };
+    let cases: Vec<(Box<dyn RedundancyResolver>, &Measurement, &str)> = vec![
+        (
+            Box::new(
+                IntegratingResolver::new(
+                    WeightedPseudoInverse::new(tree(), TaskRows::position(), &[1.0; 9], 0.0)
+                        .unwrap(),
+                    TreeSplit::ridgeback_ur10().unwrap(),
+                    10.0,
+                )
+                .unwrap(),
+            ),
+            &tmeas,
+            "integrating pseudo-inverse on the tree",
+        ),
+        (
+            Box::new(
+                IntegratingAccelerationResolver::new(
+                    pa(tree()),
+                    TreeSplit::ridgeback_ur10().unwrap(),
+                    25.0,
+                    10.0,
+                )
+                .unwrap(),
+            ),
+            &tmeas,
+            "integrating projected acceleration on the tree",
+        ),
+        (
+            Box::new(
+                IntegratingAccelerationResolver::new(
+                    ProjectedAcceleration::new(
+                        SpatialModel::default(),
+                        TaskRows::position(),
+                        &[1.0; 6],
+                        0.0,
+                        objectives(),
+                        1.0,
+                        2.0,
+                    )
+                    .unwrap(),
+                    smap,
+                    25.0,
+                    10.0,
+                )
+                .unwrap(),
+            ),
+            &smeas,
+            "integrating projected acceleration, spatial",
+        ),
+    ];
+    for (mut r, meas, name) in cases {
+        let mut split = Split::default();
+        r.resolve(0.0, 0.01, &reference, meas, &mut split).unwrap();
+        let n = count_allocations(|| r.resolve(0.01, 0.01, &reference, meas, &mut split).unwrap());
+        assert_eq!(n, 0, "{name} allocated {n} times");
     }
 }
