@@ -145,6 +145,7 @@ pub struct ContactState {
 
 /// What a motion controller commands.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
 pub enum CommandKind {
     /// Joint torques/forces `tau` (inverse-dynamics controllers).
     Torque,

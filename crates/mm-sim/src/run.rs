@@ -60,7 +60,7 @@ impl RhoOfState {
             ModelCtx::Tree { kin, map, .. } => {
                 let nv = kin.nv();
                 RhoOfState::Tree(Box::new((
-                    kin.clone(),
+                    (**kin).clone(),
                     ArmTask::zeros(nv),
                     vec![0.0; nv],
                     *map,
@@ -455,6 +455,11 @@ impl Simulation {
                 reference: &reference,
                 measurement: &meas,
             };
+            // Eq. (4.11)'s position condition: e = p_d − p_WE (observers that use it).
+            let (p_WE_now, _) = self.plant.ee();
+            self.controller
+                .observer
+                .set_position_error(&(p_ref - p_WE_now));
             if let Err(e) = self.controller.update(t, dt, &input, &mut out) {
                 return Err(ScenarioError::Invalid {
                     file: self.file.clone(),
@@ -530,6 +535,7 @@ pub fn run_to_dir(
     let label = match sim.command_kind {
         CommandKind::Torque => "tau",
         CommandKind::Position => "v_cmd",
+        _ => "u",
     };
     crate::output::csv::write_csv(&dir.join("trajectory.csv"), &trace, label).map_err(io)?;
     std::fs::write(dir.join("summary.json"), summary.to_json() + "\n")

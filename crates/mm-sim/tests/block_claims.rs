@@ -137,3 +137,46 @@ fn joint_space_resolvers_track_the_line_through_closed_loop_ik() {
         assert!(s.base_travel_m > 0.1, "{name}: {}", s.base_travel_m);
     }
 }
+
+#[test]
+fn joint_pd_law_tracks_the_line_like_task_space_inverse_dynamics() {
+    let (s, _) = run("blocks/joint_pd_line");
+    assert_eq!(s.nan_steps, 0);
+    assert!(s.ee_rms_error_free_m < 1e-4, "{}", s.ee_rms_error_free_m);
+}
+
+#[test]
+fn acceleration_level_resolver_and_tree_dls_track_their_references() {
+    let (a, _) = run("blocks/acceleration_line");
+    assert!(a.ee_max_error_free_m < 0.02, "{}", a.ee_max_error_free_m);
+    let (t, _) = run("blocks/e1_ridgeback_ur10_dls");
+    assert_eq!(t.nan_steps, 0);
+    assert!(t.ee_rms_error_free_m < 5e-3, "{}", t.ee_rms_error_free_m);
+    assert!(t.base_travel_m > 3.0, "{}", t.base_travel_m);
+}
+
+#[test]
+fn position_condition_of_eq_4_11_keeps_the_wall_contact_of_fig_5_13() {
+    let (with, _) = run("blocks/fig5_13_position_condition");
+    let (without, _) = run("fig5_13_wall_block");
+    assert!(
+        rel_err(with.force_final_n, F_D) < 1e-9,
+        "{}",
+        with.force_final_n
+    );
+    assert!((with.rho_min_seen - without.rho_min_seen).abs() < 1e-6);
+}
+
+#[test]
+fn qp_resolver_with_the_manipulability_measure_keeps_the_arm_near_its_optimum() {
+    // The planar measure l1 l2 |sin q2| peaks at q2 = ±90°, i.e. at ρ_opt(y) = sqrt(l1² + l2² − y²)
+    // (h = 0): y ∈ [1, 3] on the DSL gives ρ_opt ∈ [3.6, 4.8] m.
+    let (s, _) = run("blocks/fig5_10_qp_measure");
+    assert!(
+        s.rho_min_seen > 3.5 && s.rho_max_seen < 5.0,
+        "{} {}",
+        s.rho_min_seen,
+        s.rho_max_seen
+    );
+    assert!(s.ee_rms_error_free_m < 1e-4);
+}

@@ -311,8 +311,8 @@ pub enum ModelCtx {
     Tree {
         /// The tree.
         tree: TreeModel,
-        /// Its split-task view.
-        kin: MobileTree,
+        /// Its split-task view (boxed: the largest variant by far).
+        kin: Box<MobileTree>,
         /// The thesis' spatial ρ map with the `[robot]` geometry.
         map: SpatialRhoMap,
         /// Gravity (m/s², in W) of the dynamic plant.
@@ -446,7 +446,7 @@ impl ModelCtx {
                     .with_arm_origin(Vector3::from(r.arm_origin));
                 ModelCtx::Tree {
                     tree,
-                    kin,
+                    kin: Box::new(kin),
                     map,
                     gravity_W: Vector3::new(0.0, 0.0, -gravity),
                 }
@@ -541,7 +541,7 @@ impl ModelCtx {
                 ..
             } => {
                 let (tree, g) = (tree.clone(), *gravity_W);
-                v.visit(kin.clone(), &move || TreeDynamics::new(tree.clone(), g))
+                v.visit((**kin).clone(), &move || TreeDynamics::new(tree.clone(), g))
             }
         }
     }

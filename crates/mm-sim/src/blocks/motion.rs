@@ -4,7 +4,10 @@
 use super::model::ModelVisitor;
 use super::BuildCtx;
 use crate::scenario::ScenarioError;
-use mm_core::motion::{IdGains, IkLimits, InverseDynamicsController, InverseKinematicsController};
+use mm_core::motion::{
+    IdGains, IkLimits, InverseDynamicsController, InverseKinematicsController, JointPdController,
+    JointPdGains,
+};
 use mm_core::na::DVector;
 use mm_core::{CommandKind, Dynamics, Kinematics, MmError, MotionController, SplitKinematics};
 use serde::Deserialize;
@@ -34,6 +37,19 @@ pub enum MotionConfig {
         #[serde(default = "default_damping")]
         damping: f64,
     },
+    /// Joint-space PD law, Eq. (2.20) `α = q̈_d + K_P (q_d − q) + K_D (q̇_d − q̇)` with the
+    /// inverse-dynamics torque of Eq. (2.18); the joint targets solve the split task.
+    JointPd {
+        /// K_P per coordinate (or one for all), 1/s² (default 400).
+        #[serde(default = "default_pd_kp")]
+        k_p: crate::scenario::PerCoordinate,
+        /// K_D per coordinate (or one for all), 1/s (default 40: critically damped).
+        #[serde(default = "default_pd_kd")]
+        k_d: crate::scenario::PerCoordinate,
+        /// Damping of the least-squares fallback of the target solve (default 1e-3).
+        #[serde(default = "default_damping")]
+        damping: f64,
+    },
     /// Closed-loop inverse kinematics (thesis §6, Fig. 6.2): position/velocity commands.
     InverseKinematics {
         /// Task-error gain, 1/s (default 10).
@@ -57,6 +73,12 @@ fn default_kp() -> f64 {
 fn default_kd() -> f64 {
     70.0
 }
+fn default_pd_kp() -> crate::scenario::PerCoordinate {
+    crate::scenario::PerCoordinate::All(400.0)
+}
+fn default_pd_kd() -> crate::scenario::PerCoordinate {
+    crate::scenario::PerCoordinate::All(40.0)
+}
 fn default_damping() -> f64 {
     1e-3
 }
@@ -68,7 +90,9 @@ impl MotionConfig {
     /// The command the controller produces (the plant must take it).
     pub fn command_kind(&self) -> CommandKind {
         match self {
-            MotionConfig::InverseDynamics { .. } => CommandKind::Torque,
+            MotionConfig::InverseDynamics { .. } | MotionConfig::JointPd { .. } => {
+                CommandKind::Torque
+            }
             MotionConfig::InverseKinematics { .. } => CommandKind::Position,
         }
     }
@@ -112,6 +136,15 @@ impl MotionConfig {
                 non_negative("base_k_d", base_k_d.unwrap_or(*k_d))?;
                 non_negative("damping", *damping)
             }
+            MotionConfig::JointPd { k_p, k_d, damping } => {
+                for (key, g) in [("k_p", k_p), ("k_d", k_d)] {
+                    let v = g.values(ctx, &format!("{KEY}.{key}"))?;
+                    if let Some(i) = v.iter().position(|x| *x < 0.0) {
+                        return Err(ctx.invalid(&format!("{KEY}.{key}[{i}]"), "must be >= 0"));
+                    }
+                }
+                non_negative("damping", *damping)
+            }
             MotionConfig::InverseKinematics {
                 gain,
                 v_max,
@@ -146,11 +179,19 @@ impl MotionConfig {
     ) -> Result<Box<dyn MotionController>, ScenarioError> {
         self.validate(ctx)?;
         let err = ctx.block(KEY);
+        let pd_gains = match self {
+            MotionConfig::JointPd { k_p, k_d, .. } => Some(JointPdGains {
+                kp: DVector::from_vec(k_p.values(ctx, "controller.motion.k_p")?),
+                kd: DVector::from_vec(k_d.values(ctx, "controller.motion.k_d")?),
+            }),
+            _ => None,
+        };
         ctx.model
             .visit(Build {
                 cfg: self,
                 plant_v_max,
                 plant_a_max,
+                pd_gains,
             })
             .map_err(err)
     }
@@ -161,6 +202,7 @@ struct Build<'a> {
     cfg: &'a MotionConfig,
     plant_v_max: &'a [f64],
     plant_a_max: &'a [f64],
+    pd_gains: Option<JointPdGains>,
 }
 
 impl ModelVisitor for Build<'_> {
@@ -191,6 +233,12 @@ impl ModelVisitor for Build<'_> {
                     gains,
                     *damping,
                 )?)
+            }
+            MotionConfig::JointPd { damping, .. } => {
+                let gains = self
+                    .pd_gains
+                    .ok_or(MmError::Unsupported("joint_pd gains missing"))?;
+                Box::new(JointPdController::new(kin, dynamics()?, gains, *damping)?)
             }
             MotionConfig::InverseKinematics {
                 gain,

@@ -5,8 +5,8 @@ use crate::scenario::{Axes, ScenarioError};
 use mm_core::na::Vector3;
 use mm_core::ContactObserver;
 use mm_force::{
-    BiasEstimation, ContactDirection, ContactGate, LowPass, RobustObserver, RobustObserverParams,
-    ThresholdObserver, ThresholdObserverParams,
+    BiasEstimation, ContactDirection, ContactGate, LowPass, PositionErrorCondition, RobustObserver,
+    RobustObserverParams, ThresholdObserver, ThresholdObserverParams,
 };
 use serde::Deserialize;
 
@@ -28,6 +28,11 @@ pub enum ObserverConfig {
         /// Per-axis threshold on |f|, N (default 0: the thesis' ideal `f > 0`).
         #[serde(default = "zero_axes")]
         threshold: Axes,
+        /// Eq. (4.11)'s second condition: an axis may be in contact only while the EE
+        /// position error |p_d,i − p_WE,i| exceeds this, m (scalar or per axis; default
+        /// none: the force condition alone).
+        #[serde(default)]
+        position_error: Option<Axes>,
     },
     /// Hysteresis, debounce, bias estimation and low-pass (robust to a drifting sensor).
     Robust {
@@ -82,13 +87,20 @@ impl ObserverConfig {
             ObserverConfig::Threshold {
                 f_desired,
                 threshold,
-            } => Box::new(
-                ThresholdObserver::new(ThresholdObserverParams {
+                position_error,
+            } => {
+                let o = ThresholdObserver::new(ThresholdObserverParams {
                     f_desired: v3(f_desired.vector()),
                     threshold: v3(threshold.vector()),
                 })
-                .map_err(err)?,
-            ),
+                .map_err(&err)?;
+                Box::new(match position_error {
+                    Some(e) => o
+                        .with_position_error(PositionErrorCondition::PerAxis(v3(e.vector())))
+                        .map_err(&err)?,
+                    None => o,
+                })
+            }
             ObserverConfig::Robust {
                 f_desired,
                 on_threshold,

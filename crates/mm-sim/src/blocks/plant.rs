@@ -193,7 +193,7 @@ impl PlantConfig {
                     None => Ok(vec![none; n]),
                 }
             };
-        let positive = |key: &str, v: &[f64]| match v.iter().position(|x| !(*x > 0.0)) {
+        let positive = |key: &str, v: &[f64]| match v.iter().position(|x| x.is_nan() || *x <= 0.0) {
             Some(i) => Err(ctx.invalid(&format!("{KEY}.{key}[{i}]"), "must be > 0")),
             None => Ok(()),
         };

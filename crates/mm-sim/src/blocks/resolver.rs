@@ -19,11 +19,12 @@ use mm_core::{Kinematics, MmError, RedundancyResolver};
 use mm_kinematics::RhoLimits;
 use mm_redundancy::{
     Band, BaseMotion, BaseReference, Bypass, ConfigurationSplit, HeadingPolicy,
-    IntegratingResolver, JointRange, Manipulability, ManipulabilityOptimum, ObjectiveSet,
-    ObstacleClearance, PanCentring, PlanarAnalyticResolver, PlanarQpResolver, PlanarSmoothHandover,
-    ProjectedGradient, QpBackend, Quadratic, ReachCentring, ReducedGradient, RhoConstraint,
-    RhoObjective, SmoothHandover, SpatialAnalyticResolver, SpatialQpResolver, TaskRows, VelocityQp,
-    VelocityQpConfig, WeightedPseudoInverse,
+    IntegratingAccelerationResolver, IntegratingResolver, JointRange, Manipulability,
+    ManipulabilityOptimum, ObjectiveSet, ObstacleClearance, PanCentring, PlanarAnalyticResolver,
+    PlanarQpResolver, PlanarSmoothHandover, ProjectedAcceleration, ProjectedGradient, QpBackend,
+    Quadratic, ReachCentring, ReducedGradient, RhoConstraint, RhoObjective, SmoothHandover,
+    SpatialAnalyticResolver, SpatialQpResolver, TaskRows, TreeSplit, VelocityQp, VelocityQpConfig,
+    WeightedPseudoInverse,
 };
 use serde::Deserialize;
 
@@ -74,6 +75,13 @@ pub enum RhoObjectiveConfig {
         #[serde(default = "one")]
         weight: f64,
     },
+    /// Maximise the manipulability measure of Eq. (4.3) itself as a function of the reach
+    /// (a local convex model at each call: one sequential-QP step).
+    ManipulabilityMeasure {
+        /// Weight (default 1).
+        #[serde(default = "one")]
+        weight: f64,
+    },
     /// `w (ρ1 − (ρ_min + ρ_max)/2)²`: centring of the reach (Eq. 3.6 / 3.17).
     ReachCentring {
         /// Weight, 1/m² (default 1).
@@ -110,6 +118,9 @@ impl RhoObjectiveConfig {
                 Box::new(ManipulabilityOptimum { weight })
             }
             RhoObjectiveConfig::ReachCentring { weight } => Box::new(ReachCentring { weight }),
+            RhoObjectiveConfig::ManipulabilityMeasure { weight } => {
+                Box::new(mm_redundancy::ManipulabilityMeasure { weight })
+            }
             RhoObjectiveConfig::PanCentring { weight, center } => {
                 Box::new(PanCentring { weight, center })
             }
@@ -292,6 +303,30 @@ pub enum ResolverConfig {
         #[serde(default = "one")]
         k0: f64,
     },
+    /// Acceleration-level null-space resolution (Eq. 2.11-2.13) + second-order CLIK.
+    Acceleration {
+        /// CLIK stiffness K_P, 1/s² (default 100).
+        #[serde(default = "default_acc_kp")]
+        k_p: f64,
+        /// CLIK damping K_D, 1/s (default 20).
+        #[serde(default = "default_acc_kd")]
+        k_d: f64,
+        /// Joint weights (default all 1).
+        #[serde(default)]
+        weights: Option<Vec<f64>>,
+        /// Damping of the least squares (default 0).
+        #[serde(default)]
+        damping: f64,
+        /// Secondary objectives (default: manipulability).
+        #[serde(default = "default_joint_objectives")]
+        objectives: Vec<JointObjectiveConfig>,
+        /// Gradient gain k0 ≥ 0 (default 1).
+        #[serde(default = "one")]
+        k0: f64,
+        /// Null-space velocity damping K_D of Eq. 2.13, 1/s (default 1).
+        #[serde(default = "one")]
+        null_damping: f64,
+    },
     /// Velocity-level QP with joint limits + CLIK.
     VelocityQp {
         /// CLIK gain, 1/s (default 10).
@@ -351,6 +386,12 @@ fn default_v_eps() -> f64 {
 }
 fn default_clik() -> f64 {
     10.0
+}
+fn default_acc_kp() -> f64 {
+    100.0
+}
+fn default_acc_kd() -> f64 {
+    20.0
 }
 fn default_task_weight() -> f64 {
     1e4
@@ -546,11 +587,15 @@ impl ResolverConfig {
                 ModelCtx::Spatial { model, map, .. } => {
                     self.joint_space(ctx, *model, *map, &[0, 1, 2], &[0, 1, 2])?
                 }
-                ModelCtx::Tree { .. } => {
-                    return Err(ctx.invalid(
-                        &format!("{KEY}.kind"),
-                        "the joint-space resolvers need model = \"planar3\" or \"spatial6\"",
-                    ))
+                ModelCtx::Tree { kin, map, .. } => {
+                    let split = TreeSplit::new((**kin).clone(), *map).map_err(ctx.block(KEY))?;
+                    // The arm's first three joints form the reduced-gradient minor.
+                    let base = ctx.model.base().as_array();
+                    let arm: Vec<usize> = (0..ctx.model.nv())
+                        .filter(|i| !base.contains(&Some(*i)))
+                        .take(3)
+                        .collect();
+                    self.joint_space(ctx, (**kin).clone(), split, &[0, 1, 2], &arm)?
                 }
             },
         })
@@ -674,6 +719,24 @@ impl ResolverConfig {
                 let set = joint_objectives(ctx, &kin, objectives)?;
                 let r = VelocityQp::new(kin, task, cfg, set).map_err(&err)?;
                 wrap(r, split, *gain).map_err(&err)
+            }
+            ResolverConfig::Acceleration {
+                k_p,
+                k_d,
+                weights,
+                damping,
+                objectives,
+                k0,
+                null_damping,
+            } => {
+                let w = per("weights", weights, &ones)?;
+                let set = joint_objectives(ctx, &kin, objectives)?;
+                let r =
+                    ProjectedAcceleration::new(kin, task, &w, *damping, set, *k0, *null_damping)
+                        .map_err(&err)?;
+                Ok(Box::new(
+                    IntegratingAccelerationResolver::new(r, split, *k_p, *k_d).map_err(&err)?,
+                ))
             }
             _ => Err(ctx.invalid(&format!("{KEY}.kind"), "not a joint-space resolver")),
         }

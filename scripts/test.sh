@@ -1,0 +1,13 @@
+#!/usr/bin/env bash
+# Every test of the project: the workspace (unit, integration and doc tests) and the two
+# downstream crates that depend on single crates of the workspace (tests/downstream/*).
+# They share the workspace's target folder, so their dependencies are built once.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+export CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-$PWD/target}"
+cargo test --workspace
+for crate in tests/downstream/*/; do
+    cargo fmt --manifest-path "$crate/Cargo.toml" --check
+    cargo clippy --manifest-path "$crate/Cargo.toml" --all-targets -- -D warnings
+    cargo test --manifest-path "$crate/Cargo.toml"
+done
