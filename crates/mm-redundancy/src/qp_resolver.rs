@@ -25,13 +25,25 @@
 //! With only [`BaseMotion`] the QP is Eq. 4.7 (errata) and its solution is the analytic one
 //! (`tests/position.rs` checks 1e-6 agreement on random inputs).
 //!
-//! # Velocities and accelerations
-//! Backward differences over `dt` of the planned base (zero at the first call and after
-//! `reset`); the arm takes the rest of the EE velocity/acceleration, so `base + arm = EE`
-//! holds exactly. (The QP has no closed-form sensitivity to differentiate.)
+//! # Solvers
+//! * Planar: the QP has one variable, so its KKT solution is exact and closed-form:
+//!   `ρ* = clamp(−c / h, [L, U])` with `[L, U]` the band intersected with the user
+//!   constraints (infeasible if `L > U`). No iterative solver, no allocation per call.
+//! * Spatial: clarabel (one allocation per call, clarabel's timers, see
+//!   [`crate::qp::DenseQp`]).
 //!
-//! Allocation: one allocation per call (clarabel's timers, see [`crate::qp::DenseQp`]);
-//! construction allocates. Time per call: benches/README.md.
+//! # Velocities and accelerations
+//! * Planar, ρ on a band edge (that edge's constraint active): the exact edge jets,
+//!   `ρ̇ = e'(y) ẏ`, `ρ̈ = e''(y) ẏ² + e'(y) ÿ`, as the analytic resolver; on a user
+//!   constraint (a constant bound): `ρ̇ = ρ̈ = 0`.
+//! * Otherwise (planar interior, spatial): backward differences over `dt` of the planned
+//!   base (zero at the first call and after `reset`; the acceleration is zero at the first
+//!   step after the active set changed, where the difference would straddle a kink). For
+//!   the thesis' objective alone the interior planned base is the last planned one, so its
+//!   velocity and acceleration are zero as in the analytic resolver.
+//!
+//! The arm takes the rest of the EE velocity/acceleration, so `base + arm = EE` holds
+//! exactly. Construction allocates. Time per call: benches/README.md.
 #![allow(non_snake_case)]
 
 use crate::analytic::{ee_reference, spatial_split, Band, BaseReference, HeadingPolicy};
@@ -144,6 +156,12 @@ struct History {
 }
 
 impl History {
+    /// Records a planned base whose velocity and acceleration are known exactly.
+    fn set(&mut self, base: Vector3<f64>, vel: Vector3<f64>) {
+        self.base = Some(base);
+        self.vel = vel;
+    }
+
     fn step(&mut self, base: Vector3<f64>, dt: f64) -> (Vector3<f64>, Vector3<f64>) {
         let (v, a) = match self.base {
             Some(b) if dt > 0.0 => {
@@ -166,7 +184,8 @@ pub struct PlanarQpResolver {
     band: Band,
     objectives: Vec<Box<dyn RhoObjective>>,
     constraints: Vec<RhoConstraint>,
-    qp: DenseQp,
+    /// Which constraint was active at the previous call (for the difference rule).
+    active: Active,
     hist: History,
 }
 
@@ -186,14 +205,13 @@ impl PlanarQpResolver {
         constraints: &[RhoConstraint],
     ) -> Result<Self, MmError> {
         validate(RhoModel::Planar, &objectives, constraints)?;
-        let qp = DenseQp::new(1, &[NonnegativeConeT(2 + 2 * constraints.len())])?;
         Ok(Self {
             map,
             base_reference,
             band,
             objectives,
             constraints: constraints.to_vec(),
-            qp,
+            active: Active::None,
             hist: History::default(),
         })
     }
@@ -227,10 +245,11 @@ impl RedundancyResolver for PlanarQpResolver {
     ) -> Result<(), MmError> {
         let r = ee_reference(reference)?;
         let (x, y) = (r.p.x, r.p.y);
-        let band = match self.band {
-            Band::Manipulability => self.map.manipulability_band(y)?,
-            Band::WorkspaceLimits => self.map.rho_bounds(y)?,
+        let jets = match self.band {
+            Band::Manipulability => self.map.manipulability_band_jet(y)?,
+            Band::WorkspaceLimits => self.map.rho_bounds_jet(y)?,
         };
+        let band = [jets[0].value, jets[1].value];
         let limits = self.map.rho_bounds(y)?;
         check_finite("base_pose", measurement.base_pose.as_slice())?;
         let xb_bar = match (self.base_reference, self.hist.base) {
@@ -258,22 +277,57 @@ impl RedundancyResolver for PlanarQpResolver {
                 reason: "the weighted objective must be strictly convex in ρ",
             });
         }
-        self.qp.set_p(0, 0, p);
-        self.qp.set_c(0, c);
-        self.qp.set_a(0, 0, 1.0);
-        self.qp.set_b(0, band[1]);
-        self.qp.set_a(1, 0, -1.0);
-        self.qp.set_b(1, -band[0]);
-        for (k, con) in self.constraints.iter().enumerate() {
-            self.qp.set_a(2 + 2 * k, 0, con.a.x);
-            self.qp.set_b(2 + 2 * k, con.hi);
-            self.qp.set_a(3 + 2 * k, 0, -con.a.x);
-            self.qp.set_b(3 + 2 * k, -con.lo);
+        // The feasible interval: the band, then each user constraint lo ≤ a ρ ≤ hi.
+        let (mut lo, mut hi) = ((band[0], Active::BandLow), (band[1], Active::BandHigh));
+        for con in &self.constraints {
+            let a = con.a.x;
+            if a != 0.0 {
+                let (l, u) = if a > 0.0 {
+                    (con.lo / a, con.hi / a)
+                } else {
+                    (con.hi / a, con.lo / a)
+                };
+                if l > lo.0 {
+                    lo = (l, Active::User);
+                }
+                if u < hi.0 {
+                    hi = (u, Active::User);
+                }
+            } else if con.lo > 0.0 || con.hi < 0.0 {
+                return Err(MmError::Solver("QP infeasible: a constraint 0 ∈ [lo, hi] fails"));
+            }
         }
-        self.qp.solve()?;
-        let rho = self.qp.solution()[0].clamp(band[0], band[1]);
+        if lo.0 > hi.0 {
+            return Err(MmError::Solver(
+                "QP infeasible: the constraints leave no ρ in the band",
+            ));
+        }
+        let free = -c / p;
+        let (rho, active) = if free < lo.0 {
+            lo
+        } else if free > hi.0 {
+            hi
+        } else {
+            (free, Active::None)
+        };
         let x_b = self.map.base_of_rho(x, rho)?;
-        let (vb, ab) = self.hist.step(Vector3::new(x_b, 0.0, 0.0), dt);
+        let (rho_d, rho_dd) = match active {
+            Active::BandLow | Active::BandHigh => {
+                let e = jets[usize::from(active == Active::BandHigh)];
+                (e.d1 * r.v.y, e.d2 * r.v.y * r.v.y + e.d1 * r.a.y)
+            }
+            Active::User => (0.0, 0.0),
+            Active::None => (f64::NAN, f64::NAN),
+        };
+        let (vb, ab) = if active == Active::None {
+            let (v, a) = self.hist.step(Vector3::new(x_b, 0.0, 0.0), dt);
+            (v, if self.active == Active::None { a } else { Vector3::zeros() })
+        } else {
+            let vb = Vector3::new(r.v.x - rho_d, 0.0, 0.0);
+            self.hist.set(Vector3::new(x_b, 0.0, 0.0), vb);
+            (vb, Vector3::new(r.a.x - rho_dd, 0.0, 0.0))
+        };
+        self.active = active;
         let p_AE = self.map.arm_target(&Vector2::new(x, y), rho)?;
         let mut rec = self.map.rho_record(rho, y)?;
         rec.band = band;
@@ -296,7 +350,21 @@ impl RedundancyResolver for PlanarQpResolver {
 
     fn reset(&mut self) {
         self.hist = History::default();
+        self.active = Active::None;
     }
+}
+
+/// Which constraint of the planar QP is active.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Active {
+    /// None: the unconstrained minimiser lies inside the feasible interval.
+    None,
+    /// The lower band edge.
+    BandLow,
+    /// The upper band edge.
+    BandHigh,
+    /// A user constraint.
+    User,
 }
 
 /// QP resolver for the spatial model (variables r = horizontal reach vector in W).
