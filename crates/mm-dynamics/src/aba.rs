@@ -7,7 +7,7 @@
 //! Real-time safe: yes.
 #![allow(non_snake_case)]
 
-use crate::data::DynamicsData;
+use crate::data::{check_out_vec, DynamicsData, Sweeps};
 use crate::rnea::{check_qva, load_wrenches, FrameWrench};
 use mm_core::validate::check_vec;
 use mm_core::MmError;
@@ -16,12 +16,14 @@ use mm_kinematics::tree::Model;
 use nalgebra::{DVector, Matrix3, Matrix6, Vector3, Vector6};
 
 /// Forward dynamics `q̈` of the plant `M q̈ + C v + G = τ` (thesis Eq. 2.17 without
-/// contact) with gravity `data.gravity()`. Returns `data.qdd()` (len nv; rad/s², m/s²).
+/// contact) with gravity `data.gravity_w()`. Returns `data.qdd()` (len nv; rad/s², m/s²);
+/// the other result buffers of `data` are left as they are.
 ///
 /// # Errors
 /// [`MmError::DimensionMismatch`] / [`MmError::NonFinite`] on bad inputs;
 /// [`MmError::Singular`] if a joint has (numerically) no articulated inertia
-/// (e.g. a massless, inertia-free leaf), never a NaN.
+/// (e.g. a massless, inertia-free leaf; [`crate::check_model()`] names such joints), never a
+/// NaN.
 pub fn aba<'d>(
     model: &Model,
     data: &'d mut DynamicsData,
@@ -31,12 +33,34 @@ pub fn aba<'d>(
 ) -> Result<&'d DVector<f64>, MmError> {
     check_qva(model, data, q, v, None)?;
     check_vec("tau", tau, data.nv)?;
-    sweeps(model, data, q, v, tau, false)?;
+    let g = data.gravity_W;
+    sweeps(model, &mut data.w, q, v, tau, &g, false, data.qdd.as_mut_slice())?;
     Ok(&data.qdd)
+}
+
+/// [`aba()`] writing q̈ into the caller's `out` (len nv) instead of `data.qdd()`, which is
+/// left as it is.
+///
+/// # Errors
+/// As [`aba()`]; [`MmError::DimensionMismatch`] (`what = "out"`) if `out.len() ≠ nv`.
+pub fn aba_into(
+    model: &Model,
+    data: &mut DynamicsData,
+    q: &[f64],
+    v: &[f64],
+    tau: &[f64],
+    out: &mut DVector<f64>,
+) -> Result<(), MmError> {
+    check_qva(model, data, q, v, None)?;
+    check_vec("tau", tau, data.nv)?;
+    check_out_vec(out, data.nv)?;
+    let g = data.gravity_W;
+    sweeps(model, &mut data.w, q, v, tau, &g, false, out.as_mut_slice())
 }
 
 /// Forward dynamics with contact: `M q̈ + C v + G = τ − Σ_k J_kᵀ [f_k; n_k]`
 /// (thesis Eq. 2.17 / 5.1), the `wrenches` being what the robot exerts on the environment.
+/// Returns `data.qdd()`.
 ///
 /// # Errors
 /// As [`aba()`], plus bad wrenches as in [`crate::rnea_with_wrenches()`].
@@ -50,9 +74,33 @@ pub fn aba_with_wrenches<'d>(
 ) -> Result<&'d DVector<f64>, MmError> {
     check_qva(model, data, q, v, None)?;
     check_vec("tau", tau, data.nv)?;
-    load_wrenches(model, data, q, wrenches)?;
-    sweeps(model, data, q, v, tau, true)?;
+    load_wrenches(model, &mut data.w, q, wrenches)?;
+    let g = data.gravity_W;
+    sweeps(model, &mut data.w, q, v, tau, &g, true, data.qdd.as_mut_slice())?;
     Ok(&data.qdd)
+}
+
+/// [`aba_with_wrenches()`] writing q̈ into the caller's `out` (len nv) instead of
+/// `data.qdd()`, which is left as it is.
+///
+/// # Errors
+/// As [`aba_with_wrenches()`]; [`MmError::DimensionMismatch`] (`what = "out"`) if
+/// `out.len() ≠ nv`.
+pub fn aba_with_wrenches_into(
+    model: &Model,
+    data: &mut DynamicsData,
+    q: &[f64],
+    v: &[f64],
+    tau: &[f64],
+    wrenches: &[FrameWrench],
+    out: &mut DVector<f64>,
+) -> Result<(), MmError> {
+    check_qva(model, data, q, v, None)?;
+    check_vec("tau", tau, data.nv)?;
+    check_out_vec(out, data.nv)?;
+    load_wrenches(model, &mut data.w, q, wrenches)?;
+    let g = data.gravity_W;
+    sweeps(model, &mut data.w, q, v, tau, &g, true, out.as_mut_slice())
 }
 
 /// `target += X* Ia X⁻¹` for `X = X_PB`: an articulated inertia `Ia` given in B, added to
@@ -99,14 +147,18 @@ fn motion6(m: &Motion) -> Vector6<f64> {
     m.to_vector6()
 }
 
-/// The three ABA sweeps (inputs checked; `external`: include `data.f_ext`).
+/// The three ABA sweeps, q̈ into `qdd_out` (inputs and its length checked; `gravity` the
+/// free-fall acceleration; `external`: include `data.f_ext`).
+#[allow(clippy::too_many_arguments)]
 fn sweeps(
     model: &Model,
-    data: &mut DynamicsData,
+    data: &mut Sweeps,
     q: &[f64],
     v: &[f64],
     tau: &[f64],
+    gravity: &Vector3<f64>,
     external: bool,
+    qdd_out: &mut [f64],
 ) -> Result<(), MmError> {
     let bodies = model.bodies();
     let n = bodies.len();
@@ -167,7 +219,7 @@ fn sweeps(
         }
     }
     // 3: accelerations (root → leaves), starting from −g at the root.
-    let a0 = Motion::new(Vector3::zeros(), -data.gravity_W);
+    let a0 = Motion::new(Vector3::zeros(), -gravity);
     for (i, b) in bodies.iter().enumerate() {
         let p = data.parent[i];
         let a_p = if p == usize::MAX { a0 } else { data.acc[p] };
@@ -175,7 +227,7 @@ fn sweeps(
         let qdd = (data.u[i] - data.U[i].dot(&motion6(&ai))) / data.D[i];
         data.S[i].add_to(&mut ai, qdd);
         data.acc[i] = ai;
-        data.qdd[b.idx_v()] = qdd;
+        qdd_out[b.idx_v()] = qdd;
     }
     Ok(())
 }

@@ -16,7 +16,7 @@
 //! Real-time safe: yes.
 #![allow(non_snake_case)]
 
-use crate::data::DynamicsData;
+use crate::data::{check_out_mat, check_out_vec, DynamicsData, Sweeps};
 use crate::rnea::{check_qva, pass};
 use mm_core::MmError;
 use mm_kinematics::algebra::{skew, Force, Motion};
@@ -24,7 +24,8 @@ use mm_kinematics::tree::Model;
 use nalgebra::{DMatrix, DVector, Matrix3, Matrix6, Vector3, Vector6};
 
 /// Coriolis and centrifugal vector `C(q, v) v = RNEA(q, v, 0) − G(q)` (thesis Eq. 2.17; the
-/// `C(q, q̇)` of the thesis is this vector). Returns `data.tau()` (len nv).
+/// `C(q, q̇)` of the thesis is this vector). Returns `data.cv()` (len nv; N·m, N); the other
+/// result buffers of `data` are left as they are.
 ///
 /// # Errors
 /// [`MmError::DimensionMismatch`] / [`MmError::NonFinite`] on bad `q` or `v`.
@@ -35,8 +36,29 @@ pub fn coriolis_vector<'d>(
     v: &[f64],
 ) -> Result<&'d DVector<f64>, MmError> {
     check_qva(model, data, q, v, None)?;
-    pass(model, data, q, Some(v), None, &Vector3::zeros(), false);
-    Ok(&data.tau)
+    let cv = data.cv.as_mut_slice();
+    pass(model, &mut data.w, q, Some(v), None, &Vector3::zeros(), false, cv);
+    Ok(&data.cv)
+}
+
+/// [`coriolis_vector()`] writing C(q, v) v into the caller's `out` (len nv) instead of
+/// `data.cv()`, which is left as it is.
+///
+/// # Errors
+/// As [`coriolis_vector()`]; [`MmError::DimensionMismatch`] (`what = "out"`) if
+/// `out.len() ≠ nv`.
+pub fn coriolis_vector_into(
+    model: &Model,
+    data: &mut DynamicsData,
+    q: &[f64],
+    v: &[f64],
+    out: &mut DVector<f64>,
+) -> Result<(), MmError> {
+    check_qva(model, data, q, v, None)?;
+    check_out_vec(out, data.nv)?;
+    let zero = Vector3::zeros();
+    pass(model, &mut data.w, q, Some(v), None, &zero, false, out.as_mut_slice());
+    Ok(())
 }
 
 /// The 6×6 matrix of `w ↦ w × m` (motion cross product) for `m = (ω, u)`.
@@ -73,7 +95,7 @@ fn crf_bar(h: &Force) -> Matrix6<f64> {
 
 /// Coriolis matrix `C(q, v)` (nv × nv) with `C(q, v) v = ` [`coriolis_vector()`] and
 /// `Ṁ(q, v) − 2 C(q, v)` skew-symmetric; see the [module docs](self) for the derivation.
-/// Returns `data.coriolis_matrix()`.
+/// Returns `data.c()`; the other result buffers of `data` are left as they are.
 ///
 /// Cost: O(n d) 6×6 operations (n bodies, depth d).
 ///
@@ -86,6 +108,31 @@ pub fn coriolis_matrix<'d>(
     v: &[f64],
 ) -> Result<&'d DMatrix<f64>, MmError> {
     check_qva(model, data, q, v, None)?;
+    matrix(model, &mut data.w, q, v, &mut data.C);
+    Ok(&data.C)
+}
+
+/// [`coriolis_matrix()`] writing C(q, v) into the caller's `out` (nv × nv) instead of
+/// `data.c()`, which is left as it is.
+///
+/// # Errors
+/// As [`coriolis_matrix()`]; [`MmError::DimensionMismatch`] (`what = "out.rows"` /
+/// `"out.cols"`) unless `out` is nv × nv.
+pub fn coriolis_matrix_into(
+    model: &Model,
+    data: &mut DynamicsData,
+    q: &[f64],
+    v: &[f64],
+    out: &mut DMatrix<f64>,
+) -> Result<(), MmError> {
+    check_qva(model, data, q, v, None)?;
+    check_out_mat(out, data.nv)?;
+    matrix(model, &mut data.w, q, v, out);
+    Ok(())
+}
+
+/// The Coriolis-matrix sweeps into `C` (nv × nv; inputs checked).
+fn matrix(model: &Model, data: &mut Sweeps, q: &[f64], v: &[f64], C: &mut DMatrix<f64>) {
     data.placements(model, q);
     data.world_placements();
     let bodies = model.bodies();
@@ -110,7 +157,7 @@ pub fn coriolis_matrix<'d>(
         data.B[i] = (crf(&v_i) * I6 - I6 * crm(&v_i) + crf_bar(&h)) * 0.5;
         data.inertia6[i] = I6;
     }
-    data.C.fill(0.0);
+    C.fill(0.0);
     for j in (0..n).rev() {
         let jv = bodies[j].idx_v();
         let Ic = data.inertia6[j];
@@ -119,12 +166,12 @@ pub fn coriolis_matrix<'d>(
         let col: Vector6<f64> = Ic * data.dS[j] + Bc * Sj;
         let IcSj: Vector6<f64> = Ic * Sj;
         let BtSj: Vector6<f64> = Bc.tr_mul(&Sj);
-        data.C[(jv, jv)] = Sj.dot(&col);
+        C[(jv, jv)] = Sj.dot(&col);
         let mut k = data.parent[j];
         while k != usize::MAX {
             let kv = bodies[k].idx_v();
-            data.C[(kv, jv)] = data.U[k].dot(&col);
-            data.C[(jv, kv)] = IcSj.dot(&data.dS[k]) + BtSj.dot(&data.U[k]);
+            C[(kv, jv)] = data.U[k].dot(&col);
+            C[(jv, kv)] = IcSj.dot(&data.dS[k]) + BtSj.dot(&data.U[k]);
             k = data.parent[k];
         }
         let p = data.parent[j];
@@ -133,5 +180,4 @@ pub fn coriolis_matrix<'d>(
             data.B[p] += Bc;
         }
     }
-    Ok(&data.C)
 }

@@ -25,7 +25,7 @@
 //! Real-time safe: yes.
 #![allow(non_snake_case)]
 
-use crate::data::{DynamicsData, Subspace};
+use crate::data::{check_out_mat, DynamicsData, Subspace, Sweeps};
 use mm_core::MmError;
 use mm_kinematics::algebra::{Force, Inertia, Motion, Transform};
 use mm_kinematics::tree::{fk, Model};
@@ -201,7 +201,8 @@ fn world_subspace(S: &Subspace, R: &Matrix3<f64>, r: &Vector3<f64>) -> Motion {
 }
 
 /// Mass matrix `M(q)` (nv × nv, symmetric positive definite; thesis Eq. 2.17), returned as
-/// `data.mass_matrix()`; both triangles are filled.
+/// `data.m()`; both triangles are filled. The other result buffers of `data` are left as
+/// they are.
 ///
 /// Cost: one FK pass and one inertia rotation per body, then one 6-vector dot product
 /// per (body, ancestor) pair: O(n) transforms plus O(Σ_i depth(i)) dot products.
@@ -214,17 +215,40 @@ pub fn crba<'d>(
     q: &[f64],
 ) -> Result<&'d DMatrix<f64>, MmError> {
     data.check_q(model, q)?;
-    composite(model, data, q)?;
+    composite(model, &mut data.w, q, &mut data.M)?;
     Ok(&data.M)
 }
 
-/// The CRBA sweeps into `data.M` (sizes of `data` already checked against `model`).
+/// [`crba()`] writing M(q) into the caller's `out` (nv × nv) instead of `data.m()`, which is
+/// left as it is.
+///
+/// # Errors
+/// As [`crba()`]; [`MmError::DimensionMismatch`] (`what = "out.rows"` / `"out.cols"`) unless
+/// `out` is nv × nv.
+pub fn crba_into(
+    model: &Model,
+    data: &mut DynamicsData,
+    q: &[f64],
+    out: &mut DMatrix<f64>,
+) -> Result<(), MmError> {
+    data.check_q(model, q)?;
+    check_out_mat(out, data.nv)?;
+    composite(model, &mut data.w, q, out)
+}
+
+/// The CRBA sweeps into `M` (nv × nv; sizes of `data` and `M` already checked against
+/// `model`).
 ///
 /// # Errors
 /// As [`fk`] on a bad `q` (never after [`DynamicsData::check_q`]).
 #[inline]
-pub(crate) fn composite(model: &Model, data: &mut DynamicsData, q: &[f64]) -> Result<(), MmError> {
-    let DynamicsData {
+pub(crate) fn composite(
+    model: &Model,
+    data: &mut Sweeps,
+    q: &[f64],
+    M: &mut DMatrix<f64>,
+) -> Result<(), MmError> {
+    let Sweeps {
         kin,
         S,
         parent,
@@ -235,13 +259,11 @@ pub(crate) fn composite(model: &Model, data: &mut DynamicsData, q: &[f64]) -> Re
         crba_ref,
         idx_v,
         chain,
-        M,
-        nv,
         ..
     } = data;
     let X_WB: &[Transform] = fk(model, kin, q)?;
     let n = X_WB.len();
-    let nv = *nv;
+    let nv = M.nrows();
     let o = match X_WB.get(*crba_ref) {
         Some(x) => x.translation,
         None => return Ok(()),

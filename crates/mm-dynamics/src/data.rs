@@ -1,11 +1,32 @@
 //! [`DynamicsData`]: every buffer the tree algorithms need, made once from a [`Model`].
 //!
-//! The Model/Data split (ARCHITECTURE.md): the kinematic tree
+//! The Model/Data split: the kinematic tree
 //! [`mm_kinematics::tree::Model`] is immutable; a `DynamicsData` made by
-//! [`DynamicsData::new`] holds the per-body spatial quantities, the joint-space results
-//! (τ, M, q̈, C) and the gravity vector. The algorithms ([`crate::rnea()`], [`crate::crba()`],
-//! [`crate::aba()`], …) write into it and return references to their results; after
-//! construction they never allocate.
+//! [`DynamicsData::new`] holds the per-body spatial quantities, one buffer per joint-space
+//! result (τ, G, C v, M, q̈, C) and the free-fall acceleration. The algorithms
+//! ([`crate::rnea()`], [`crate::crba()`], [`crate::aba()`], …) write into it and return a
+//! reference to their result; their `_into` forms ([`crate::rnea_into()`], …) write the
+//! result into a caller's buffer instead. After construction none of them allocates.
+//!
+//! **Holding several results.** An algorithm borrows the data mutably, so the reference it
+//! returns ends the moment the next algorithm runs. Every result has its own buffer,
+//! though, and stays readable through the accessors ([`DynamicsData::tau`],
+//! [`DynamicsData::g`], [`DynamicsData::cv`], [`DynamicsData::m`], [`DynamicsData::qdd`],
+//! [`DynamicsData::c`]) until the same algorithm runs again:
+//!
+//! ```
+//! use mm_dynamics::prelude::*;
+//! let model = robots::ur10();
+//! let mut data = DynamicsData::new(&model);
+//! let (q, v, a) = ([0.1, -1.2, 1.0, 0.3, 0.5, 0.0], [0.2; 6], [0.0; 6]);
+//! rnea(&model, &mut data, &q, &v, &a)?;
+//! gravity(&model, &mut data, &q)?;
+//! coriolis_vector(&model, &mut data, &q, &v)?;
+//! let (tau, g, cv) = (data.tau(), data.g(), data.cv());
+//! // At zero acceleration, τ = C v + G (three buffers, none overwritten by the others).
+//! assert!((tau - (g + cv)).amax() < 1e-9);
+//! # Ok::<(), MmError>(())
+//! ```
 //!
 //! **Gravity** is given at construction ([`DynamicsData::with_gravity`]; default
 //! [`DEFAULT_GRAVITY_W`] = (0, 0, −9.81) m/s², URDF convention z up) and can be changed with
@@ -128,16 +149,11 @@ fn cross_unit(a: &Vector3<f64>, k: usize, w: f64) -> Vector3<f64> {
     }
 }
 
-/// Buffers of the tree dynamics algorithms for one [`Model`]; see the [module docs](self).
-///
-/// Per body `i` (arrays of length `model.nbodies()`, body frame B_i unless said otherwise):
-/// placements `X_PB(q)`, spatial velocities and accelerations, body forces, composite and
-/// articulated inertias. Joint space: τ (nv), M (nv × nv), q̈ (nv), C (nv × nv).
+/// The per-body buffers of the sweeps (everything of a [`DynamicsData`] but its joint-space
+/// results), a separate struct so that an algorithm can sweep through it while writing its
+/// result into a result buffer of the same `DynamicsData` or into a caller's buffer.
 #[derive(Debug, Clone)]
-pub struct DynamicsData {
-    pub(crate) nq: usize,
-    pub(crate) nv: usize,
-    pub(crate) gravity_W: Vector3<f64>,
+pub(crate) struct Sweeps {
     /// Motion subspace per body (constant, from the model).
     pub(crate) S: Vec<Subspace>,
     /// Parent of each body (`usize::MAX` = world), copied for tight loops.
@@ -152,7 +168,7 @@ pub struct DynamicsData {
     pub(crate) acc: Vec<Motion>,
     /// Body forces (RNEA), articulated bias forces (ABA).
     pub(crate) force: Vec<Force>,
-    /// External wrenches on each body, in its frame (robot on environment).
+    /// External wrenches on each body, in its frame (environment on robot).
     pub(crate) f_ext: Vec<Force>,
     /// Body inertias in the body frames (constant, copied from the model for tight loops).
     pub(crate) inertia_B: Vec<Inertia>,
@@ -162,7 +178,7 @@ pub struct DynamicsData {
     pub(crate) I6_body: Vec<Matrix6<f64>>,
     /// Composite rigid-body inertias (CRBA), world axes, about the CRBA reference point (`crba_ref`).
     pub(crate) Ic: Vec<PointInertia>,
-    /// Motion subspaces in world axes about the origin of body 0 (CRBA).
+    /// Motion subspaces in world axes about the CRBA reference point.
     pub(crate) S_W: Vec<Motion>,
     /// The body whose origin is the reference point of the CRBA: the first body with
     /// non-zero inertia (0 if there is none).
@@ -188,32 +204,15 @@ pub struct DynamicsData {
     pub(crate) dS: Vec<Vector6<f64>>,
     /// World-frame composite Coriolis matrices `B_i` (Coriolis matrix).
     pub(crate) B: Vec<Matrix6<f64>>,
-    /// Joint-space result of RNEA / gravity / C v.
-    pub(crate) tau: DVector<f64>,
-    /// Joint-space mass matrix (CRBA), overwritten by its LTDL factor in forward dynamics.
-    pub(crate) M: DMatrix<f64>,
-    /// Joint accelerations (ABA, forward dynamics).
-    pub(crate) qdd: DVector<f64>,
-    /// Coriolis matrix C(q, v).
-    pub(crate) C: DMatrix<f64>,
 }
 
-impl DynamicsData {
-    /// Buffers for `model` with gravity [`DEFAULT_GRAVITY_W`].
-    pub fn new(model: &Model) -> Self {
+impl Sweeps {
+    fn new(model: &Model) -> Self {
         let n = model.nbodies();
-        let nv = model.nv();
+        let bodies = model.bodies();
         Self {
-            nq: model.nq(),
-            nv,
-            gravity_W: DEFAULT_GRAVITY_W,
-            S: model
-                .bodies()
-                .iter()
-                .map(|b| Subspace::of(b.joint()))
-                .collect(),
-            parent: model
-                .bodies()
+            S: bodies.iter().map(|b| Subspace::of(b.joint())).collect(),
+            parent: bodies
                 .iter()
                 .map(|b| b.parent().unwrap_or(usize::MAX))
                 .collect(),
@@ -223,27 +222,17 @@ impl DynamicsData {
             acc: vec![Motion::zero(); n],
             force: vec![Force::zero(); n],
             f_ext: vec![Force::zero(); n],
-            inertia_B: model.bodies().iter().map(|b| *b.inertia()).collect(),
-            inertia_kind: model
-                .bodies()
-                .iter()
-                .map(|b| InertiaKind::of(b.inertia()))
-                .collect(),
-            I6_body: model
-                .bodies()
-                .iter()
-                .map(|b| b.inertia().to_matrix())
-                .collect(),
+            inertia_B: bodies.iter().map(|b| *b.inertia()).collect(),
+            inertia_kind: bodies.iter().map(|b| InertiaKind::of(b.inertia())).collect(),
+            I6_body: bodies.iter().map(|b| b.inertia().to_matrix()).collect(),
             Ic: vec![PointInertia::ZERO; n],
             S_W: vec![Motion::zero(); n],
-            crba_ref: model
-                .bodies()
+            crba_ref: bodies
                 .iter()
                 .position(|b| InertiaKind::of(b.inertia()) != InertiaKind::Empty)
                 .unwrap_or(0),
-            idx_v: model.bodies().iter().map(|b| b.idx_v()).collect(),
-            chain: model
-                .bodies()
+            idx_v: bodies.iter().map(|b| b.idx_v()).collect(),
+            chain: bodies
                 .iter()
                 .enumerate()
                 .all(|(i, b)| b.parent() == i.checked_sub(1)),
@@ -255,10 +244,82 @@ impl DynamicsData {
             u: vec![0.0; n],
             dS: vec![Vector6::zeros(); n],
             B: vec![Matrix6::zeros(); n],
+        }
+    }
+
+    /// Computes `X_PB(q)` for every body.
+    #[inline]
+    pub(crate) fn placements(&mut self, model: &Model, q: &[f64]) {
+        for (x, b) in self.X_PB.iter_mut().zip(model.bodies()) {
+            *x = b.parent_placement(q[b.idx_q()]);
+        }
+    }
+
+    /// Computes `X_WB(q)` from `X_PB` (call [`placements`](Self::placements) first).
+    #[inline]
+    pub(crate) fn world_placements(&mut self) {
+        for i in 0..self.X_PB.len() {
+            let p = self.parent[i];
+            self.X_WB[i] = if p == usize::MAX {
+                self.X_PB[i]
+            } else {
+                self.X_WB[p].compose(&self.X_PB[i])
+            };
+        }
+    }
+}
+
+/// Buffers of the tree dynamics algorithms for one [`Model`]; see the [module docs](self).
+///
+/// Per body (arrays of length `model.nbodies()`): placements, spatial velocities and
+/// accelerations, body forces, composite and articulated inertias. Joint space: one result
+/// buffer per quantity — τ ([`tau`](Self::tau)), G ([`g`](Self::g)), C v
+/// ([`cv`](Self::cv)), M ([`m`](Self::m)), q̈ ([`qdd`](Self::qdd)), C ([`c`](Self::c)) —
+/// so that results of different algorithms can be read together.
+#[derive(Debug, Clone)]
+pub struct DynamicsData {
+    pub(crate) nq: usize,
+    pub(crate) nv: usize,
+    pub(crate) gravity_W: Vector3<f64>,
+    /// The per-body buffers of the sweeps.
+    pub(crate) w: Sweeps,
+    /// τ of [`crate::rnea()`] / [`crate::rnea_with_wrenches()`].
+    pub(crate) tau: DVector<f64>,
+    /// G(q) of [`crate::gravity()`].
+    pub(crate) g: DVector<f64>,
+    /// C(q, v) v of [`crate::coriolis_vector()`].
+    pub(crate) cv: DVector<f64>,
+    /// M(q) of [`crate::crba()`].
+    pub(crate) M: DMatrix<f64>,
+    /// q̈ of [`crate::aba()`] / [`crate::forward_dynamics_crba()`].
+    pub(crate) qdd: DVector<f64>,
+    /// C(q, v) of [`crate::coriolis_matrix()`].
+    pub(crate) C: DMatrix<f64>,
+    /// The `LᵀDL` factor of M of [`crate::forward_dynamics_crba()`] (its own buffer, so that
+    /// [`m`](Self::m) keeps the last result of [`crate::crba()`]).
+    pub(crate) ltdl: DMatrix<f64>,
+}
+
+impl DynamicsData {
+    /// Buffers for `model` with gravity [`DEFAULT_GRAVITY_W`].
+    ///
+    /// Every model is accepted: inverse dynamics, M, C and G exist for any tree. Forward
+    /// dynamics needs an invertible M; [`crate::check_model()`] tells (by joint and link
+    /// name) whether some joint moves no mass, in which case M is singular at every `q`.
+    pub fn new(model: &Model) -> Self {
+        let nv = model.nv();
+        Self {
+            nq: model.nq(),
+            nv,
+            gravity_W: DEFAULT_GRAVITY_W,
+            w: Sweeps::new(model),
             tau: DVector::zeros(nv),
+            g: DVector::zeros(nv),
+            cv: DVector::zeros(nv),
             M: DMatrix::zeros(nv, nv),
             qdd: DVector::zeros(nv),
             C: DMatrix::zeros(nv, nv),
+            ltdl: DMatrix::zeros(nv, nv),
         }
     }
 
@@ -282,65 +343,70 @@ impl DynamicsData {
         Ok(())
     }
 
-    /// The free-fall acceleration `g_W` in W, m/s².
-    pub fn gravity(&self) -> &Vector3<f64> {
+    /// The free-fall acceleration `g_W` in W, m/s² (not the joint-space gravity vector G(q),
+    /// which is [`g`](Self::g)).
+    pub fn gravity_w(&self) -> &Vector3<f64> {
         &self.gravity_W
     }
 
-    /// The last joint-space force result (of [`crate::rnea()`], [`crate::gravity()`] or
-    /// [`crate::coriolis_vector()`]), len nv.
+    /// Number of velocity coordinates nv (the length of every joint-space result).
+    pub fn nv(&self) -> usize {
+        self.nv
+    }
+
+    /// The last τ of [`crate::rnea()`] or [`crate::rnea_with_wrenches()`] (len nv; N·m, N).
     pub fn tau(&self) -> &DVector<f64> {
         &self.tau
     }
 
-    /// The last joint accelerations (of [`crate::aba()`] or
-    /// [`crate::forward_dynamics_crba()`]), len nv.
+    /// The last gravity vector G(q) of [`crate::gravity()`] (len nv; N·m, N).
+    pub fn g(&self) -> &DVector<f64> {
+        &self.g
+    }
+
+    /// The last Coriolis and centrifugal vector C(q, v) v of [`crate::coriolis_vector()`]
+    /// (len nv; N·m, N).
+    pub fn cv(&self) -> &DVector<f64> {
+        &self.cv
+    }
+
+    /// The last mass matrix M(q) of [`crate::crba()`] (nv × nv; kg·m², kg·m, kg).
+    pub fn m(&self) -> &DMatrix<f64> {
+        &self.M
+    }
+
+    /// The last joint accelerations of [`crate::aba()`], [`crate::aba_with_wrenches()`] or
+    /// [`crate::forward_dynamics_crba()`] (len nv; rad/s², m/s²).
     pub fn qdd(&self) -> &DVector<f64> {
         &self.qdd
     }
 
-    /// The last mass matrix of [`crate::crba()`] (nv × nv). After
-    /// [`crate::forward_dynamics_crba()`] it holds the LTDL factor instead.
-    pub fn mass_matrix(&self) -> &DMatrix<f64> {
-        &self.M
-    }
-
-    /// The last Coriolis matrix of [`crate::coriolis_matrix()`] (nv × nv).
-    pub fn coriolis_matrix(&self) -> &DMatrix<f64> {
+    /// The last Coriolis matrix C(q, v) of [`crate::coriolis_matrix()`] (nv × nv).
+    pub fn c(&self) -> &DMatrix<f64> {
         &self.C
     }
 
     /// Errors unless `data` was made for a model of this size.
-    pub(crate) fn check_model(&self, model: &Model) -> Result<(), MmError> {
-        check_len("data.nbodies", self.S.len(), model.nbodies())?;
+    pub(crate) fn check_sizes(&self, model: &Model) -> Result<(), MmError> {
+        check_len("data.nbodies", self.w.S.len(), model.nbodies())?;
         check_len("data.nv", self.nv, model.nv())?;
         check_len("data.nq", self.nq, model.nq())
     }
 
     /// Checks `q` (len nq) and the data/model sizes.
     pub(crate) fn check_q(&self, model: &Model, q: &[f64]) -> Result<(), MmError> {
-        self.check_model(model)?;
+        self.check_sizes(model)?;
         check_vec("q", q, self.nq)
     }
+}
 
-    /// Computes `X_PB(q)` for every body.
-    #[inline]
-    pub(crate) fn placements(&mut self, model: &Model, q: &[f64]) {
-        for (x, b) in self.X_PB.iter_mut().zip(model.bodies()) {
-            *x = b.parent_placement(q[b.idx_q()]);
-        }
-    }
+/// Errors unless the caller's vector `out` has length `n`.
+pub(crate) fn check_out_vec(out: &DVector<f64>, n: usize) -> Result<(), MmError> {
+    check_len("out", out.len(), n)
+}
 
-    /// Computes `X_WB(q)` from `X_PB` (call [`placements`](Self::placements) first).
-    #[inline]
-    pub(crate) fn world_placements(&mut self) {
-        for i in 0..self.X_PB.len() {
-            let p = self.parent[i];
-            self.X_WB[i] = if p == usize::MAX {
-                self.X_PB[i]
-            } else {
-                self.X_WB[p].compose(&self.X_PB[i])
-            };
-        }
-    }
+/// Errors unless the caller's matrix `out` is `n × n`.
+pub(crate) fn check_out_mat(out: &DMatrix<f64>, n: usize) -> Result<(), MmError> {
+    check_len("out.rows", out.nrows(), n)?;
+    check_len("out.cols", out.ncols(), n)
 }

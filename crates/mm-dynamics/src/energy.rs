@@ -24,34 +24,35 @@ pub fn kinetic_energy(
     let mut t = 0.0;
     for (i, b) in model.bodies().iter().enumerate() {
         let X = b.parent_placement(q[b.idx_q()]);
-        let p = data.parent[i];
+        let w = &mut data.w;
+        let p = w.parent[i];
         let v_p = if p == usize::MAX {
             Motion::zero()
         } else {
-            data.vel[p]
+            w.vel[p]
         };
         let mut vi = X.inv_act_motion(&v_p);
-        data.S[i].add_to(&mut vi, v[b.idx_v()]);
-        data.vel[i] = vi;
+        w.S[i].add_to(&mut vi, v[b.idx_v()]);
+        w.vel[i] = vi;
         t += b.inertia().kinetic_energy(&vi);
     }
     Ok(t)
 }
 
 /// Potential energy `V(q) = −Σ_i m_i g_Wᵀ c_W,i` (J) of the bodies in the gravity field
-/// `data.gravity()`, with the COM positions `c_W,i` measured from the origin of W (the
+/// `data.gravity_w()`, with the COM positions `c_W,i` measured from the origin of W (the
 /// world-fixed root link contributes a constant and is left out). `∂V/∂q = G(q)`.
 ///
 /// # Errors
 /// [`MmError::DimensionMismatch`] / [`MmError::NonFinite`] on bad `q`.
 pub fn potential_energy(model: &Model, data: &mut DynamicsData, q: &[f64]) -> Result<f64, MmError> {
     data.check_q(model, q)?;
-    data.placements(model, q);
-    data.world_placements();
+    data.w.placements(model, q);
+    data.w.world_placements();
     let g = data.gravity_W;
     let mut e = 0.0;
     for (i, b) in model.bodies().iter().enumerate() {
-        let c_W = data.X_WB[i].act_point(&b.inertia().com);
+        let c_W = data.w.X_WB[i].act_point(&b.inertia().com);
         e -= b.inertia().mass * g.dot(&c_W);
     }
     Ok(e)

@@ -1,5 +1,6 @@
 //! Forward dynamics by CRBA and a tree-sparse `LᵀDL` factorisation of M
-//! (Featherstone 2008, §6.5, Tables 6.3-6.4), in place in `data`'s mass-matrix buffer.
+//! (Featherstone 2008, §6.5, Tables 6.3-6.4), in place in a factor buffer of `data` (the
+//! mass matrix of [`crate::crba()`], `data.m()`, is not touched).
 //!
 //! `M = Lᵀ D L` with `L` unit lower triangular and `L_kj ≠ 0` only if body j is an ancestor
 //! of body k: no fill-in, O(Σ depth²) work, no allocation. A non-positive pivot means M is
@@ -9,21 +10,22 @@
 #![allow(non_snake_case)]
 
 use crate::crba::composite;
-use crate::data::DynamicsData;
+use crate::data::{check_out_vec, DynamicsData, Sweeps};
 use crate::rnea::{check_qva, pass};
 use mm_core::validate::check_vec;
 use mm_core::MmError;
 use mm_kinematics::tree::Model;
-use nalgebra::DVector;
+use nalgebra::{DMatrix, DVector};
 
 /// Forward dynamics `q̈ = M(q)⁻¹ (τ − C(q, v) v − G(q))` (thesis Eq. 2.17 without contact,
-/// solved as in thesis Fig. 5.3) by [`crate::crba()`] and an in-place tree `LᵀDL`
-/// factorisation. Returns `data.qdd()`; afterwards `data.mass_matrix()` holds the factor
-/// (D on the diagonal, L below it), not M.
+/// solved as in thesis Fig. 5.3) by the CRBA and an in-place tree `LᵀDL` factorisation.
+/// Returns `data.qdd()`; the other result buffers of `data` (among them `data.m()`) are
+/// left as they are.
 ///
 /// # Errors
 /// [`MmError::DimensionMismatch`] / [`MmError::NonFinite`] on bad inputs;
-/// [`MmError::Singular`] if a pivot of M is ≤ 1e-12 × its diagonal entry (M singular).
+/// [`MmError::Singular`] if a pivot of M is ≤ 1e-12 × its diagonal entry (M singular;
+/// [`crate::check_model()`] names joints that move no mass).
 pub fn forward_dynamics_crba<'d>(
     model: &Model,
     data: &'d mut DynamicsData,
@@ -34,79 +36,118 @@ pub fn forward_dynamics_crba<'d>(
     check_qva(model, data, q, v, None)?;
     check_vec("tau", tau, data.nv)?;
     let g = data.gravity_W;
-    pass(model, data, q, Some(v), None, &g, false);
-    for k in 0..data.nv {
-        data.qdd[k] = tau[k] - data.tau[k];
-    }
-    composite(model, data, q)?;
-    factor_ltdl(model, data)?;
-    solve_ltdl(model, data);
+    solve(model, &mut data.w, &mut data.ltdl, q, v, tau, &g, data.qdd.as_mut_slice())?;
     Ok(&data.qdd)
 }
 
-/// Factorises `data.M = Lᵀ D L` in place (Featherstone Table 6.3), bodies in reverse order.
-fn factor_ltdl(model: &Model, data: &mut DynamicsData) -> Result<(), MmError> {
+/// [`forward_dynamics_crba()`] writing q̈ into the caller's `out` (len nv) instead of
+/// `data.qdd()`, which is left as it is.
+///
+/// # Errors
+/// As [`forward_dynamics_crba()`]; [`MmError::DimensionMismatch`] (`what = "out"`) if
+/// `out.len() ≠ nv`.
+pub fn forward_dynamics_crba_into(
+    model: &Model,
+    data: &mut DynamicsData,
+    q: &[f64],
+    v: &[f64],
+    tau: &[f64],
+    out: &mut DVector<f64>,
+) -> Result<(), MmError> {
+    check_qva(model, data, q, v, None)?;
+    check_vec("tau", tau, data.nv)?;
+    check_out_vec(out, data.nv)?;
+    let g = data.gravity_W;
+    solve(model, &mut data.w, &mut data.ltdl, q, v, tau, &g, out.as_mut_slice())
+}
+
+/// `x = M⁻¹ (τ − RNEA(q, v, 0))` with the factor of M in `L` (inputs checked).
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn solve(
+    model: &Model,
+    w: &mut Sweeps,
+    L: &mut DMatrix<f64>,
+    q: &[f64],
+    v: &[f64],
+    tau: &[f64],
+    gravity: &nalgebra::Vector3<f64>,
+    x: &mut [f64],
+) -> Result<(), MmError> {
+    pass(model, w, q, Some(v), None, gravity, false, x);
+    for (x, t) in x.iter_mut().zip(tau) {
+        *x = t - *x;
+    }
+    composite(model, w, q, L)?;
+    factor_ltdl(model, w, L)?;
+    solve_ltdl(model, w, L, x);
+    Ok(())
+}
+
+/// Factorises `M = Lᵀ D L` in place in `M` (Featherstone Table 6.3), bodies in reverse
+/// order; `w.D` keeps the diagonal of M for the pivot test.
+fn factor_ltdl(model: &Model, w: &mut Sweeps, M: &mut DMatrix<f64>) -> Result<(), MmError> {
     let bodies = model.bodies();
     for (k, b) in bodies.iter().enumerate() {
-        data.D[k] = data.M[(b.idx_v(), b.idx_v())];
+        w.D[k] = M[(b.idx_v(), b.idx_v())];
     }
     for k in (0..bodies.len()).rev() {
         let kv = bodies[k].idx_v();
-        let d = data.M[(kv, kv)];
-        if !d.is_finite() || d <= 1e-12 * data.D[k] {
+        let d = M[(kv, kv)];
+        if !d.is_finite() || d <= 1e-12 * w.D[k] {
             return Err(MmError::Singular {
                 what: "forward dynamics: mass matrix pivot",
                 measure: d,
             });
         }
-        let mut i = data.parent[k];
+        let mut i = w.parent[k];
         while i != usize::MAX {
             let iv = bodies[i].idx_v();
-            let a = data.M[(kv, iv)] / d;
+            let a = M[(kv, iv)] / d;
             let mut j = i;
             while j != usize::MAX {
                 let jv = bodies[j].idx_v();
-                let mkj = data.M[(kv, jv)];
-                data.M[(iv, jv)] -= a * mkj;
-                j = data.parent[j];
+                let mkj = M[(kv, jv)];
+                M[(iv, jv)] -= a * mkj;
+                j = w.parent[j];
             }
-            data.M[(kv, iv)] = a;
-            i = data.parent[i];
+            M[(kv, iv)] = a;
+            i = w.parent[i];
         }
     }
     Ok(())
 }
 
-/// Solves `Lᵀ D L x = b` in place in `data.qdd` (Featherstone Table 6.4).
-fn solve_ltdl(model: &Model, data: &mut DynamicsData) {
+/// Solves `Lᵀ D L x = b` in place in `x` (Featherstone Table 6.4), the factor in `L`.
+fn solve_ltdl(model: &Model, w: &Sweeps, L: &DMatrix<f64>, x: &mut [f64]) {
     let bodies = model.bodies();
     let n = bodies.len();
     // Lᵀ y = b: leaves first.
     for k in (0..n).rev() {
         let kv = bodies[k].idx_v();
-        let bk = data.qdd[kv];
-        let mut j = data.parent[k];
+        let bk = x[kv];
+        let mut j = w.parent[k];
         while j != usize::MAX {
             let jv = bodies[j].idx_v();
-            data.qdd[jv] -= data.M[(kv, jv)] * bk;
-            j = data.parent[j];
+            x[jv] -= L[(kv, jv)] * bk;
+            j = w.parent[j];
         }
     }
     // D z = y.
     for k in 0..n {
         let kv = bodies[k].idx_v();
-        data.qdd[kv] /= data.M[(kv, kv)];
+        x[kv] /= L[(kv, kv)];
     }
     // L x = z: root first.
     for k in 0..n {
         let kv = bodies[k].idx_v();
-        let mut s = data.qdd[kv];
-        let mut j = data.parent[k];
+        let mut s = x[kv];
+        let mut j = w.parent[k];
         while j != usize::MAX {
             let jv = bodies[j].idx_v();
-            s -= data.M[(kv, jv)] * data.qdd[jv];
-            j = data.parent[j];
+            s -= L[(kv, jv)] * x[jv];
+            j = w.parent[j];
         }
-        data.qdd[kv] = s;
+        x[kv] = s;
     }
 }

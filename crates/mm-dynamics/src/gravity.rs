@@ -4,17 +4,17 @@
 //! Real-time safe: yes.
 #![allow(non_snake_case)]
 
-use crate::data::DynamicsData;
+use crate::data::{check_out_vec, DynamicsData};
 use crate::rnea::pass;
 use mm_core::MmError;
 use mm_kinematics::tree::Model;
 use nalgebra::DVector;
 
-/// Gravity vector `G(q)` for the free-fall acceleration `data.gravity()`: the joint forces
+/// Gravity vector `G(q)` for the free-fall acceleration `data.gravity_w()`: the joint forces
 /// that hold the robot still at `q` (len nv; N·m, N). Equal to `∂V/∂q` of
 /// [`crate::potential_energy()`].
 ///
-/// Returns `data.tau()`.
+/// Returns `data.g()`; the other result buffers of `data` are left as they are.
 ///
 /// # Errors
 /// [`MmError::DimensionMismatch`] / [`MmError::NonFinite`] on bad `q`.
@@ -25,6 +25,24 @@ pub fn gravity<'d>(
 ) -> Result<&'d DVector<f64>, MmError> {
     data.check_q(model, q)?;
     let g = data.gravity_W;
-    pass(model, data, q, None, None, &g, false);
-    Ok(&data.tau)
+    pass(model, &mut data.w, q, None, None, &g, false, data.g.as_mut_slice());
+    Ok(&data.g)
+}
+
+/// [`gravity()`] writing G(q) into the caller's `out` (len nv) instead of `data.g()`,
+/// which is left as it is.
+///
+/// # Errors
+/// As [`gravity()`]; [`MmError::DimensionMismatch`] (`what = "out"`) if `out.len() ≠ nv`.
+pub fn gravity_into(
+    model: &Model,
+    data: &mut DynamicsData,
+    q: &[f64],
+    out: &mut DVector<f64>,
+) -> Result<(), MmError> {
+    data.check_q(model, q)?;
+    check_out_vec(out, data.nv)?;
+    let g = data.gravity_W;
+    pass(model, &mut data.w, q, None, None, &g, false, out.as_mut_slice());
+    Ok(())
 }

@@ -22,7 +22,7 @@
 //! G1 = g (a cos q1 + b cos(q1 + q2))          G2 = g b cos(q1 + q2)       G3 = 0
 //! ```
 //!
-//! **Errata followed** (THESIS-NOTES "Dynamics"): the thesis labels the entry `M32` as
+//! **Errata followed**: the thesis labels the entry `M32` as
 //! `M_xq1` a second time (it is `M_xq2 = M23`), and prints the COM velocity
 //! `ẏ_m2 = −(l1 cos q1 + c2 cos(q1+q2)) q̇1 − …` with a sign slip; the correct
 //! `ẏ_m2 = +(l1 cos q1 + c2 cos(q1+q2)) q̇1 + c2 cos(q1+q2) q̇2` is what the printed M, C and

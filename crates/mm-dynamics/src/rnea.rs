@@ -4,7 +4,7 @@
 //! τ = M(q) a + C(q, v) v + G(q) + Σ_k J_kᵀ f_k
 //! ```
 //! thesis Eq. (2.17)/(2.18), where `f_k` are wrenches the robot **exerts on the
-//! environment** (THESIS-NOTES sign convention: the environment pushes the robot with
+//! environment** (the sign convention of the whole project: the environment pushes the robot with
 //! `−f_k`, so holding the same motion takes `+J_kᵀ f_k` more torque). `J_k` is the
 //! Jacobian of the point (and orientation) where `f_k` acts.
 //!
@@ -14,8 +14,8 @@
 //! Real-time safe: yes (no allocation after [`DynamicsData::new`]).
 #![allow(non_snake_case)]
 
-use crate::data::DynamicsData;
-use mm_core::validate::{check_finite, check_len, check_vec};
+use crate::data::{check_out_vec, DynamicsData, Sweeps};
+use mm_core::validate::{check_finite, check_vec};
 use mm_core::MmError;
 use mm_kinematics::algebra::{Force, Motion};
 use mm_kinematics::tree::{FrameId, Model};
@@ -67,9 +67,10 @@ pub(crate) fn check_qva(
 ///
 /// * `q` — configuration, len `model.nq()` (rad, m); `v`, `a` — velocity and acceleration,
 ///   len `model.nv()`.
-/// * Gravity: `data.gravity()`.
+/// * Gravity: `data.gravity_w()`.
 ///
-/// Returns `data.tau()` (len nv; N·m for revolute, N for prismatic joints).
+/// Returns `data.tau()` (len nv; N·m for revolute, N for prismatic joints); the other
+/// result buffers of `data` are left as they are.
 ///
 /// # Errors
 /// [`MmError::DimensionMismatch`] on a wrong length or a `data` made for another model;
@@ -83,13 +84,33 @@ pub fn rnea<'d>(
 ) -> Result<&'d DVector<f64>, MmError> {
     check_qva(model, data, q, v, Some(a))?;
     let g = data.gravity_W;
-    pass(model, data, q, Some(v), Some(a), &g, false);
+    pass(model, &mut data.w, q, Some(v), Some(a), &g, false, data.tau.as_mut_slice());
     Ok(&data.tau)
+}
+
+/// [`rnea()`] writing τ into the caller's `out` (len nv) instead of `data.tau()`, which
+/// is left as it is.
+///
+/// # Errors
+/// As [`rnea()`]; [`MmError::DimensionMismatch`] (`what = "out"`) if `out.len() ≠ nv`.
+pub fn rnea_into(
+    model: &Model,
+    data: &mut DynamicsData,
+    q: &[f64],
+    v: &[f64],
+    a: &[f64],
+    out: &mut DVector<f64>,
+) -> Result<(), MmError> {
+    check_qva(model, data, q, v, Some(a))?;
+    check_out_vec(out, data.nv)?;
+    let g = data.gravity_W;
+    pass(model, &mut data.w, q, Some(v), Some(a), &g, false, out.as_mut_slice());
+    Ok(())
 }
 
 /// [`rnea()`] with wrenches the robot exerts on its environment:
 /// `τ = M a + C v + G + Σ_k J_kᵀ [f_k; n_k]` (thesis Eq. 2.18/4.2 feed-forward; `J_k` the
-/// 6 × nv world Jacobian of frame `k`'s origin, linear rows first).
+/// 6 × nv world Jacobian of frame `k`'s origin, linear rows first). Returns `data.tau()`.
 ///
 /// # Errors
 /// As [`rnea()`]; also [`MmError::DimensionMismatch`] (`what = "wrench.frame"`) for a frame
@@ -103,18 +124,41 @@ pub fn rnea_with_wrenches<'d>(
     wrenches: &[FrameWrench],
 ) -> Result<&'d DVector<f64>, MmError> {
     check_qva(model, data, q, v, Some(a))?;
-    load_wrenches(model, data, q, wrenches)?;
+    load_wrenches(model, &mut data.w, q, wrenches)?;
     let g = data.gravity_W;
-    pass(model, data, q, Some(v), Some(a), &g, true);
+    pass(model, &mut data.w, q, Some(v), Some(a), &g, true, data.tau.as_mut_slice());
     Ok(&data.tau)
 }
 
-/// Validates `wrenches` and stores, per body, the wrench the environment exerts on the
-/// robot (`−` what the robot exerts) in the body frame in `data.f_ext`. Fills `data.X_PB`
-/// and `data.X_WB` for `q` (already checked).
-pub(crate) fn load_wrenches(
+/// [`rnea_with_wrenches()`] writing τ into the caller's `out` (len nv) instead of
+/// `data.tau()`, which is left as it is.
+///
+/// # Errors
+/// As [`rnea_with_wrenches()`]; [`MmError::DimensionMismatch`] (`what = "out"`) if
+/// `out.len() ≠ nv`.
+pub fn rnea_with_wrenches_into(
     model: &Model,
     data: &mut DynamicsData,
+    q: &[f64],
+    v: &[f64],
+    a: &[f64],
+    wrenches: &[FrameWrench],
+    out: &mut DVector<f64>,
+) -> Result<(), MmError> {
+    check_qva(model, data, q, v, Some(a))?;
+    check_out_vec(out, data.nv)?;
+    load_wrenches(model, &mut data.w, q, wrenches)?;
+    let g = data.gravity_W;
+    pass(model, &mut data.w, q, Some(v), Some(a), &g, true, out.as_mut_slice());
+    Ok(())
+}
+
+/// Validates `wrenches` and stores, per body, the wrench the environment exerts on the
+/// robot (`−` what the robot exerts) in the body frame in `f_ext`. Fills `X_PB` and `X_WB`
+/// for `q` (already checked).
+pub(crate) fn load_wrenches(
+    model: &Model,
+    data: &mut Sweeps,
     q: &[f64],
     wrenches: &[FrameWrench],
 ) -> Result<(), MmError> {
@@ -147,17 +191,20 @@ pub(crate) fn load_wrenches(
     Ok(())
 }
 
-/// The two RNEA sweeps. `v = None` means zero velocity, `a = None` zero acceleration;
-/// `gravity` is the free-fall acceleration to use; `external` includes `data.f_ext`.
+/// The two RNEA sweeps, the joint forces into `out` (len nv, checked by the caller).
+/// `v = None` means zero velocity, `a = None` zero acceleration; `gravity` is the free-fall
+/// acceleration to use; `external` includes `data.f_ext`.
 #[inline]
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn pass(
     model: &Model,
-    data: &mut DynamicsData,
+    data: &mut Sweeps,
     q: &[f64],
     v: Option<&[f64]>,
     a: Option<&[f64]>,
     gravity: &Vector3<f64>,
     external: bool,
+    out: &mut [f64],
 ) {
     let a0 = Motion::new(Vector3::zeros(), -gravity);
     let bodies = model.bodies();
@@ -202,16 +249,11 @@ pub(crate) fn pass(
     }
     for i in (0..bodies.len()).rev() {
         let f = data.force[i];
-        data.tau[bodies[i].idx_v()] = data.S[i].dot_force(&f);
+        out[bodies[i].idx_v()] = data.S[i].dot_force(&f);
         let p = data.parent[i];
         if p != usize::MAX {
             let fp = data.X_PB[i].act_force(&f);
             data.force[p] += fp;
         }
     }
-}
-
-/// Errors unless `out` has length `n` (used by the trait adapters).
-pub(crate) fn check_out(what: &'static str, got: usize, n: usize) -> Result<(), MmError> {
-    check_len(what, got, n)
 }

@@ -15,19 +15,29 @@ use crate::crba::crba;
 use crate::data::DynamicsData;
 use crate::forward::forward_dynamics_crba;
 use crate::gravity::gravity;
-use crate::rnea::{check_out, rnea};
+use crate::rnea::rnea;
+use crate::validate::{check_model, DynamicsModelError};
 use mm_core::validate::{check_len, check_vec};
 use mm_core::{Dynamics, DynamicsWorkspace, MmError};
 use mm_kinematics::tree::Model;
 use nalgebra::{DMatrix, DVector, Vector3};
+use std::sync::Arc;
+
 
 /// A tree [`Model`], its [`DynamicsData`] and gravity, seen in the user's coordinate order.
 ///
 /// With permutation `perm`, user coordinate `k` is tree coordinate `perm[k]` (same for q, v
 /// and τ). Without one the orders coincide.
+///
+/// **Shared model.** The model is held as an [`Arc<Model>`]: a [`Model`] is immutable after
+/// loading, and one robot usually needs it several times — the plant, the controller's
+/// dynamics, the kinematics — so they share one copy (bodies, names, frames) instead of
+/// each cloning it, and cloning a `TreeDynamics` copies only its buffers. The constructors
+/// take `impl Into<Arc<Model>>`: pass a `Model` (moved into a new `Arc`) or an `Arc<Model>`
+/// (shared).
 #[derive(Debug, Clone)]
 pub struct TreeDynamics {
-    model: Model,
+    model: Arc<Model>,
     data: DynamicsData,
     perm: Vec<usize>,
     q_tree: Vec<f64>,
@@ -37,15 +47,34 @@ pub struct TreeDynamics {
 
 impl TreeDynamics {
     /// Dynamics of `model` with free-fall acceleration `gravity_W` (m/s², in W), in the
-    /// tree's own coordinate order.
+    /// tree's own coordinate order. As [`TreeDynamics::checked`], with the `Copy`
+    /// [`MmError`] (the joint and link names of a [`DynamicsModelError`] are lost).
     ///
     /// # Errors
     /// [`MmError::NonFinite`] for a NaN/inf gravity; [`MmError::Unsupported`] if
-    /// `nq ≠ nv` (every joint of the tree model has one coordinate).
-    pub fn new(model: Model, gravity_W: Vector3<f64>) -> Result<Self, MmError> {
+    /// `nq ≠ nv`; [`MmError::Singular`] if a joint moves no mass ([`check_model`]).
+    pub fn new(model: impl Into<Arc<Model>>, gravity_W: Vector3<f64>) -> Result<Self, MmError> {
+        Self::checked(model, gravity_W).map_err(MmError::from)
+    }
+
+    /// Dynamics of `model` with free-fall acceleration `gravity_W` (m/s², in W), in the
+    /// tree's own coordinate order, after [`check_model`]: every joint must move some mass,
+    /// so that forward dynamics exists at every configuration.
+    ///
+    /// # Errors
+    /// [`DynamicsModelError::NoMass`] naming the joint and link that move no mass;
+    /// [`DynamicsModelError::Invalid`] with [`MmError::NonFinite`] for a NaN/inf gravity or
+    /// [`MmError::Unsupported`] if `nq ≠ nv` (every joint of the tree model has one
+    /// coordinate).
+    pub fn checked(
+        model: impl Into<Arc<Model>>,
+        gravity_W: Vector3<f64>,
+    ) -> Result<Self, DynamicsModelError> {
+        let model = model.into();
         if model.nq() != model.nv() {
-            return Err(MmError::Unsupported("TreeDynamics needs nq == nv"));
+            return Err(MmError::Unsupported("TreeDynamics needs nq == nv").into());
         }
+        check_model(&model)?;
         let data = DynamicsData::with_gravity(&model, gravity_W)?;
         let n = model.nv();
         Ok(Self {
@@ -85,6 +114,11 @@ impl TreeDynamics {
 
     /// The tree model.
     pub fn model(&self) -> &Model {
+        &self.model
+    }
+
+    /// The shared tree model (clone it to share the model with another block).
+    pub fn shared_model(&self) -> &Arc<Model> {
         &self.model
     }
 
@@ -136,7 +170,7 @@ impl TreeDynamics {
         a: &[f64],
         tau: &mut DVector<f64>,
     ) -> Result<(), MmError> {
-        check_out("tau", tau.len(), self.perm.len())?;
+        check_len("tau", tau.len(), self.perm.len())?;
         self.load(q, Some(v), Some(a))?;
         let t = rnea(
             &self.model,
@@ -163,7 +197,7 @@ impl TreeDynamics {
         tau: &[f64],
         qdd: &mut DVector<f64>,
     ) -> Result<(), MmError> {
-        check_out("qdd", qdd.len(), self.perm.len())?;
+        check_len("qdd", qdd.len(), self.perm.len())?;
         self.load(q, Some(v), Some(tau))?;
         let a = aba(
             &self.model,
@@ -185,8 +219,8 @@ impl Dynamics for TreeDynamics {
     /// `m` must be nv × nv (it is never resized).
     fn mass_matrix(&mut self, q: &[f64], m: &mut DMatrix<f64>) -> Result<(), MmError> {
         let n = self.perm.len();
-        check_out("m.rows", m.nrows(), n)?;
-        check_out("m.cols", m.ncols(), n)?;
+        check_len("m.rows", m.nrows(), n)?;
+        check_len("m.cols", m.ncols(), n)?;
         self.load(q, None, None)?;
         let mt = crba(&self.model, &mut self.data, &self.q_tree)?;
         for (c, &pc) in self.perm.iter().enumerate() {
@@ -198,7 +232,7 @@ impl Dynamics for TreeDynamics {
     }
 
     fn coriolis(&mut self, q: &[f64], v: &[f64], c: &mut DVector<f64>) -> Result<(), MmError> {
-        check_out("c", c.len(), self.perm.len())?;
+        check_len("c", c.len(), self.perm.len())?;
         self.load(q, Some(v), None)?;
         let t = coriolis_vector(&self.model, &mut self.data, &self.q_tree, &self.v_tree)?;
         Self::unload(&self.perm, t, c.as_mut_slice());
@@ -206,7 +240,7 @@ impl Dynamics for TreeDynamics {
     }
 
     fn gravity(&mut self, q: &[f64], g: &mut DVector<f64>) -> Result<(), MmError> {
-        check_out("g", g.len(), self.perm.len())?;
+        check_len("g", g.len(), self.perm.len())?;
         self.load(q, None, None)?;
         let t = gravity(&self.model, &mut self.data, &self.q_tree)?;
         Self::unload(&self.perm, t, g.as_mut_slice());
@@ -221,7 +255,7 @@ impl Dynamics for TreeDynamics {
         n: &mut DVector<f64>,
         _scratch: &mut DVector<f64>,
     ) -> Result<(), MmError> {
-        check_out("n", n.len(), self.perm.len())?;
+        check_len("n", n.len(), self.perm.len())?;
         self.load(q, Some(v), None)?;
         self.w_tree.fill(0.0);
         let t = rnea(
@@ -246,7 +280,7 @@ impl Dynamics for TreeDynamics {
         _ws: &mut DynamicsWorkspace,
     ) -> Result<(), MmError> {
         let n = self.perm.len();
-        check_out("qdd", qdd.len(), n)?;
+        check_len("qdd", qdd.len(), n)?;
         self.load(q, Some(v), Some(tau))?;
         let a = forward_dynamics_crba(
             &self.model,

@@ -56,6 +56,23 @@ fn tree_algorithms_allocate_nothing() {
         check("forward_dynamics_crba", || {
             forward_dynamics_crba(&model, &mut d, &q, &v, &a).unwrap();
         });
+        let (mut out_v, mut out_m) = (DVector::zeros(n), DMatrix::zeros(n, n));
+        check("_into forms", || {
+            rnea_into(&model, &mut d, &q, &v, &a, &mut out_v).unwrap();
+            rnea_with_wrenches_into(&model, &mut d, &q, &v, &a, &w, &mut out_v).unwrap();
+            gravity_into(&model, &mut d, &q, &mut out_v).unwrap();
+            coriolis_vector_into(&model, &mut d, &q, &v, &mut out_v).unwrap();
+            aba_into(&model, &mut d, &q, &v, &a, &mut out_v).unwrap();
+            aba_with_wrenches_into(&model, &mut d, &q, &v, &a, &w, &mut out_v).unwrap();
+            forward_dynamics_crba_into(&model, &mut d, &q, &v, &a, &mut out_v).unwrap();
+            crba_into(&model, &mut d, &q, &mut out_m).unwrap();
+            coriolis_matrix_into(&model, &mut d, &q, &v, &mut out_m).unwrap();
+        });
+        let (mut short, mut wide) = (DVector::zeros(n - 1), DMatrix::zeros(n, n + 1));
+        check("_into size errors", || {
+            assert!(rnea_into(&model, &mut d, &q, &v, &a, &mut short).is_err());
+            assert!(crba_into(&model, &mut d, &q, &mut wide).is_err());
+        });
         check("energies", || {
             kinetic_energy(&model, &mut d, &q, &v).unwrap();
             potential_energy(&model, &mut d, &q).unwrap();

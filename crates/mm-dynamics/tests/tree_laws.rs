@@ -411,7 +411,7 @@ fn bad_input_is_an_error_not_a_panic() {
     );
     assert!(rnea_with_wrenches(&model, &mut d, &z, &z, &z, &[nanw]).is_err());
     assert!(d.set_gravity(Vector3::new(0.0, f64::NAN, 0.0)).is_err());
-    assert_eq!(d.gravity(), &DEFAULT_GRAVITY_W);
+    assert_eq!(d.gravity_w(), &DEFAULT_GRAVITY_W);
     // TreeDynamics: bad permutation, wrong output sizes
     let td = TreeDynamics::new(model.clone(), DEFAULT_GRAVITY_W).unwrap();
     assert!(td.clone().with_permutation(&[0, 1, 2, 3, 4, 4]).is_err());
