@@ -34,7 +34,16 @@ pub fn aba<'d>(
     check_qva(model, data, q, v, None)?;
     check_vec("tau", tau, data.nv)?;
     let g = data.gravity_W;
-    sweeps(model, &mut data.w, q, v, tau, &g, false, data.qdd.as_mut_slice())?;
+    sweeps(
+        model,
+        &mut data.w,
+        q,
+        v,
+        tau,
+        &g,
+        false,
+        data.qdd.as_mut_slice(),
+    )?;
     Ok(&data.qdd)
 }
 
@@ -76,7 +85,16 @@ pub fn aba_with_wrenches<'d>(
     check_vec("tau", tau, data.nv)?;
     load_wrenches(model, &mut data.w, q, wrenches)?;
     let g = data.gravity_W;
-    sweeps(model, &mut data.w, q, v, tau, &g, true, data.qdd.as_mut_slice())?;
+    sweeps(
+        model,
+        &mut data.w,
+        q,
+        v,
+        tau,
+        &g,
+        true,
+        data.qdd.as_mut_slice(),
+    )?;
     Ok(&data.qdd)
 }
 

@@ -37,7 +37,16 @@ pub fn coriolis_vector<'d>(
 ) -> Result<&'d DVector<f64>, MmError> {
     check_qva(model, data, q, v, None)?;
     let cv = data.cv.as_mut_slice();
-    pass(model, &mut data.w, q, Some(v), None, &Vector3::zeros(), false, cv);
+    pass(
+        model,
+        &mut data.w,
+        q,
+        Some(v),
+        None,
+        &Vector3::zeros(),
+        false,
+        cv,
+    );
     Ok(&data.cv)
 }
 
@@ -57,7 +66,16 @@ pub fn coriolis_vector_into(
     check_qva(model, data, q, v, None)?;
     check_out_vec(out, data.nv)?;
     let zero = Vector3::zeros();
-    pass(model, &mut data.w, q, Some(v), None, &zero, false, out.as_mut_slice());
+    pass(
+        model,
+        &mut data.w,
+        q,
+        Some(v),
+        None,
+        &zero,
+        false,
+        out.as_mut_slice(),
+    );
     Ok(())
 }
 

@@ -223,7 +223,10 @@ impl Sweeps {
             force: vec![Force::zero(); n],
             f_ext: vec![Force::zero(); n],
             inertia_B: bodies.iter().map(|b| *b.inertia()).collect(),
-            inertia_kind: bodies.iter().map(|b| InertiaKind::of(b.inertia())).collect(),
+            inertia_kind: bodies
+                .iter()
+                .map(|b| InertiaKind::of(b.inertia()))
+                .collect(),
             I6_body: bodies.iter().map(|b| b.inertia().to_matrix()).collect(),
             Ic: vec![PointInertia::ZERO; n],
             S_W: vec![Motion::zero(); n],

@@ -36,7 +36,16 @@ pub fn forward_dynamics_crba<'d>(
     check_qva(model, data, q, v, None)?;
     check_vec("tau", tau, data.nv)?;
     let g = data.gravity_W;
-    solve(model, &mut data.w, &mut data.ltdl, q, v, tau, &g, data.qdd.as_mut_slice())?;
+    solve(
+        model,
+        &mut data.w,
+        &mut data.ltdl,
+        q,
+        v,
+        tau,
+        &g,
+        data.qdd.as_mut_slice(),
+    )?;
     Ok(&data.qdd)
 }
 
@@ -58,7 +67,16 @@ pub fn forward_dynamics_crba_into(
     check_vec("tau", tau, data.nv)?;
     check_out_vec(out, data.nv)?;
     let g = data.gravity_W;
-    solve(model, &mut data.w, &mut data.ltdl, q, v, tau, &g, out.as_mut_slice())
+    solve(
+        model,
+        &mut data.w,
+        &mut data.ltdl,
+        q,
+        v,
+        tau,
+        &g,
+        out.as_mut_slice(),
+    )
 }
 
 /// `x = M⁻¹ (τ − RNEA(q, v, 0))` with the factor of M in `L` (inputs checked).

@@ -25,7 +25,16 @@ pub fn gravity<'d>(
 ) -> Result<&'d DVector<f64>, MmError> {
     data.check_q(model, q)?;
     let g = data.gravity_W;
-    pass(model, &mut data.w, q, None, None, &g, false, data.g.as_mut_slice());
+    pass(
+        model,
+        &mut data.w,
+        q,
+        None,
+        None,
+        &g,
+        false,
+        data.g.as_mut_slice(),
+    );
     Ok(&data.g)
 }
 
@@ -43,6 +52,15 @@ pub fn gravity_into(
     data.check_q(model, q)?;
     check_out_vec(out, data.nv)?;
     let g = data.gravity_W;
-    pass(model, &mut data.w, q, None, None, &g, false, out.as_mut_slice());
+    pass(
+        model,
+        &mut data.w,
+        q,
+        None,
+        None,
+        &g,
+        false,
+        out.as_mut_slice(),
+    );
     Ok(())
 }

@@ -82,10 +82,10 @@ pub mod prelude {
     pub use crate::{
         aba, aba_into, aba_with_wrenches, aba_with_wrenches_into, check_model, coriolis_matrix,
         coriolis_matrix_into, coriolis_vector, coriolis_vector_into, crba, crba_into,
-        forward_dynamics_crba, forward_dynamics_crba_into, gravity, gravity_into,
-        kinetic_energy, potential_energy, rnea, rnea_into, rnea_with_wrenches,
-        rnea_with_wrenches_into, DynamicsData, DynamicsModelError, FrameWrench, PlanarDynamics,
-        TreeDynamics, DEFAULT_GRAVITY_W, STANDARD_GRAVITY,
+        forward_dynamics_crba, forward_dynamics_crba_into, gravity, gravity_into, kinetic_energy,
+        potential_energy, rnea, rnea_into, rnea_with_wrenches, rnea_with_wrenches_into,
+        DynamicsData, DynamicsModelError, FrameWrench, PlanarDynamics, TreeDynamics,
+        DEFAULT_GRAVITY_W, STANDARD_GRAVITY,
     };
     pub use mm_core::{Dynamics, DynamicsWorkspace, MmError};
     pub use mm_kinematics::robots;

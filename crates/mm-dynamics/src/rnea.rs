@@ -84,7 +84,16 @@ pub fn rnea<'d>(
 ) -> Result<&'d DVector<f64>, MmError> {
     check_qva(model, data, q, v, Some(a))?;
     let g = data.gravity_W;
-    pass(model, &mut data.w, q, Some(v), Some(a), &g, false, data.tau.as_mut_slice());
+    pass(
+        model,
+        &mut data.w,
+        q,
+        Some(v),
+        Some(a),
+        &g,
+        false,
+        data.tau.as_mut_slice(),
+    );
     Ok(&data.tau)
 }
 
@@ -104,7 +113,16 @@ pub fn rnea_into(
     check_qva(model, data, q, v, Some(a))?;
     check_out_vec(out, data.nv)?;
     let g = data.gravity_W;
-    pass(model, &mut data.w, q, Some(v), Some(a), &g, false, out.as_mut_slice());
+    pass(
+        model,
+        &mut data.w,
+        q,
+        Some(v),
+        Some(a),
+        &g,
+        false,
+        out.as_mut_slice(),
+    );
     Ok(())
 }
 
@@ -126,7 +144,16 @@ pub fn rnea_with_wrenches<'d>(
     check_qva(model, data, q, v, Some(a))?;
     load_wrenches(model, &mut data.w, q, wrenches)?;
     let g = data.gravity_W;
-    pass(model, &mut data.w, q, Some(v), Some(a), &g, true, data.tau.as_mut_slice());
+    pass(
+        model,
+        &mut data.w,
+        q,
+        Some(v),
+        Some(a),
+        &g,
+        true,
+        data.tau.as_mut_slice(),
+    );
     Ok(&data.tau)
 }
 
@@ -149,7 +176,16 @@ pub fn rnea_with_wrenches_into(
     check_out_vec(out, data.nv)?;
     load_wrenches(model, &mut data.w, q, wrenches)?;
     let g = data.gravity_W;
-    pass(model, &mut data.w, q, Some(v), Some(a), &g, true, out.as_mut_slice());
+    pass(
+        model,
+        &mut data.w,
+        q,
+        Some(v),
+        Some(a),
+        &g,
+        true,
+        out.as_mut_slice(),
+    );
     Ok(())
 }
 

@@ -23,7 +23,6 @@ use mm_kinematics::tree::Model;
 use nalgebra::{DMatrix, DVector, Vector3};
 use std::sync::Arc;
 
-
 /// A tree [`Model`], its [`DynamicsData`] and gravity, seen in the user's coordinate order.
 ///
 /// With permutation `perm`, user coordinate `k` is tree coordinate `perm[k]` (same for q, v

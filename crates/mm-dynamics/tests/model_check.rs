@@ -50,12 +50,13 @@ fn built_in_robots_and_test_models_pass_the_check() {
     for (name, model) in models() {
         assert_eq!(check_model(&model), Ok(()), "{name}");
     }
-    let spatial6 = Model::from_urdf_str(
-        mm_kinematics::spatial::SPATIAL6_URDF,
-        "models/spatial6.urdf",
-    )
-    .unwrap();
-    assert_eq!(check_model(&spatial6), Ok(()));
+    for (file, urdf) in [
+        ("spatial6.urdf", mm_kinematics::spatial::SPATIAL6_URDF),
+        ("planar3.urdf", mm_kinematics::planar::PLANAR3_URDF),
+    ] {
+        let model = Model::from_urdf_str(urdf, file).unwrap();
+        assert_eq!(check_model(&model), Ok(()), "{file}");
+    }
 }
 
 #[test]
@@ -81,9 +82,14 @@ fn joints_that_move_no_mass_are_named_with_their_link() {
     );
     // … but is inertia for a revolute one; and a point mass is mass for a prismatic one.
     assert_eq!(check_model(&two_links("continuous", ROTOR_ONLY)), Ok(()));
-    assert_eq!(check_model(&two_links("prismatic", POINT_MASS_ON_Y)), Ok(()));
+    assert_eq!(
+        check_model(&two_links("prismatic", POINT_MASS_ON_Y)),
+        Ok(())
+    );
     assert_eq!(check_model(&two_links("continuous", FULL)), Ok(()));
-    let msg = check_model(&two_links("continuous", "")).unwrap_err().to_string();
+    let msg = check_model(&two_links("continuous", ""))
+        .unwrap_err()
+        .to_string();
     assert!(msg.contains("'j2'") && msg.contains("'c'"), "{msg}");
 }
 
@@ -99,7 +105,10 @@ fn a_massless_joint_body_with_mass_beyond_it_passes() {
         <limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
       <joint name="yaw" type="continuous"><parent link="mid"/><child link="b"/><axis xyz="0 0 1"/></joint>
     </robot>"#;
-    assert_eq!(check_model(&Model::from_urdf_str(urdf, "r.urdf").unwrap()), Ok(()));
+    assert_eq!(
+        check_model(&Model::from_urdf_str(urdf, "r.urdf").unwrap()),
+        Ok(())
+    );
 }
 
 #[test]

@@ -41,7 +41,11 @@ fn results_of_all_algorithms_stay_readable_together_and_equal_fresh_evaluations(
         aba(&model, &mut d, &q, &v, &a).unwrap();
         // Oracle: every algorithm alone on fresh data.
         let fresh = || DynamicsData::new(&model);
-        assert_eq!(d.tau(), rnea(&model, &mut fresh(), &q, &v, &a).unwrap(), "{name}");
+        assert_eq!(
+            d.tau(),
+            rnea(&model, &mut fresh(), &q, &v, &a).unwrap(),
+            "{name}"
+        );
         assert_eq!(d.g(), gravity(&model, &mut fresh(), &q).unwrap(), "{name}");
         assert_eq!(
             d.cv(),
@@ -54,13 +58,23 @@ fn results_of_all_algorithms_stay_readable_together_and_equal_fresh_evaluations(
             coriolis_matrix(&model, &mut fresh(), &q, &v).unwrap(),
             "{name}"
         );
-        assert_eq!(d.qdd(), aba(&model, &mut fresh(), &q, &v, &a).unwrap(), "{name}");
+        assert_eq!(
+            d.qdd(),
+            aba(&model, &mut fresh(), &q, &v, &a).unwrap(),
+            "{name}"
+        );
         // And the buffers hold what the equation of motion ties together:
         // τ = M a + C v + G (Eq. 2.17).
         let a = DVector::from_column_slice(&a);
         let rebuilt = d.m() * &a + d.cv() + d.g();
-        assert!(max_diff_v(d.tau(), &rebuilt) < 1e-9 * (1.0 + d.tau().amax()), "{name}");
-        assert!(max_diff_v(&(d.c() * DVector::from_column_slice(&v)), d.cv()) < 1e-9 * (1.0 + d.cv().amax()));
+        assert!(
+            max_diff_v(d.tau(), &rebuilt) < 1e-9 * (1.0 + d.tau().amax()),
+            "{name}"
+        );
+        assert!(
+            max_diff_v(&(d.c() * DVector::from_column_slice(&v)), d.cv())
+                < 1e-9 * (1.0 + d.cv().amax())
+        );
     }
 }
 
@@ -77,7 +91,10 @@ fn forward_dynamics_crba_leaves_the_mass_matrix_of_crba_alone() {
         let qdd = d.qdd().clone();
         let tau_back = rnea(&model, &mut d, &q2, &v2, qdd.as_slice()).unwrap();
         let tau = DVector::from_column_slice(&tau);
-        assert!(max_diff_v(tau_back, &tau) < 1e-8 * (1.0 + tau.amax()), "{name}");
+        assert!(
+            max_diff_v(tau_back, &tau) < 1e-8 * (1.0 + tau.amax()),
+            "{name}"
+        );
         let _ = v;
     }
 }
@@ -105,7 +122,10 @@ fn check_into<T: PartialEq + Clone + std::fmt::Debug>(
     assert_eq!(read(&d), first, "{name}: the data's buffer changed");
     let expect = buffered(&mut data(model), 2);
     assert_eq!(out, expect, "{name}: _into differs from the buffered form");
-    assert_ne!(first, expect, "{name}: the two states should give different results");
+    assert_ne!(
+        first, expect,
+        "{name}: the two states should give different results"
+    );
 }
 
 #[test]
@@ -252,12 +272,18 @@ fn into_forms_reject_wrong_output_sizes_and_write_nothing() {
     };
     let mut short = DVector::from_element(5, 7.0);
     bad_len(rnea_into(&model, &mut d, &q, &v, &a, &mut short));
-    bad_len(rnea_with_wrenches_into(&model, &mut d, &q, &v, &a, &w, &mut short));
+    bad_len(rnea_with_wrenches_into(
+        &model, &mut d, &q, &v, &a, &w, &mut short,
+    ));
     bad_len(gravity_into(&model, &mut d, &q, &mut short));
     bad_len(coriolis_vector_into(&model, &mut d, &q, &v, &mut short));
     bad_len(aba_into(&model, &mut d, &q, &v, &a, &mut short));
-    bad_len(aba_with_wrenches_into(&model, &mut d, &q, &v, &a, &w, &mut short));
-    bad_len(forward_dynamics_crba_into(&model, &mut d, &q, &v, &a, &mut short));
+    bad_len(aba_with_wrenches_into(
+        &model, &mut d, &q, &v, &a, &w, &mut short,
+    ));
+    bad_len(forward_dynamics_crba_into(
+        &model, &mut d, &q, &v, &a, &mut short,
+    ));
     assert!(short.iter().all(|&x| x == 7.0));
     let mut rows = DMatrix::from_element(5, 6, 7.0);
     let mut cols = DMatrix::from_element(6, 7, 7.0);
@@ -273,8 +299,14 @@ fn into_forms_reject_wrong_output_sizes_and_write_nothing() {
     });
     assert_eq!(crba_into(&model, &mut d, &q, &mut rows), rows_err);
     assert_eq!(crba_into(&model, &mut d, &q, &mut cols), cols_err);
-    assert_eq!(coriolis_matrix_into(&model, &mut d, &q, &v, &mut rows), rows_err);
-    assert_eq!(coriolis_matrix_into(&model, &mut d, &q, &v, &mut cols), cols_err);
+    assert_eq!(
+        coriolis_matrix_into(&model, &mut d, &q, &v, &mut rows),
+        rows_err
+    );
+    assert_eq!(
+        coriolis_matrix_into(&model, &mut d, &q, &v, &mut cols),
+        cols_err
+    );
     assert!(rows.iter().chain(cols.iter()).all(|&x| x == 7.0));
     // Bad inputs are reported before the output is looked at.
     assert!(matches!(

@@ -506,8 +506,8 @@ fn several_leaves_without_ee_is_exit_2_and_unknown_ee_names_the_link() {
 }
 
 #[test]
-fn singular_mass_matrix_makes_qdd_an_exit_2_error() {
-    // A prismatic joint moving a massless link: M has a zero row.
+fn joint_moving_no_mass_is_an_exit_2_error_naming_joint_and_link() {
+    // A prismatic joint moving a massless link: M has a zero row at every q.
     let text = r#"<robot name="massless">
   <link name="a"/><link name="b"/>
   <joint name="slide" type="prismatic"><parent link="a"/><child link="b"/><axis xyz="1 0 0"/>
@@ -515,7 +515,10 @@ fn singular_mass_matrix_makes_qdd_an_exit_2_error() {
 </robot>"#;
     let p = temp_urdf("massless.urdf", text);
     let e = err_line(&["inspect", p.to_str().unwrap()]);
-    assert!(e.contains("qdd") && e.contains("singular"), "{e}");
+    assert!(
+        e.contains("'slide'") && e.contains("'b'") && e.contains("moves no mass"),
+        "{e}"
+    );
     std::fs::remove_file(p).ok();
 }
 

@@ -20,7 +20,7 @@
 
 use super::CliError;
 use mm_core::Kinematics;
-use mm_dynamics::TreeDynamics;
+use mm_dynamics::{DynamicsModelError, TreeDynamics};
 use mm_kinematics::planar::PLANAR3_URDF;
 use mm_kinematics::robots::{RIDGEBACK_UR10_URDF, UR10_URDF};
 use mm_kinematics::spatial::SPATIAL6_URDF;
@@ -240,9 +240,13 @@ impl Subject {
         let tree_names: Vec<String> = tree.joint_names().map(str::to_string).collect();
         let joints = perm.iter().map(|&p| tree_names[p].clone()).collect();
         let ee_name = tree.frame(ee_frame).name().to_string();
-        let dynamics = TreeDynamics::new(tree, gravity)
-            .and_then(|d| d.with_permutation(&perm))
-            .map_err(|e| CliError::new(format!("--gravity: {e}")))?;
+        let dynamics = TreeDynamics::checked(tree, gravity)
+            .map_err(|e| match e {
+                DynamicsModelError::Invalid(e) => CliError::new(format!("--gravity: {e}")),
+                e => CliError::new(format!("{model}: {e}")),
+            })?
+            .with_permutation(&perm)
+            .map_err(|e| CliError::new(format!("{model}: {e}")))?;
         Ok(Self {
             name: model.to_string(),
             joints,
