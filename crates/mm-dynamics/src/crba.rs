@@ -11,7 +11,7 @@
 //! vectors `[n_o; f]`.
 //!
 //! **Algorithm.**
-//! 1. Forward kinematics ([`mm_kinematics::tree::fk`]) gives `X_WB_i = (R_i, p_i)`.
+//! 1. Forward kinematics ([`mm_kinematics::tree::fk()`]) gives `X_WB_i = (R_i, p_i)`.
 //! 2. Each body inertia (mass `m`, COM `c_B`, `I_c,B` about the COM, in B) is expressed
 //!    about `o`: `c = R_i c_B + (p_i − o)`, first moment `h = m c`,
 //!    `I_o = R_i I_c,B R_iᵀ + m (|c|² 1 − c cᵀ)`. In this form composite inertias **add**
