@@ -1,5 +1,5 @@
 //! Redundancy-parameter maps of the thesis' models (§3.1.1, §3.2.1) and their bounds (Eq.
-//! 3.6, 3.17, 4.6), with the errata of the design notes (THESIS-NOTES "Kinematics" and
+//! 3.6, 3.17, 4.6), with the corrections of docs/thesis.md ("Corrected equations" and
 //! "Redundancy resolution") fixed.
 //!
 //! # Planar model ([`PlanarRhoMap`])
@@ -513,7 +513,7 @@ impl SpatialRhoMap {
         ))
     }
 
-    /// The arm target `p_AE = (ρ1 cos ρ2, ρ1 sin ρ2, z_WE)` (m, arm frame; the THESIS-NOTES
+    /// The arm target `p_AE = (ρ1 cos ρ2, ρ1 sin ρ2, z_WE)` (m, arm frame; the docs/thesis.md
     /// reading of Eq. 3.18).
     ///
     /// # Errors

@@ -21,7 +21,7 @@
 //! The arm stretched horizontally forward along the base heading at the shoulder height:
 //! `p_AE = (l2 + l3, 0, l1)`, `R_WE = R_z(θ)`.
 //!
-//! # Parameters (defaults: UR10 on a Clearpath Ridgeback, design notes ROBOT.md)
+//! # Parameters (defaults: UR10 on a Clearpath Ridgeback, docs/thesis.md)
 //! * `l1 = 0.1273 + 0.653 = 0.7803` m: the UR10's shoulder height above its base flange
 //!   (DH d1) plus the height of the arm mount on the Ridgeback; i.e. the shoulder height above
 //!   the ground.
@@ -30,7 +30,7 @@
 //!   heading, the same direction). The mount's lateral offset (0.01 m) and the UR10's lateral
 //!   shoulder/elbow offsets (0.220941 − 0.1719 m) are ignored, as in the thesis.
 //!
-//! Relation to the UR10's own joint angles in the common URDF form (ROBOT.md: at zero the
+//! Relation to the UR10's own joint angles in the common URDF form (docs/thesis.md; at zero the
 //! arm points along +x of its base, shoulder-lift and elbow axes along +y):
 //! `q1 = shoulder_pan`, `q2 = −shoulder_lift`, `q3 = −elbow` (up to the ignored offsets).
 //!
@@ -67,9 +67,9 @@ pub const UR10_D1: f64 = 0.1273;
 pub const UR10_A2: f64 = 0.612;
 /// UR10 forearm length (standard DH |a3|), m.
 pub const UR10_A3: f64 = 0.5723;
-/// Height of the arm mount above the ground on the Ridgeback, m (ROBOT.md).
+/// Height of the arm mount above the ground on the Ridgeback, m (docs/thesis.md).
 pub const RIDGEBACK_MOUNT_HEIGHT: f64 = 0.653;
-/// Offset of the arm mount along the Ridgeback's x axis, m (ROBOT.md).
+/// Offset of the arm mount along the Ridgeback's x axis, m (docs/thesis.md).
 pub const RIDGEBACK_MOUNT_X: f64 = 0.27;
 
 /// Geometry of the spatial 6-DoF mobile manipulator (thesis §3.2.1, Fig. 3.6-3.7,

@@ -11,7 +11,7 @@ use mm_kinematics::tree::{fk, fk_frame, frame_pose, Data, FrameId, Model};
 use nalgebra::{Matrix3, Vector3};
 use proptest::prelude::*;
 
-/// Standard-DH forward kinematics of the UR10 (published table, ROBOT.md).
+/// Standard-DH forward kinematics of the UR10 (published table, docs/thesis.md).
 fn ur10_dh(q: &[f64]) -> Transform {
     let d = [0.1273, 0.0, 0.0, 0.163941, 0.1157, 0.0922];
     let a = [0.0, -0.612, -0.5723, 0.0, 0.0, 0.0];

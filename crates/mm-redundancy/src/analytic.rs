@@ -1,7 +1,7 @@
 //! The thesis' position-level resolver (§4.1, Eq. 4.5-4.7, Listing 5.1), solved in closed
 //! form, for the planar and the spatial model.
 //!
-//! **Eq. 4.7, sign typo in the thesis** (THESIS-NOTES "Redundancy resolution"): the
+//! **Eq. 4.7, sign typo in the thesis** (docs/thesis.md, "Corrected equations"): the
 //! objective is `(x_WE − ρ − d − x̄_b)²`, the base motion away from the "current" base
 //! position x̄_b (Listing 5.1's `H = 2, f = 2 qb − 2 xp` gives exactly this); its
 //! minimiser over the band is

@@ -23,8 +23,10 @@
 //! * Small dense QP machinery: [`qp::DenseQp`] on clarabel and the allocation-free
 //!   active-set box-QP solver [`active_set::BoxQp`].
 //!
-//! Real-time safety: every resolver except the clarabel-based ones allocates nothing per call
+//! Real-time safety: every resolver except the clarabel-based ones (the spatial QP
+//! resolver and the velocity QP with the clarabel backend) allocates nothing per call
 //! after construction (`tests/allocations.rs` proves it); those allocate once per call.
+//! The planar QP resolver solves its one-variable QP in closed form.
 //! Times per call: `benches/README.md`.
 //!
 //! [`prelude`] gathers the traits and types most users need; [`mm_core`], [`mm_kinematics`]

@@ -3,7 +3,7 @@
 //! The velocity- and acceleration-level resolvers only ever factor the `m × m` matrix
 //! `J W⁻¹ Jᵀ + λ² I` or invert an `m × m` minor of J, with `m` the task dimension
 //! (at most the 6 rows of J_WE). These routines work in place on `[[f64; 6]; 6]`, so
-//! they never allocate (DEPS.md: nalgebra's DMatrix products allocate; a Cholesky on
+//! they never allocate (nalgebra's DMatrix products allocate; a Cholesky on
 //! a stack array is the cheapest allocation-free option at this size).
 
 use mm_core::MmError;

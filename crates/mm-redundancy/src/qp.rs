@@ -5,7 +5,7 @@
 //! ```
 //! with `P` (n × n, symmetric PSD, all upper-triangular entries kept) and `A` (m × n, every
 //! entry kept), so that new values can be written through clarabel's update API without
-//! changing the sparsity pattern (DEPS.md: needs `presolve_enable = false` and
+//! changing the sparsity pattern (clarabel 0.11 needs `presolve_enable = false` and
 //! `input_sparse_dropzeros = false`; we also disable equilibration so that the scaling
 //! computed at construction never goes stale after an update).
 //!

@@ -191,12 +191,13 @@ pub struct PlanarQpResolver {
 
 impl PlanarQpResolver {
     /// Builds the QP (allocates) minimising the sum of `objectives` (each validated with
-    /// [`RhoModel::Planar`]) subject to the band and `constraints` (`a[1]` must be 0).
+    /// [`RhoModel::Planar`]) subject to the band and `constraints` (`a[1]` must be 0); each
+    /// call solves it exactly in closed form (see the module docs).
     ///
     /// # Errors
     /// An objective's [`RhoObjective::validate`] error (negative weight, non-PSD or
     /// two-variable `Quadratic`, `PanCentring`), `lo > hi` or `a[1] ≠ 0` in a constraint, no
-    /// objective, or a clarabel setup error.
+    /// objective.
     pub fn new(
         map: PlanarRhoMap,
         base_reference: BaseReference,
@@ -294,7 +295,9 @@ impl RedundancyResolver for PlanarQpResolver {
                     hi = (u, Active::User);
                 }
             } else if con.lo > 0.0 || con.hi < 0.0 {
-                return Err(MmError::Solver("QP infeasible: a constraint 0 ∈ [lo, hi] fails"));
+                return Err(MmError::Solver(
+                    "QP infeasible: a constraint 0 ∈ [lo, hi] fails",
+                ));
             }
         }
         if lo.0 > hi.0 {
@@ -321,7 +324,14 @@ impl RedundancyResolver for PlanarQpResolver {
         };
         let (vb, ab) = if active == Active::None {
             let (v, a) = self.hist.step(Vector3::new(x_b, 0.0, 0.0), dt);
-            (v, if self.active == Active::None { a } else { Vector3::zeros() })
+            (
+                v,
+                if self.active == Active::None {
+                    a
+                } else {
+                    Vector3::zeros()
+                },
+            )
         } else {
             let vb = Vector3::new(r.v.x - rho_d, 0.0, 0.0);
             self.hist.set(Vector3::new(x_b, 0.0, 0.0), vb);

@@ -11,8 +11,8 @@
 //!
 //! Nothing is formed explicitly: `A = J W⁻¹ Jᵀ + λ² I` (m × m, m ≤ 6) is Cholesky-factored
 //! on a stack array and `J_W⁺ x`, `N_W x` are applied with loops over J's entries, so the
-//! whole path is allocation-free after construction (DEPS.md: damped Cholesky instead of an
-//! SVD pseudo-inverse). With `λ > 0` (damped least squares) `J N_W = O(λ²)` instead of 0.
+//! whole path is allocation-free after construction (a damped Cholesky instead of
+//! an SVD pseudo-inverse, which allocates). With `λ > 0` (damped least squares) `J N_W = O(λ²)` instead of 0.
 #![allow(non_snake_case)]
 
 use crate::linalg::{cholesky_in_place, cholesky_solve_in_place, Small, MAX_TASK};

@@ -278,7 +278,9 @@ fn qp_resolvers_allocate_only_clarabels_per_solve_blocks() {
         "allocations per call: planar QP {np} ({npa} all objectives), spatial QP {ns} ({nsa}), \
          velocity QP {nv}"
     );
-    for n in [np, ns, nv, npa, nsa] {
+    // The planar QP is solved in closed form (its KKT solution): no allocation at all.
+    assert_eq!((np, npa), (0, 0), "planar QP allocations");
+    for n in [ns, nv, nsa] {
         assert!(n <= 1, "a QP call allocated {n} times");
     }
 }

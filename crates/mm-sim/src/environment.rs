@@ -13,7 +13,7 @@
 //!
 //! `f_WE` is the force the end-effector exerts **on the wall** (project convention,
 //! positive along the penetration direction); the wall pushes the robot with `−f_WE`.
-//! The thesis writes `k_s = −1000 N/m`: the sign is a convention slip (THESIS-NOTES),
+//! The thesis writes `k_s = −1000 N/m`: the sign is a convention slip (docs/thesis.md),
 //! the stiffness here is positive. Its default damping is `k_d = 0` and there is no
 //! friction along the wall. With `k_d > 0` the magnitude is clamped at zero, so a
 //! fast-retracting end-effector is never pulled into the wall (a wall cannot pull);

@@ -14,6 +14,25 @@
 //!   [`output`]: trace, `trajectory.csv`, `summary.json`, SVG plots;
 //! * [`controllers`]: ready-made thesis controllers for the planar, spatial and 9-DoF models.
 
+pub use mm_core;
+pub use mm_dynamics;
+pub use mm_force;
+pub use mm_kinematics;
+pub use mm_redundancy;
+pub use nalgebra;
+
+/// The simulator's main types in one `use mm_sim::prelude::*;`.
+pub mod prelude {
+    pub use crate::environment::{Environment, Wall};
+    pub use crate::output::summary::Summary;
+    pub use crate::output::Trace;
+    pub use crate::plant::{DynamicPlant, JointLimits, Plant, ServoParams, ServoPlant};
+    pub use crate::run::{run_to_dir, Simulation};
+    pub use crate::scenario::{load, parse, LoadedScenario, Scenario, ScenarioError};
+    pub use crate::trajectory::Trajectory;
+    pub use mm_core::prelude::*;
+}
+
 pub mod blocks;
 pub mod controllers;
 pub mod environment;

@@ -180,3 +180,23 @@ fn qp_resolver_with_the_manipulability_measure_keeps_the_arm_near_its_optimum() 
     );
     assert!(s.ee_rms_error_free_m < 1e-4);
 }
+
+#[test]
+fn qp_resolver_runs_of_fig_5_10_and_5_13_equal_the_analytic_runs_to_1e_6() {
+    for (analytic, qp) in [
+        ("fig5_10_dsl_band", "blocks/fig5_10_qp"),
+        ("fig5_13_wall_block", "blocks/fig5_13_qp"),
+    ] {
+        let (a, _) = run(analytic);
+        let (q, _) = run(qp);
+        for (what, x, y) in [
+            ("rho_min", a.rho_min_seen, q.rho_min_seen),
+            ("rho_max", a.rho_max_seen, q.rho_max_seen),
+            ("ee_rms", a.ee_rms_error_free_m, q.ee_rms_error_free_m),
+            ("ee_max", a.ee_max_error_free_m, q.ee_max_error_free_m),
+            ("base_travel", a.base_travel_m, q.base_travel_m),
+        ] {
+            assert!((x - y).abs() <= 1e-6, "{qp} {what}: {x} vs {y}");
+        }
+    }
+}

@@ -206,7 +206,7 @@ impl Planar {
             0.0,
         ]
     }
-    /// Eq. (3.7)-(3.11), errata of THESIS-NOTES (M23 label typo) applied.
+    /// Eq. (3.7)-(3.11), corrections of docs/thesis.md (M23 label typo) applied.
     fn M(&self, q: &[f64]) -> [[f64; 3]; 3] {
         let Planar {
             l1,

@@ -210,6 +210,11 @@ impl PlantConfig {
                 if !(gravity.is_finite() && *gravity >= 0.0) {
                     return Err(ctx.invalid("plant.gravity", "must be finite and >= 0"));
                 }
+                if let ModelCtx::Tree { tree, .. } = ctx.model {
+                    // Rigid-body dynamics need mass on every movable joint (named if not).
+                    mm_dynamics::check_model(tree)
+                        .map_err(|e| ctx.invalid("robot.file", e.to_string()))?;
+                }
                 let e = *enforce_limits;
                 let inf = f64::INFINITY;
                 let limits = JointLimits {

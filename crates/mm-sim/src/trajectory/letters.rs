@@ -14,7 +14,7 @@
 //! Letters are H/2 wide and H/4 apart, so "DSL" spans 2 H by H. Every stroke is
 //! traversed rest-to-rest with minimum-jerk timing ([`super::Path`]). The thesis'
 //! figure has no recoverable axis numbers in the text; the shipped scenarios use
-//! H = 2 m, which suits the planar model's reach of 7 m (THESIS-NOTES §5).
+//! H = 2 m, which suits the planar model's reach of 7 m (thesis §5).
 
 use super::path::{Path, Segment};
 use mm_core::na::Vector3;
