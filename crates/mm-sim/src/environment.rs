@@ -53,19 +53,21 @@ impl Wall {
     ) -> Result<Self, MmError> {
         check_finite("wall.point", point.as_slice())?;
         check_finite("wall.normal", normal.as_slice())?;
-        let n = normal.norm();
-        if n < 1e-12 {
+        // Scale by the largest component first: |n| of e.g. (1e200, 1e200, 0) overflows.
+        let scale = normal.amax();
+        if scale < 1e-12 {
             return Err(MmError::InvalidParameter {
                 name: "wall.normal",
-                value: n,
+                value: scale,
                 reason: "must be a non-zero vector",
             });
         }
+        let unit = (normal / scale).normalize();
         mm_core::validate::check_positive("wall.k_s", k_s)?;
         check_non_negative("wall.k_d", k_d)?;
         Ok(Self {
             point,
-            normal: normal / n,
+            normal: unit,
             k_s,
             k_d,
         })

@@ -16,6 +16,7 @@
 use crate::blocks::{BuildCtx, ModelCtx};
 use crate::environment::{Environment, Wall};
 use crate::integrator::Method;
+use crate::output::stream::Recorder;
 use crate::output::{Row, Trace};
 use crate::plant::Plant;
 use crate::scenario::{IntegratorName, LoadedScenario, Scenario, ScenarioError, TrajectoryConfig};
@@ -399,7 +400,8 @@ impl Simulation {
         &self.env
     }
 
-    /// Runs the scenario; `progress(k)` is called every 1000 steps.
+    /// Runs the scenario keeping every step in memory; `progress(k)` is called every 1000
+    /// steps.
     ///
     /// # Errors
     /// [`ScenarioError::Model`] with the failing block's error and the time it failed.
@@ -407,14 +409,73 @@ impl Simulation {
     /// The wall-clock time of the trace (and so `realtime_factor`) is that of the loop: the
     /// clock starts after the buffers (the trace for all steps included) are allocated.
     pub fn run(&mut self, progress: &mut dyn FnMut(usize)) -> Result<Trace, ScenarioError> {
+        let mut rec =
+            Recorder::keep_all(Trace::new(self.plant.nq(), self.plant.nv(), self.steps()));
+        let res = self.run_with(&mut rec, progress);
+        let mut trace = rec.into_trace();
+        let stats = res.map_err(|f| f.error)?;
+        trace.wall_time_s = stats.wall_time_s;
+        trace.saturation = stats.saturation;
+        trace.dt = self.dt;
+        Ok(trace)
+    }
+
+    /// An empty trace of this simulation's row layout (`dt` set), for sinks.
+    pub fn layout(&self) -> Trace {
+        let mut t = Trace::new(self.plant.nq(), self.plant.nv(), 0);
+        t.dt = self.dt;
+        t
+    }
+
+    /// Runs the scenario into `rec` (in memory or streamed); `progress(k)` is called every
+    /// 1000 steps. On an error the rows simulated so far are in `rec` (flushed to its sink).
+    ///
+    /// # Errors
+    /// A [`RunFailure`] (boxed: it is large and rare): the error, the time it happened, and
+    /// the loop's statistics so far.
+    ///
+    /// The wall-clock time is that of the loop, without the time spent in `rec`'s sink.
+    pub fn run_with(
+        &mut self,
+        rec: &mut Recorder<'_>,
+        progress: &mut dyn FnMut(usize),
+    ) -> Result<RunStats, Box<RunFailure>> {
+        let started = Instant::now();
+        let mut t_now = 0.0;
+        let res = self.run_loop(rec, progress, &mut t_now);
+        let flushed = rec.flush();
+        let stats = RunStats {
+            wall_time_s: (started.elapsed().saturating_sub(rec.sink_time())).as_secs_f64(),
+            saturation: self.plant.saturation(),
+        };
+        let res = res.and_then(|()| {
+            flushed.map_err(|message| ScenarioError::Io {
+                file: self.file.clone(),
+                message,
+            })
+        });
+        match res {
+            Ok(()) => Ok(stats),
+            Err(error) => Err(Box::new(RunFailure {
+                error,
+                t: t_now,
+                stats,
+            })),
+        }
+    }
+
+    fn run_loop(
+        &mut self,
+        rec: &mut Recorder<'_>,
+        progress: &mut dyn FnMut(usize),
+        t_now: &mut f64,
+    ) -> Result<(), ScenarioError> {
         let nq = self.plant.nq();
         let nv = self.plant.nv();
         let steps = self.steps();
-        let mut trace = Trace::new(nq, nv, steps);
         let mut meas = Measurement::zeros(nq, nv);
         let mut out = ControllerOutput::new(mm_core::CommandKind::Torque, nq, nv);
         out.command = mm_core::ActuatorCommand::zeros(self.command_kind, nq, nv);
-        let started = Instant::now();
         self.controller.reset();
         self.sensor.reset(self.seed);
         let file = self.file.clone();
@@ -426,6 +487,7 @@ impl Simulation {
         let dt = self.dt;
         for k in 0..steps {
             let t = k as f64 * dt;
+            *t_now = t;
             let traj_ref = self.trajectory.sample(t).map_err(err)?;
             let (reference, p_ref) = match &mut self.base_trajectory {
                 Some(bt) => {
@@ -472,7 +534,11 @@ impl Simulation {
                 .rho_of_state
                 .rho(meas.joints.q.as_slice(), &p_WE)
                 .map_err(err)?;
-            trace.push(&Row {
+            let io = |message: String| ScenarioError::Io {
+                file: file.clone(),
+                message,
+            };
+            rec.push(&Row {
                 t,
                 q: meas.joints.q.as_slice(),
                 v: meas.joints.v.as_slice(),
@@ -495,7 +561,8 @@ impl Simulation {
                 depth: contact.max_depth,
                 in_contact: contact.active > 0,
                 ref_depth: self.env.contact(&p_ref, &Vector3::zeros()).max_depth,
-            });
+            })
+            .map_err(io)?;
             if let Err(e) = self.plant.step(t, dt, &out.command) {
                 return Err(ScenarioError::Invalid {
                     file: self.file.clone(),
@@ -507,39 +574,84 @@ impl Simulation {
                 progress(k + 1);
             }
         }
-        trace.wall_time_s = started.elapsed().as_secs_f64();
-        trace.saturation = self.plant.saturation();
-        trace.dt = dt;
-        Ok(trace)
+        Ok(())
     }
 }
 
-/// Runs a loaded scenario and writes `OUT/NAME/{trajectory.csv, summary.json, *.svg}`.
+/// What a finished loop measured.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RunStats {
+    /// Wall-clock time of the control loop (without the output sink), s.
+    pub wall_time_s: f64,
+    /// The plant's limit saturations.
+    pub saturation: crate::plant::Saturation,
+}
+
+/// A run that stopped with an error.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunFailure {
+    /// The error.
+    pub error: ScenarioError,
+    /// Simulated time of the failing step, s.
+    pub t: f64,
+    /// The loop's statistics up to the failure.
+    pub stats: RunStats,
+}
+
+/// Runs a loaded scenario and writes `OUT/NAME/{trajectory.csv, summary.json, *.svg}`,
+/// streaming the trajectory to disk (constant memory) into a staging folder that is renamed
+/// into place when complete ([`crate::output::result_dir`]). A run that fails midway keeps
+/// what it simulated: the CSV up to the failure and `summary.json` with
+/// `"status": "failed"`, the error and the failure time.
 ///
 /// # Errors
-/// Build or run errors of the scenario; output errors as [`ScenarioError::Io`].
+/// Build or run errors of the scenario (after the partial result is written); output
+/// errors as [`ScenarioError::Io`].
 pub fn run_to_dir(
     loaded: &LoadedScenario,
     out: &std::path::Path,
     progress: &mut dyn FnMut(usize),
 ) -> Result<crate::output::summary::Summary, ScenarioError> {
+    use crate::output::result_dir::ResultDir;
+    use crate::output::stream::StreamOutput;
     let mut sim = Simulation::build(loaded)?;
-    let trace = sim.run(progress)?;
-    let summary = crate::output::summary::Summary::of(&sim.name, &trace);
-    let dir = out.join(&sim.name);
+    let target = loaded.file();
     let io = |message: String| ScenarioError::Io {
-        file: dir.display().to_string(),
+        file: target.clone(),
         message,
     };
-    std::fs::create_dir_all(&dir).map_err(|e| io(e.to_string()))?;
     let label = match sim.command_kind {
         CommandKind::Torque => "tau",
         CommandKind::Position => "v_cmd",
         _ => "u",
     };
-    crate::output::csv::write_csv(&dir.join("trajectory.csv"), &trace, label).map_err(io)?;
+    let staging = ResultDir::begin(out, &sim.name).map_err(io)?;
+    let layout = sim.layout();
+    let mut sink = StreamOutput::create(staging.path(), &layout, label, &sim.name).map_err(io)?;
+    let res = {
+        let mut rec = Recorder::streaming(&layout, &mut sink);
+        sim.run_with(&mut rec, progress)
+    };
+    sink.finish_csv().map_err(io)?;
+    let (summary, failure) = match res {
+        Ok(stats) => (
+            sink.summary.finish(stats.wall_time_s, stats.saturation),
+            None,
+        ),
+        Err(f) => (
+            sink.summary
+                .finish(f.stats.wall_time_s, f.stats.saturation)
+                .failed(f.t, &f.error.to_string()),
+            Some(f.error),
+        ),
+    };
+    let dir = staging.path();
     std::fs::write(dir.join("summary.json"), summary.to_json() + "\n")
         .map_err(|e| io(e.to_string()))?;
-    crate::output::plots::write_plots(&dir, &sim.name, &trace, &sim.env).map_err(io)?;
-    Ok(summary)
+    crate::output::plots::write_plots(dir, &sim.name, sink.plot.trace(), &sim.env).map_err(io)?;
+    staging.commit().map_err(io)?;
+    match failure {
+        None => Ok(summary),
+        Some(e) => Err(e),
+    }
 }

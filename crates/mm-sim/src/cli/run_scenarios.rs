@@ -54,13 +54,37 @@ pub fn load_all(files: &[PathBuf]) -> Result<Vec<LoadedScenario>, CliError> {
         .collect()
 }
 
-/// Runs `mm-sim run`.
+/// Runs `mm-sim run`: every scenario that loads is run (in parallel); every failure —
+/// a file that does not load, a run that fails — is reported at the end.
+///
+/// Before anything runs: two scenarios that would write the same `OUT/NAME` are an error,
+/// and `--out` must be writable.
 ///
 /// # Errors
-/// Bad input (exit code 2): unreadable or invalid scenario, or a run that failed.
+/// Bad input (exit code 2): the failures, one line each.
 pub fn run(args: &RunArgs) -> Result<(), CliError> {
     let files = scenario_files(&args.path)?;
-    let loaded = load_all(&files)?;
+    let mut failures: Vec<String> = Vec::new();
+    let mut loaded = Vec::with_capacity(files.len());
+    for f in &files {
+        match scenario::load(f) {
+            Ok(l) => loaded.push(l),
+            Err(e) => failures.push(e.to_string()),
+        }
+    }
+    let mut names: std::collections::BTreeMap<String, String> = Default::default();
+    for l in &loaded {
+        if let Some(other) = names.insert(l.name(), l.file()) {
+            return Err(CliError::new(format!(
+                "{}: name `{}` is also the name of {}: both would write {}; give them distinct `name`s",
+                l.file(),
+                l.name(),
+                other,
+                args.out.join(l.name()).display()
+            )));
+        }
+    }
+    mm_sim::output::result_dir::check_writable(&args.out).map_err(CliError::new)?;
     let total: u64 = loaded
         .iter()
         .map(|l| (l.scenario.duration / l.scenario.control_dt).round() as u64)
@@ -70,7 +94,7 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
         ProgressStyle::with_template("{bar:40} {pos}/{len} steps {msg}")
             .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
-    let results: Vec<Result<String, CliError>> = loaded
+    let results: Vec<Result<String, String>> = loaded
         .par_iter()
         .map(|l| {
             let mut last = 0usize;
@@ -78,8 +102,8 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
                 bar.inc((k - last) as u64);
                 last = k;
             })
-            .map_err(|e| CliError::new(e.to_string()))?;
-            bar.inc((summary.steps - last) as u64);
+            .map_err(|e| e.to_string())?;
+            bar.inc((summary.steps.saturating_sub(last)) as u64);
             Ok(format!(
                 "{}: {} steps, realtime x{:.0}, free-space RMS error {:.3e} m, final force {:.3} N, rho [{:.3}, {:.3}] m -> {}",
                 summary.name,
@@ -94,18 +118,21 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
         })
         .collect();
     bar.finish_and_clear();
-    let mut first_err = None;
     for r in results {
         match r {
             Ok(line) => println!("{line}"),
-            Err(e) => {
-                if first_err.is_none() {
-                    first_err = Some(e);
-                }
-            }
+            Err(e) => failures.push(e),
         }
     }
-    first_err.map_or(Ok(()), Err)
+    match failures.len() {
+        0 => Ok(()),
+        1 => Err(CliError::new(failures.remove(0))),
+        n => Err(CliError::new(format!(
+            "{n} of {} scenarios failed:\n  {}",
+            files.len(),
+            failures.join("\n  ")
+        ))),
+    }
 }
 
 /// Arguments of `mm-sim scenarios`.

@@ -5,6 +5,8 @@
 
 pub mod csv;
 pub mod plots;
+pub mod result_dir;
+pub mod stream;
 pub mod summary;
 
 use mm_core::na::Vector3;
@@ -130,6 +132,36 @@ impl Trace {
         c.extend((0..self.nv).map(|i| format!("{command_label}{i}")));
         c.extend(TAIL[..TAIL.len() - 1].iter().map(|s| s.to_string()));
         c
+    }
+
+    /// Removes every row (the capacity stays).
+    pub fn clear(&mut self) {
+        self.data.clear();
+    }
+
+    /// Appends a row given as its `ncols` values (as [`Trace::row`] returns them).
+    ///
+    /// # Panics
+    /// If `row` does not have [`Trace::ncols`] entries (a programming error).
+    pub fn push_values(&mut self, row: &[f64]) {
+        assert_eq!(row.len(), self.ncols, "row length");
+        self.data.extend_from_slice(row);
+    }
+
+    /// Keeps rows 0, 2, 4, … (halves the rows in place, for decimation).
+    pub fn keep_every_other_row(&mut self) {
+        let (n, c) = (self.len(), self.ncols);
+        for (dst, src) in (0..n).step_by(2).enumerate() {
+            self.data.copy_within(src * c..(src + 1) * c, dst * c);
+        }
+        self.data.truncate(n.div_ceil(2) * c);
+    }
+
+    /// An empty trace with the same layout and `dt`, room for `rows` rows.
+    pub fn with_layout(&self, rows: usize) -> Self {
+        let mut t = Self::new(self.nq, self.nv, rows);
+        t.dt = self.dt;
+        t
     }
 
     /// Appends a row (no allocation while within the capacity given to [`Trace::new`]).

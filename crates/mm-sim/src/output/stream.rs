@@ -1,0 +1,197 @@
+//! The streamed output of a run: rows go from the control loop into a fixed block of the
+//! [`Recorder`], and each full block to a [`RowSink`] — for `mm-sim run`, the
+//! [`StreamOutput`] that writes `trajectory.csv`, updates the summary online and keeps a
+//! decimated copy for the plots. Memory is constant whatever the duration.
+//!
+//! The time spent in the sink is measured per block and left out of the loop's wall-clock
+//! time (`realtime_factor` is the loop's, as for an in-memory run).
+
+use super::csv::CsvWriter;
+use super::summary::SummaryAccumulator;
+use super::{Row, Trace};
+use std::path::Path;
+use std::time::{Duration, Instant};
+
+/// Rows per block of a streamed run.
+pub const BLOCK_ROWS: usize = 4096;
+/// Largest number of rows kept for the plots (the CSV always has every row).
+pub const PLOT_ROWS: usize = 20_000;
+
+/// Receives the recorded rows block by block.
+pub trait RowSink {
+    /// Consumes the rows of `block`.
+    ///
+    /// # Errors
+    /// An I/O error, as text naming the file.
+    fn rows(&mut self, block: &Trace) -> Result<(), String>;
+}
+
+/// The recorder of the control loop: a preallocated block of rows, flushed to a sink when
+/// full (or kept whole when there is no sink). `push` allocates nothing.
+pub struct Recorder<'s> {
+    block: Trace,
+    sink: Option<&'s mut dyn RowSink>,
+    sink_time: Duration,
+}
+
+impl std::fmt::Debug for Recorder<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Recorder")
+            .field("rows", &self.block.len())
+            .field("streaming", &self.sink.is_some())
+            .finish()
+    }
+}
+
+impl<'s> Recorder<'s> {
+    /// Keeps every row in `trace` (its capacity should be the number of steps).
+    pub fn keep_all(trace: Trace) -> Self {
+        Self {
+            block: trace,
+            sink: None,
+            sink_time: Duration::ZERO,
+        }
+    }
+
+    /// Streams blocks of [`BLOCK_ROWS`] rows of `layout`'s shape to `sink`.
+    pub fn streaming(layout: &Trace, sink: &'s mut dyn RowSink) -> Self {
+        Self {
+            block: layout.with_layout(BLOCK_ROWS),
+            sink: Some(sink),
+            sink_time: Duration::ZERO,
+        }
+    }
+
+    /// Records one row (flushing a full block first).
+    ///
+    /// # Errors
+    /// The sink's error.
+    pub fn push(&mut self, row: &Row<'_>) -> Result<(), String> {
+        if self.sink.is_some() && self.block.len() >= BLOCK_ROWS {
+            self.flush()?;
+        }
+        self.block.push(row);
+        Ok(())
+    }
+
+    /// Hands the recorded rows to the sink (nothing without one).
+    ///
+    /// # Errors
+    /// The sink's error.
+    pub fn flush(&mut self) -> Result<(), String> {
+        if let Some(sink) = self.sink.as_mut() {
+            let t0 = Instant::now();
+            sink.rows(&self.block)?;
+            self.block.clear();
+            self.sink_time += t0.elapsed();
+        }
+        Ok(())
+    }
+
+    /// Time spent in the sink so far.
+    pub fn sink_time(&self) -> Duration {
+        self.sink_time
+    }
+
+    /// The kept rows (all of them without a sink).
+    pub fn into_trace(self) -> Trace {
+        self.block
+    }
+}
+
+/// A trace of at most [`PLOT_ROWS`] rows that keeps every `stride`-th row, doubling the
+/// stride when full (constant memory; the plots of long runs are decimated, the CSV is not).
+#[derive(Debug, Clone)]
+pub struct Decimated {
+    trace: Trace,
+    stride: usize,
+    seen: usize,
+}
+
+impl Decimated {
+    /// An empty decimated trace of `layout`'s shape.
+    pub fn new(layout: &Trace) -> Self {
+        Self {
+            trace: layout.with_layout(PLOT_ROWS),
+            stride: 1,
+            seen: 0,
+        }
+    }
+
+    /// Offers the next row.
+    pub fn add(&mut self, row: &[f64]) {
+        if self.seen.is_multiple_of(self.stride) {
+            if self.trace.len() >= PLOT_ROWS {
+                self.trace.keep_every_other_row();
+                self.stride *= 2;
+            }
+            if self.seen.is_multiple_of(self.stride) {
+                self.trace.push_values(row);
+            }
+        }
+        self.seen += 1;
+    }
+
+    /// The kept rows.
+    pub fn trace(&self) -> &Trace {
+        &self.trace
+    }
+}
+
+/// The sink of `mm-sim run`: `trajectory.csv`, the online summary and the plot rows.
+#[derive(Debug)]
+pub struct StreamOutput {
+    csv: Option<CsvWriter>,
+    /// The summary so far.
+    pub summary: SummaryAccumulator,
+    /// The rows kept for the plots.
+    pub plot: Decimated,
+}
+
+impl StreamOutput {
+    /// Creates `dir/trajectory.csv` for rows of `layout`'s shape (`layout.dt` set).
+    ///
+    /// # Errors
+    /// I/O errors naming the file.
+    pub fn create(
+        dir: &Path,
+        layout: &Trace,
+        command_label: &str,
+        name: &str,
+    ) -> Result<Self, String> {
+        Ok(Self {
+            csv: Some(CsvWriter::create(
+                &dir.join("trajectory.csv"),
+                layout,
+                command_label,
+            )?),
+            summary: SummaryAccumulator::new(name, layout, layout.dt),
+            plot: Decimated::new(layout),
+        })
+    }
+
+    /// Flushes and syncs `trajectory.csv`.
+    ///
+    /// # Errors
+    /// I/O errors naming the file.
+    pub fn finish_csv(&mut self) -> Result<(), String> {
+        match self.csv.take() {
+            Some(w) => w.finish(),
+            None => Ok(()),
+        }
+    }
+}
+
+impl RowSink for StreamOutput {
+    fn rows(&mut self, block: &Trace) -> Result<(), String> {
+        for k in 0..block.len() {
+            let r = block.row(k);
+            if let Some(w) = self.csv.as_mut() {
+                w.write_row(r)?;
+            }
+            self.summary.add(r);
+            self.plot.add(r);
+        }
+        Ok(())
+    }
+}
