@@ -382,3 +382,59 @@ fn killing_a_run_leaves_the_previous_complete_result_or_none() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The message of building (or parsing) `text`.
+fn build_err(text: &str) -> String {
+    match scenario::parse("x.toml", text) {
+        Err(e) => e.to_string(),
+        Ok(s) => {
+            let loaded = scenario::LoadedScenario {
+                path: "x.toml".into(),
+                scenario: s,
+            };
+            Simulation::build(&loaded).unwrap_err().to_string()
+        }
+    }
+}
+
+#[test]
+fn errors_name_the_users_key_and_print_short_numbers() {
+    let cases = [
+        (
+            BASE.replace(
+                "kind = \"inverse_dynamics\"",
+                "kind = \"inverse_dynamics\"\nk_p = -1200",
+            ),
+            "controller.motion.k_p",
+        ),
+        (format!("{BASE}\n[planar]\nl2 = 1e308\n"), "planar.l2"),
+        (
+            format!("{BASE}\n[plant]\nkind = \"dynamic\"\ngravity = -9.81\n"),
+            "plant.gravity",
+        ),
+        (
+            format!("{BASE}\n[controller.observer]\nkind = \"threshold\"\nf_desired = 1e200\n"),
+            "controller.observer.f_desired",
+        ),
+        (
+            BASE.replace("speed = 0.5", "speed = -0.5"),
+            "trajectory.speed",
+        ),
+    ];
+    for (text, key) in cases {
+        let e = build_err(&text);
+        assert!(e.contains(key), "{key}: {e}");
+        assert!(!e.contains("000000000000"), "long number: {e}");
+    }
+    let robot = BASE
+        .replace("model = \"planar3\"", "model = \"ridgeback_ur10\"")
+        .replace(
+            "q = [1.201350250348, -1.570796326795, 3.472307430931]",
+            "q = [0.0, 0.0, 0.0, 0.0, -1.0, 1.4, -1.97, -1.5708, 0.0]",
+        );
+    let e = build_err(&format!("{robot}\n[robot]\nee = \"nope\"\n"));
+    assert!(
+        e.contains("robot") && e.contains("nope") && !e.contains("NaN"),
+        "{e}"
+    );
+}

@@ -19,6 +19,18 @@ pub const MAX_SCENARIO_BYTES: u64 = 1 << 20;
 pub const MAX_DATA_BYTES: u64 = 16 << 20;
 /// Largest number of CSV waypoints.
 pub const MAX_CSV_ROWS: usize = 1_000_000;
+/// Largest link length, offset or shoulder height of a model, m.
+pub const MAX_LENGTH: f64 = 1e3;
+/// Largest coordinate of a wall point, m.
+pub const MAX_POSITION: f64 = 1e6;
+/// Largest mass, kg.
+pub const MAX_MASS: f64 = 1e6;
+/// Largest moment of inertia, kg·m².
+pub const MAX_INERTIA: f64 = 1e9;
+/// Largest wall stiffness (N/m) or damping (N·s/m).
+pub const MAX_STIFFNESS: f64 = 1e9;
+/// Largest desired force, sensor bias, noise or drift, N.
+pub const MAX_FORCE: f64 = 1e6;
 /// Longest scenario name (output folder), characters.
 pub const MAX_NAME_LEN: usize = 100;
 

@@ -438,6 +438,21 @@ pub fn validate(file: &str, s: &Scenario) -> Result<(), ScenarioError> {
             Err(bad(key, "must be finite".to_string()))
         }
     };
+    // Magnitudes beyond which the algorithms overflow or lose all precision.
+    let at_most = |key: &str, v: f64, max: f64| -> Result<(), ScenarioError> {
+        if v.abs() <= max {
+            Ok(())
+        } else {
+            Err(bad(
+                key,
+                format!(
+                    "|{}| exceeds the limit {}",
+                    crate::fmt_num(v),
+                    crate::fmt_num(max)
+                ),
+            ))
+        }
+    };
     positive("duration", s.duration)?;
     positive("control_dt", s.control_dt)?;
     match (&s.model, &s.robot) {
@@ -477,6 +492,26 @@ pub fn validate(file: &str, s: &Scenario) -> Result<(), ScenarioError> {
         ] {
             positive(key, v)?;
         }
+        for (key, v) in [
+            ("planar.l1", p.l1),
+            ("planar.l2", p.l2),
+            ("planar.d", p.d),
+            ("planar.h", p.h),
+        ] {
+            at_most(key, v, limits::MAX_LENGTH)?;
+        }
+        for (key, v) in [
+            ("planar.m0", p.m0),
+            ("planar.m1", p.m1),
+            ("planar.m2", p.m2),
+        ] {
+            at_most(key, v, limits::MAX_MASS)?;
+        }
+        for (key, v) in [("planar.i1", p.i1), ("planar.i2", p.i2)] {
+            if let Some(v) = v {
+                at_most(key, v, limits::MAX_INERTIA)?;
+            }
+        }
         finite("planar.d", &[p.d])?;
         finite("planar.h", &[p.h])?;
         for (key, v) in [
@@ -503,6 +538,16 @@ pub fn validate(file: &str, s: &Scenario) -> Result<(), ScenarioError> {
                 finite(key, &[v])?;
             }
         }
+        for (key, v) in [
+            ("spatial.l1", p.l1),
+            ("spatial.l2", p.l2),
+            ("spatial.l3", p.l3),
+            ("spatial.d", p.d),
+        ] {
+            if let Some(v) = v {
+                at_most(key, v, limits::MAX_LENGTH)?;
+            }
+        }
     }
     if let Some(r) = &s.robot {
         finite("robot.arm_origin", &r.arm_origin)?;
@@ -513,6 +558,19 @@ pub fn validate(file: &str, s: &Scenario) -> Result<(), ScenarioError> {
         }
         if let Some(d) = r.d {
             finite("robot.d", &[d])?;
+        }
+        for (key, v) in [
+            ("robot.l1", r.l1),
+            ("robot.l2", r.l2),
+            ("robot.l3", r.l3),
+            ("robot.d", r.d),
+        ] {
+            if let Some(v) = v {
+                at_most(key, v, limits::MAX_LENGTH)?;
+            }
+        }
+        for (i, v) in r.arm_origin.iter().enumerate() {
+            at_most(&format!("robot.arm_origin[{i}]"), *v, limits::MAX_LENGTH)?;
         }
     }
     if let Some(h) = s.physics_dt {
@@ -600,6 +658,15 @@ pub fn validate(file: &str, s: &Scenario) -> Result<(), ScenarioError> {
             ));
         }
         positive(&format!("{key}.stiffness"), w.stiffness)?;
+        at_most(
+            &format!("{key}.stiffness"),
+            w.stiffness,
+            limits::MAX_STIFFNESS,
+        )?;
+        at_most(&format!("{key}.damping"), w.damping, limits::MAX_STIFFNESS)?;
+        for (j, v) in w.point.iter().enumerate() {
+            at_most(&format!("{key}.point[{j}]"), *v, limits::MAX_POSITION)?;
+        }
         if !(w.damping.is_finite() && w.damping >= 0.0) {
             return Err(bad(
                 &format!("{key}.damping"),
@@ -609,6 +676,31 @@ pub fn validate(file: &str, s: &Scenario) -> Result<(), ScenarioError> {
     }
     if let Some(r) = s.sensor.rate_hz {
         positive("sensor.rate_hz", r)?;
+    }
+    for (j, v) in s.sensor.bias.iter().enumerate() {
+        at_most(&format!("sensor.bias[{j}]"), *v, limits::MAX_FORCE)?;
+    }
+    for (key, v) in [
+        ("sensor.noise_std", s.sensor.noise_std),
+        ("sensor.drift_rate", s.sensor.drift_rate),
+        ("sensor.drift_bound", s.sensor.drift_bound),
+    ] {
+        at_most(key, v, limits::MAX_FORCE)?;
+    }
+    let fd = match s.controller.observer {
+        ObserverConfig::Threshold { f_desired, .. } | ObserverConfig::Robust { f_desired, .. } => {
+            Some(f_desired.vector())
+        }
+        _ => None,
+    };
+    if let Some(fd) = fd {
+        for (j, v) in fd.iter().enumerate() {
+            at_most(
+                &format!("controller.observer.f_desired[{j}]"),
+                *v,
+                limits::MAX_FORCE,
+            )?;
+        }
     }
     for (key, v) in [
         ("sensor.noise_std", s.sensor.noise_std),
@@ -652,6 +744,15 @@ pub fn validate(file: &str, s: &Scenario) -> Result<(), ScenarioError> {
             positive("trajectory.period", *period)?;
         }
         TrajectoryConfig::Sinusoid { period, .. } => positive("trajectory.period", *period)?,
+    }
+    if let PlantConfig::Dynamic { gravity, .. } = &s.plant {
+        if !(gravity.is_finite() && *gravity >= 0.0) {
+            return Err(bad(
+                "plant.gravity",
+                format!("must be finite and >= 0, got {}", crate::fmt_num(*gravity)),
+            ));
+        }
+        at_most("plant.gravity", *gravity, 1e3)?;
     }
     if s.plant.command_kind() != s.controller.motion.command_kind() {
         return Err(bad(
