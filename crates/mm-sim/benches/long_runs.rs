@@ -44,7 +44,8 @@ fn free_motion(steps: usize) {
     let mut data = DynamicsData::with_gravity(&tree, g).expect("data");
     let mut energy = |p: &mut DynamicPlant<MobileTree, TreeDynamics>| {
         let q = p.state().q.clone();
-        p.kinetic_energy().expect("T") + potential_energy(&tree, &mut data, q.as_slice()).expect("U")
+        p.kinetic_energy().expect("T")
+            + potential_energy(&tree, &mut data, q.as_slice()).expect("U")
     };
     let e0 = energy(&mut plant);
     let zero = ActuatorCommand::zeros(CommandKind::Torque, 9, 9);
@@ -97,7 +98,11 @@ fn main() {
         .next()
         .unwrap_or(1_000_000);
     free_motion(steps);
-    for f in ["fig5_11_ellipse.toml", "e1_smooth.toml", "e1_ridgeback_ur10.toml"] {
+    for f in [
+        "fig5_11_ellipse.toml",
+        "e1_smooth.toml",
+        "e1_ridgeback_ur10.toml",
+    ] {
         closed_loop(f, steps);
     }
 }
