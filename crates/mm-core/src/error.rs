@@ -1,7 +1,8 @@
 //! The error type shared by every block of the control loop.
 //!
 //! Every field is `Copy` (`&'static str` and numbers), so constructing or returning an
-//! error never allocates: an error can be raised inside a real-time `update`.
+//! error never allocates: an error can be raised inside a real-time `update`. Numbers in
+//! the messages are in short form ([`crate::fmt_num`]: `1e308`, not 309 digits).
 
 /// Errors raised by the models, algorithms and controller blocks of `mm`.
 #[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
@@ -26,7 +27,7 @@ pub enum MmError {
         index: usize,
     },
     /// A position target lies outside the reachable workspace.
-    #[error("target unreachable: {distance} m outside the workspace")]
+    #[error("target unreachable: {} m outside the workspace", crate::fmt_num(*.distance))]
     Unreachable {
         /// Distance from the target to the workspace boundary, m (> 0).
         distance: f64,
@@ -40,7 +41,7 @@ pub enum MmError {
         measure: f64,
     },
     /// A parameter is outside its valid range (negative gain, non-positive mass, …).
-    #[error("invalid parameter {name} = {value}: {reason}")]
+    #[error("invalid parameter {name} = {}: {reason}", crate::fmt_num(*.value))]
     InvalidParameter {
         /// Parameter name.
         name: &'static str,
@@ -56,4 +57,24 @@ pub enum MmError {
     /// An iterative solver did not converge or reported failure.
     #[error("solver failed: {0}")]
     Solver(&'static str),
+}
+
+#[cfg(test)]
+mod tests {
+    use super::MmError;
+
+    #[test]
+    fn messages_print_huge_values_in_short_form() {
+        let e = MmError::InvalidParameter {
+            name: "mass",
+            value: 1e308,
+            reason: "must be at most 1e6",
+        };
+        assert_eq!(
+            e.to_string(),
+            "invalid parameter mass = 1e308: must be at most 1e6"
+        );
+        let e = MmError::Unreachable { distance: 0.5 };
+        assert_eq!(e.to_string(), "target unreachable: 0.5 m outside the workspace");
+    }
 }

@@ -26,6 +26,7 @@
 //! `M q̈ + C + G = τ − Jᵀ f` (thesis Eq. 2.17).
 
 pub mod error;
+pub mod format;
 pub mod linalg;
 pub mod motion;
 pub mod notation;
@@ -40,6 +41,7 @@ pub mod validate;
 pub mod testing;
 
 pub use error::MmError;
+pub use format::fmt_num;
 pub use nalgebra;
 /// Short alias of [`nalgebra`] (the same crate).
 pub use nalgebra as na;

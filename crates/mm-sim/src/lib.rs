@@ -26,15 +26,7 @@ pub mod scenario;
 pub mod sensor;
 pub mod trajectory;
 
-/// A number for an error message in short form: plain for `1e-4 ≤ |v| < 1e6` (and 0),
-/// else scientific (`1e308`, `-5e-324`); NaN and ±inf as such.
-pub fn fmt_num(v: f64) -> String {
-    if v == 0.0 || (v.is_finite() && (1e-4..1e6).contains(&v.abs())) {
-        format!("{v}")
-    } else {
-        format!("{v:e}")
-    }
-}
+pub use mm_core::fmt_num;
 
 #[cfg(test)]
 pub(crate) mod test_util {
