@@ -84,6 +84,7 @@ impl MobileTree {
         while let Some(b) = body {
             if !idx.contains(&model.body(b).idx_v()) {
                 return Err(ModelError::MountMovesWithArm {
+                    file: model.source().to_string(),
                     mount: mount.to_string(),
                     joint: model.body(b).joint_name().to_string(),
                 });

@@ -34,6 +34,7 @@ fn unknown_frame_error_names_the_model_the_link_and_close_candidates() {
     let e = m.frame_id("tool").unwrap_err();
     let ModelError::UnknownFrame {
         model,
+        file,
         name,
         candidates,
     } = &e
@@ -41,8 +42,10 @@ fn unknown_frame_error_names_the_model_the_link_and_close_candidates() {
         panic!("expected UnknownFrame, got {e:?}");
     };
     assert_eq!((model.as_str(), name.as_str()), ("ur10", "tool"));
+    assert_eq!(file, "models/ur10.urdf");
     assert_eq!(candidates, &["tool0"]);
     let msg = e.to_string();
+    assert!(msg.starts_with("models/ur10.urdf: "), "{msg}");
     assert!(msg.contains("`tool`") && msg.contains("`tool0`"), "{msg}");
     // Far from every link: no candidates, no hint.
     let e = m.frame_id("gripper_camera").unwrap_err();
@@ -107,6 +110,7 @@ fn a_mount_that_moves_with_the_arm_is_reported_with_the_joint() {
     assert_eq!(
         e,
         ModelError::MountMovesWithArm {
+            file: "models/ridgeback_ur10.urdf".into(),
             mount: "upper_arm_link".into(),
             joint: "shoulder_lift_joint".into(),
         }

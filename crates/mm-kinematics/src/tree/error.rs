@@ -11,20 +11,24 @@ use mm_core::MmError;
 #[non_exhaustive]
 pub enum ModelError {
     /// No link (frame) of that name.
-    #[error("no link `{name}` in model `{model}`{}", hint(candidates))]
+    #[error("{file}: no link `{name}` in model `{model}`{}", hint(candidates))]
     UnknownFrame {
         /// The robot name of the model.
         model: String,
+        /// The model's source ([`crate::tree::Model::source`], the URDF file).
+        file: String,
         /// The name that was asked for.
         name: String,
         /// Link names that are close to `name` (edit distance or substring), closest first.
         candidates: Vec<String>,
     },
     /// No movable joint of that name (fixed joints are merged away and have no id).
-    #[error("no movable joint `{name}` in model `{model}`{}", hint(candidates))]
+    #[error("{file}: no movable joint `{name}` in model `{model}`{}", hint(candidates))]
     UnknownJoint {
         /// The robot name of the model.
         model: String,
+        /// The model's source ([`crate::tree::Model::source`], the URDF file).
+        file: String,
         /// The name that was asked for.
         name: String,
         /// Movable joint names that are close to `name`, closest first.
@@ -32,8 +36,12 @@ pub enum ModelError {
     },
     /// The arm frame of a [`crate::MobileTree`] moves with a joint that is not a base
     /// coordinate.
-    #[error("arm frame `{mount}` moves with joint `{joint}`, which is not a base coordinate")]
+    #[error(
+        "{file}: arm frame `{mount}` moves with joint `{joint}`, which is not a base coordinate"
+    )]
     MountMovesWithArm {
+        /// The model's source ([`crate::tree::Model::source`], the URDF file).
+        file: String,
         /// The arm-frame (mount) link.
         mount: String,
         /// The first non-base joint between the mount and the root.
@@ -152,6 +160,7 @@ mod tests {
     fn conversion_to_mm_error_keeps_the_kind() {
         let e = ModelError::UnknownJoint {
             model: "m".into(),
+            file: "m.urdf".into(),
             name: "j".into(),
             candidates: vec![],
         };

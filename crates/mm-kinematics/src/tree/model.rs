@@ -306,6 +306,8 @@ impl Frame {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Model {
     pub(crate) name: String,
+    /// Where the model came from (the URDF file or source name), for messages.
+    pub(crate) source: String,
     pub(crate) root_name: String,
     pub(crate) root_inertia: Inertia,
     pub(crate) bodies: Vec<Body>,
@@ -322,6 +324,12 @@ impl Model {
     /// The robot name (URDF `<robot name>`).
     pub fn name(&self) -> &str {
         &self.name
+    }
+    /// The source the model was loaded from: the URDF file path of
+    /// [`Model::from_urdf_file`] or the `source_name` of [`Model::from_urdf_str`] (named in
+    /// the model's error messages).
+    pub fn source(&self) -> &str {
+        &self.source
     }
     /// Number of position coordinates.
     pub fn nq(&self) -> usize {
@@ -367,6 +375,7 @@ impl Model {
         self.find_frame(name)
             .ok_or_else(|| ModelError::UnknownFrame {
                 model: self.name.clone(),
+                file: self.source.clone(),
                 name: name.to_string(),
                 candidates: close_names(name, self.frames.iter().map(|f| f.name.as_str())),
             })
@@ -385,6 +394,7 @@ impl Model {
         self.find_joint(name)
             .ok_or_else(|| ModelError::UnknownJoint {
                 model: self.name.clone(),
+                file: self.source.clone(),
                 name: name.to_string(),
                 candidates: close_names(name, self.joint_names()),
             })

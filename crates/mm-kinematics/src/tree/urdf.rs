@@ -15,14 +15,57 @@
 //! non-finite numbers. Zero moments and triangle-inequality violations are accepted, as
 //! real robot descriptions (and other rigid-body libraries) have them.
 //!
+//! # Limits
+//! Checked before any work that they bound, so that a hostile file can neither hang the
+//! loader nor make the algorithms overflow:
+//! * files: only regular files (not devices such as `/dev/zero`, FIFOs or folders), at
+//!   most [`MAX_URDF_BYTES`] (16 MiB; also the limit of the text given to
+//!   [`Model::from_urdf_str`]);
+//! * tree size: at most [`MAX_MOVABLE_JOINTS`] movable joints and [`MAX_LINKS`] links,
+//!   counted right after the XML parse (the mass matrix of the largest tree is 1000 × 1000);
+//! * magnitudes: mass ≤ [`MAX_MASS`] kg, every inertia tensor entry ≤ [`MAX_INERTIA`]
+//!   kg·m² in magnitude, every `<origin xyz>` component ≤ [`MAX_LENGTH`] m in magnitude
+//!   (spatial inertias and forward kinematics stay far from overflow);
+//! * axes: normalised after scaling by the largest |component| (`1e308 1e308 0` is the unit
+//!   axis (1, 1, 0)/√2, not a NaN); an axis shorter than 1e-12 is a zero axis.
+//!
+//! Numbers in messages are in short form ([`mm_core::fmt_num`]: `1e308`); a user's text
+//! longer than 40 characters is shortened with `…`.
+//!
 //! Construction time only: this module allocates freely.
 #![allow(non_snake_case)]
 
 use crate::algebra::{Inertia, Transform};
 use crate::tree::model::{AxisKind, Body, Frame, FrameId, Joint, JointLimits, KinJoint, Model};
+use mm_core::fmt_num;
 use nalgebra::{Matrix3, SymmetricEigen, Vector3};
 use std::collections::HashMap;
+use std::io::Read;
 use std::path::Path;
+
+/// Largest URDF file (or text), bytes: 16 MiB.
+pub const MAX_URDF_BYTES: u64 = 16 << 20;
+/// Largest number of movable (`revolute`, `continuous`, `prismatic`) joints.
+pub const MAX_MOVABLE_JOINTS: usize = 1000;
+/// Largest number of `<link>` elements (and of `<joint>` elements).
+pub const MAX_LINKS: usize = 10_000;
+/// Largest link mass, kg.
+pub const MAX_MASS: f64 = 1e6;
+/// Largest magnitude of an inertia tensor entry (`ixx` … `izz`), kg·m².
+pub const MAX_INERTIA: f64 = 1e6;
+/// Largest magnitude of an `<origin xyz>` component (joint or inertial), m.
+pub const MAX_LENGTH: f64 = 1e4;
+
+/// `text`, shortened to 40 characters with `…` (a user's text quoted in a message).
+fn short_text(text: &str) -> String {
+    const MAX: usize = 40;
+    if text.chars().count() <= MAX {
+        text.to_string()
+    } else {
+        let head: String = text.chars().take(MAX).collect();
+        format!("{head}…")
+    }
+}
 
 /// What is wrong with a URDF element (the payload of [`UrdfError::Invalid`]).
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -79,8 +122,30 @@ pub enum UrdfProblem {
     #[error("zero joint axis")]
     ZeroAxis,
     /// A mass below zero.
-    #[error("negative mass {0} kg")]
+    #[error("negative mass {} kg", fmt_num(*.0))]
     NegativeMass(f64),
+    /// A value above its documented limit (see the [module docs](self), "Limits").
+    #[error("{what} = {} exceeds the limit of {} {unit}", fmt_num(*.value), fmt_num(*.limit))]
+    TooLarge {
+        /// What, e.g. `"mass"` or `"inertia ixy"`.
+        what: String,
+        /// The value (its magnitude is compared).
+        value: f64,
+        /// The limit.
+        limit: f64,
+        /// Its unit, e.g. `"kg"`.
+        unit: &'static str,
+    },
+    /// More links or joints than the documented limits.
+    #[error("{count} {what}, more than the limit of {limit}")]
+    TreeTooLarge {
+        /// `"movable joints"`, `"links"` or `"joints"`.
+        what: &'static str,
+        /// How many the file has.
+        count: usize,
+        /// The limit ([`MAX_MOVABLE_JOINTS`] or [`MAX_LINKS`]).
+        limit: usize,
+    },
     /// An inertia tensor that no rigid body has.
     #[error("invalid inertia tensor: {0}")]
     InvalidInertia(String),
@@ -99,13 +164,23 @@ pub enum UrdfProblem {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum UrdfError {
-    /// The file cannot be read.
+    /// The file cannot be read (missing, unreadable, not a regular file, not UTF-8).
     #[error("{file}: cannot read: {message}")]
     Io {
         /// The path.
         file: String,
-        /// The operating system's message.
+        /// The operating system's message, or what is wrong with the file.
         message: String,
+    },
+    /// The file or text is larger than [`MAX_URDF_BYTES`] (checked before it is read).
+    #[error("{file}: {bytes} bytes, more than the limit of {limit} bytes (16 MiB)")]
+    TooLarge {
+        /// The source name.
+        file: String,
+        /// Its size (for a file that grows while read: the bytes read, limit + 1).
+        bytes: u64,
+        /// [`MAX_URDF_BYTES`].
+        limit: u64,
     },
     /// The text is not well-formed XML.
     #[error("{file}:{line}:{column}: XML error: {message}")]
@@ -147,7 +222,7 @@ impl UrdfError {
     pub fn line(&self) -> Option<u32> {
         match self {
             UrdfError::Invalid { line, .. } | UrdfError::Xml { line, .. } => Some(*line),
-            UrdfError::Io { .. } => None,
+            UrdfError::Io { .. } | UrdfError::TooLarge { .. } => None,
         }
     }
 }
@@ -201,7 +276,7 @@ impl Ctx<'_> {
             node,
             UrdfProblem::BadNumber {
                 attribute: attribute.into(),
-                value: value.into(),
+                value: short_text(value),
                 reason: reason.into(),
             },
         )
@@ -272,6 +347,17 @@ impl Ctx<'_> {
             None => Ok(Transform::identity()),
             Some(o) => {
                 let xyz = self.vec3(o, "xyz", [0.0; 3])?;
+                if let Some(k) = (0..3).find(|&k| xyz[k].abs() > MAX_LENGTH) {
+                    return Err(self.err(
+                        o,
+                        UrdfProblem::TooLarge {
+                            what: format!("xyz component {k}"),
+                            value: xyz[k],
+                            limit: MAX_LENGTH,
+                            unit: "m",
+                        },
+                    ));
+                }
                 let rpy = self.vec3(o, "rpy", [0.0; 3])?;
                 Ok(Transform::from_xyz_rpy(xyz, rpy))
             }
@@ -290,6 +376,17 @@ impl Ctx<'_> {
         if mass < 0.0 {
             return Err(self.err(mass_node, UrdfProblem::NegativeMass(mass)));
         }
+        if mass > MAX_MASS {
+            return Err(self.err(
+                mass_node,
+                UrdfProblem::TooLarge {
+                    what: "mass".into(),
+                    value: mass,
+                    limit: MAX_MASS,
+                    unit: "kg",
+                },
+            ));
+        }
         let inertia_node = child(inertial, "inertia")
             .ok_or_else(|| self.err(inertial, UrdfProblem::MissingElement("inertia".into())))?;
         let mut v = [0.0; 6];
@@ -298,6 +395,17 @@ impl Ctx<'_> {
             .enumerate()
         {
             v[k] = self.scalar(inertia_node, name)?.unwrap_or(0.0);
+            if v[k].abs() > MAX_INERTIA {
+                return Err(self.err(
+                    inertia_node,
+                    UrdfProblem::TooLarge {
+                        what: format!("inertia {name}"),
+                        value: v[k],
+                        limit: MAX_INERTIA,
+                        unit: "kg·m²",
+                    },
+                ));
+            }
         }
         let i = Matrix3::new(v[0], v[1], v[2], v[1], v[3], v[4], v[2], v[4], v[5]);
         if let Some(reason) = inertia_tensor_problem(&i) {
@@ -369,6 +477,13 @@ impl Model {
     /// [`UrdfError`] naming the source, line, element and problem.
     pub fn from_urdf_str(text: &str, source_name: &str) -> Result<Model, UrdfError> {
         let ctx = Ctx { file: source_name };
+        if text.len() as u64 > MAX_URDF_BYTES {
+            return Err(UrdfError::TooLarge {
+                file: source_name.to_string(),
+                bytes: text.len() as u64,
+                limit: MAX_URDF_BYTES,
+            });
+        }
         let doc = roxmltree::Document::parse(text).map_err(|e| {
             let p = e.pos();
             UrdfError::Xml {
@@ -383,6 +498,7 @@ impl Model {
             return Err(ctx.err(robot, UrdfProblem::NotARobot));
         }
         let name = robot.attribute("name").unwrap_or("").to_string();
+        ctx.check_tree_size(robot)?;
 
         // Links.
         let mut links: Vec<LinkRec> = Vec::new();
@@ -482,12 +598,7 @@ impl Model {
             if kind != Kind::Fixed {
                 if let Some(a) = child(node, "axis") {
                     let xyz = ctx.vec3(a, "xyz", [1.0, 0.0, 0.0])?;
-                    let v = Vector3::new(xyz[0], xyz[1], xyz[2]);
-                    let n = v.norm();
-                    if n <= 1e-12 {
-                        return Err(ctx.err(a, UrdfProblem::ZeroAxis));
-                    }
-                    axis = v / n;
+                    axis = unit_axis(xyz).ok_or_else(|| ctx.err(a, UrdfProblem::ZeroAxis))?;
                     // Exact unit vectors for axis-aligned joints (FK fast path).
                     match AxisKind::of(&axis) {
                         AxisKind::X(s) => axis = Vector3::x() * s as f64,
@@ -619,15 +730,10 @@ impl Model {
             None
         };
         let n = bodies.len();
-        if n >= u32::MAX as usize {
-            return Err(ctx.err(
-                robot,
-                UrdfProblem::Unsupported("more than 2³² − 1 joints".into()),
-            ));
-        }
         let kin = bodies.iter().map(KinJoint::of).collect();
         Ok(Model {
             name,
+            source: source_name.to_string(),
             root_name: links[root].name.clone(),
             root_inertia,
             bodies,
@@ -641,18 +747,117 @@ impl Model {
     }
 
     /// Loads a model from a URDF file (see [`Model::from_urdf_str`]); errors name the path.
+    ///
+    /// Only a regular file of at most [`MAX_URDF_BYTES`] is read (a device, FIFO or
+    /// folder is refused before reading; a file that grows while read is cut at the limit
+    /// and refused).
+    ///
+    /// # Errors
+    /// [`UrdfError::Io`] (missing, unreadable, not a regular file, not UTF-8),
+    /// [`UrdfError::TooLarge`], and the errors of [`Model::from_urdf_str`].
     pub fn from_urdf_file(path: impl AsRef<Path>) -> Result<Model, UrdfError> {
         let path = path.as_ref();
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| UrdfError::Io {
-            file: file.clone(),
-            message: e.to_string(),
-        })?;
+        let text = read_urdf_text(path, &file)?;
         Model::from_urdf_str(&text, &file)
     }
 }
 
+/// Reads the regular file `path` (named `file` in errors) of at most [`MAX_URDF_BYTES`].
+fn read_urdf_text(path: &Path, file: &str) -> Result<String, UrdfError> {
+    let io = |message: String| UrdfError::Io {
+        file: file.to_string(),
+        message,
+    };
+    let meta = std::fs::metadata(path).map_err(|e| io(e.to_string()))?;
+    if !meta.is_file() {
+        let what = if meta.is_dir() {
+            "a folder"
+        } else {
+            "a device, FIFO or socket"
+        };
+        return Err(io(format!("not a regular file ({what})")));
+    }
+    let too_large = |bytes: u64| UrdfError::TooLarge {
+        file: file.to_string(),
+        bytes,
+        limit: MAX_URDF_BYTES,
+    };
+    if meta.len() > MAX_URDF_BYTES {
+        return Err(too_large(meta.len()));
+    }
+    let f = std::fs::File::open(path).map_err(|e| io(e.to_string()))?;
+    let mut buf = Vec::with_capacity(meta.len() as usize);
+    f.take(MAX_URDF_BYTES + 1)
+        .read_to_end(&mut buf)
+        .map_err(|e| io(e.to_string()))?;
+    if buf.len() as u64 > MAX_URDF_BYTES {
+        return Err(too_large(buf.len() as u64));
+    }
+    String::from_utf8(buf).map_err(|e| {
+        io(format!(
+            "not UTF-8 text (invalid byte at offset {})",
+            e.utf8_error().valid_up_to()
+        ))
+    })
+}
+
+/// The unit vector along `xyz`, or `None` for a zero axis (length ≤ 1e-12). Scaled by the
+/// largest |component| before the norm is taken, so no component overflows or underflows
+/// (`[1e308, 1e308, 0]` gives (1, 1, 0)/√2). Axis-aligned directions are made exact unit
+/// vectors (the forward-kinematics fast path).
+fn unit_axis(xyz: [f64; 3]) -> Option<Vector3<f64>> {
+    let scale = xyz.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+    if scale == 0.0 || !scale.is_finite() {
+        return None;
+    }
+    let v = Vector3::new(xyz[0] / scale, xyz[1] / scale, xyz[2] / scale);
+    let n = v.norm(); // in [1, √3]
+    // The true length is scale · n (may overflow to +inf: then certainly not zero).
+    if scale * n <= 1e-12 {
+        return None;
+    }
+    let axis = v / n;
+    Some(match AxisKind::of(&axis) {
+        AxisKind::X(s) => Vector3::x() * s as f64,
+        AxisKind::Y(s) => Vector3::y() * s as f64,
+        AxisKind::Z(s) => Vector3::z() * s as f64,
+        AxisKind::General => axis,
+    })
+}
+
 impl Ctx<'_> {
+    /// The tree-size limits, checked on the parsed document before any link is built.
+    fn check_tree_size(&self, robot: Node<'_, '_>) -> Result<(), UrdfError> {
+        let (mut links, mut joints, mut movable) = (0usize, 0usize, 0usize);
+        for c in robot.children().filter(|c| c.is_element()) {
+            if c.has_tag_name("link") {
+                links += 1;
+            } else if c.has_tag_name("joint") {
+                joints += 1;
+                if matches!(
+                    c.attribute("type"),
+                    Some("revolute" | "continuous" | "prismatic")
+                ) {
+                    movable += 1;
+                }
+            }
+        }
+        for (what, count, limit) in [
+            ("links", links, MAX_LINKS),
+            ("joints", joints, MAX_LINKS),
+            ("movable joints", movable, MAX_MOVABLE_JOINTS),
+        ] {
+            if count > limit {
+                return Err(self.err(
+                    robot,
+                    UrdfProblem::TreeTooLarge { what, count, limit },
+                ));
+            }
+        }
+        Ok(())
+    }
+
     fn limits(&self, l: Node<'_, '_>, kind: Kind) -> Result<JointLimits, UrdfError> {
         let mut lim = JointLimits {
             lower: self.scalar(l, "lower")?,
@@ -668,14 +873,21 @@ impl Ctx<'_> {
             if lo > hi {
                 return Err(self.err(
                     l,
-                    UrdfProblem::InvalidLimit(format!("lower {lo} > upper {hi}")),
+                    UrdfProblem::InvalidLimit(format!(
+                        "lower {} > upper {}",
+                        fmt_num(lo),
+                        fmt_num(hi)
+                    )),
                 ));
             }
         }
         for (name, v) in [("velocity", lim.velocity), ("effort", lim.effort)] {
             if let Some(x) = v {
                 if x < 0.0 {
-                    return Err(self.err(l, UrdfProblem::InvalidLimit(format!("{name} {x} < 0"))));
+                    return Err(self.err(
+                        l,
+                        UrdfProblem::InvalidLimit(format!("{name} {} < 0", fmt_num(x))),
+                    ));
                 }
             }
         }
