@@ -12,12 +12,14 @@
 //!   Euler, physics substeps) and a kinematic servo plant;
 //! * [`scenario`]: the TOML schema (`docs/scenarios.md`); [`run`]: the closed loop;
 //!   [`output`]: trace, `trajectory.csv`, `summary.json`, SVG plots;
-//! * [`controllers`]: ready-made thesis controllers for the planar, spatial and 9-DoF models.
+//! * [`controllers`]: ready-made thesis controllers for the planar, spatial and 9-DoF models;
+//!   [`latency`]: the real-time latency benchmark of their control steps.
 
 pub mod blocks;
 pub mod controllers;
 pub mod environment;
 pub mod integrator;
+pub mod latency;
 pub mod output;
 pub mod plant;
 pub mod rng;

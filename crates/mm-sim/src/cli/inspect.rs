@@ -93,35 +93,44 @@ fn rows(m: &DMatrix<f64>) -> Vec<Vec<f64>> {
 /// singular for `qdd` (a relative pivot of ~1e-13 loses every digit of a double).
 pub const SINGULAR_PIVOT_RATIO: f64 = 1e-13;
 
-/// Errors with a clear message unless `m` is (numerically) positive definite.
-fn check_mass_matrix(m: &DMatrix<f64>) -> Result<(), CliError> {
+/// Errors with a clear message unless `m` is (numerically) positive definite; the message
+/// names the joint (user coordinate order, `joints[k]`) of the first pivot of the
+/// Cholesky factorisation `M = L Lᵀ` whose relative size `L_kk² / max_j M_jj` is below
+/// [`SINGULAR_PIVOT_RATIO`] (or not positive).
+fn check_mass_matrix(m: &DMatrix<f64>, joints: &[String]) -> Result<(), CliError> {
     let n = m.nrows();
     if n == 0 {
         return Ok(());
     }
     let max_diag = (0..n).map(|i| m[(i, i)]).fold(0.0_f64, f64::max);
-    let singular = |measure: f64| {
+    let singular = |k: usize, measure: f64| {
+        let joint = joints.get(k).map_or("?", String::as_str);
         CliError::new(format!(
-            "qdd: the mass matrix M is singular at this q (relative pivot {measure:e}): \
-             a movable joint moves no mass or inertia"
+            "qdd: the mass matrix M is singular at this q (relative pivot {} at joint \
+             `{joint}`, coordinate {k}): the joint moves (almost) no mass or inertia that \
+             the joints before it do not already move",
+            mm_core::fmt_num(measure)
         ))
     };
-    if max_diag <= 0.0 {
-        return Err(singular(0.0));
+    if !max_diag.is_finite() || max_diag <= 0.0 {
+        return Err(singular(0, 0.0));
     }
-    let Some(chol) = m.clone().cholesky() else {
-        return Err(singular(0.0));
-    };
-    let l = chol.l_dirty();
-    let min_pivot = (0..n)
-        .map(|i| l[(i, i)] * l[(i, i)])
-        .fold(f64::INFINITY, f64::min);
-    let ratio = min_pivot / max_diag;
-    if ratio.is_finite() && ratio >= SINGULAR_PIVOT_RATIO {
-        Ok(())
-    } else {
-        Err(singular(ratio))
+    // Cholesky by columns, stopping at the first small pivot (construction-time code).
+    let mut l = DMatrix::<f64>::zeros(n, n);
+    for k in 0..n {
+        let d = m[(k, k)] - (0..k).map(|j| l[(k, j)] * l[(k, j)]).sum::<f64>();
+        let ratio = d / max_diag;
+        if !(ratio.is_finite() && ratio >= SINGULAR_PIVOT_RATIO) {
+            return Err(singular(k, ratio));
+        }
+        let lkk = d.sqrt();
+        l[(k, k)] = lkk;
+        for i in k + 1..n {
+            let s = m[(i, k)] - (0..k).map(|j| l[(i, j)] * l[(k, j)]).sum::<f64>();
+            l[(i, k)] = s / lkk;
+        }
     }
+    Ok(())
 }
 
 /// Computes the report of `subject` at the given state (lengths and finiteness checked).
@@ -149,7 +158,7 @@ pub fn inspect(
         .dynamics
         .inverse_dynamics(&q, &v, &a, &mut tau)
         .map_err(dyn_err)?;
-    check_mass_matrix(&M)?;
+    check_mass_matrix(&M, &subject.joints)?;
     let mut qdd = DVector::zeros(nv);
     subject
         .dynamics
@@ -187,48 +196,69 @@ pub fn inspect(
     Ok(report)
 }
 
-/// JSON has no NaN: a non-finite result is an error, never a silent `null`.
-fn check_report_finite(r: &InspectReport) -> Result<(), CliError> {
-    let vectors: [(&str, &Vec<f64>); 6] = [
-        ("p_WE", &r.p_WE),
-        ("dJ_v", &r.dJ_v),
-        ("C", &r.C),
-        ("G", &r.G),
-        ("tau", &r.tau),
-        ("qdd", &r.qdd),
-    ];
-    let matrices: [(&str, &Vec<Vec<f64>>); 3] = [("R_WE", &r.R_WE), ("J_WE", &r.J_WE), ("M", &r.M)];
-    let bad = vectors
-        .iter()
-        .find(|(_, v)| v.iter().any(|x| !x.is_finite()))
-        .map(|(n, _)| *n)
-        .or_else(|| {
-            matrices
-                .iter()
-                .find(|(_, m)| m.iter().flatten().any(|x| !x.is_finite()))
-                .map(|(n, _)| *n)
-        });
-    match bad {
-        None => Ok(()),
-        Some(name) => Err(CliError::new(format!(
-            "{name}: the result is not finite (inputs too large?)"
-        ))),
+/// The joint of coordinate `i` (`"coordinate i"` when out of range), for messages.
+fn joint_of(joints: &[String], i: usize) -> String {
+    match joints.get(i) {
+        Some(j) => format!("joint `{j}`"),
+        None => format!("coordinate {i}"),
     }
+}
+
+/// JSON has no NaN: a non-finite result is an error, never a silent `null`. The message
+/// names the field and, for the joint-space fields (`C`, `G`, `tau`, `qdd`, `M` and the
+/// columns of `J_WE`), the joint of the first non-finite entry.
+fn check_report_finite(r: &InspectReport) -> Result<(), CliError> {
+    let fail = |name: &str, at: String| {
+        Err(CliError::new(format!(
+            "{name}: the result is not finite at {at} (inputs too large?)"
+        )))
+    };
+    for (name, v) in [("p_WE", &r.p_WE), ("dJ_v", &r.dJ_v)] {
+        if let Some(i) = v.iter().position(|x| !x.is_finite()) {
+            return fail(name, format!("entry {i}"));
+        }
+    }
+    if let Some(i) = r.R_WE.iter().flatten().position(|x| !x.is_finite()) {
+        return fail("R_WE", format!("entry {i}"));
+    }
+    for (name, v) in [("C", &r.C), ("G", &r.G), ("tau", &r.tau), ("qdd", &r.qdd)] {
+        if let Some(i) = v.iter().position(|x| !x.is_finite()) {
+            return fail(name, joint_of(&r.joints, i));
+        }
+    }
+    for (name, m) in [("J_WE", &r.J_WE), ("M", &r.M)] {
+        for row in m {
+            if let Some(j) = row.iter().position(|x| !x.is_finite()) {
+                return fail(name, format!("column of {}", joint_of(&r.joints, j)));
+            }
+        }
+    }
+    Ok(())
 }
 
 /// Runs `mm-sim inspect`.
 ///
 /// # Errors
-/// See [`Subject::load`] and [`inspect`]; every message names the argument, file or line.
+/// See [`Subject::load`] and [`inspect`]; every message begins with the `MODEL` argument
+/// (the built-in name or the URDF file) and names the argument, line or joint.
 pub fn run(args: &InspectArgs) -> Result<(), CliError> {
-    let gravity = args.gravity.as_deref().map(parse_gravity).transpose()?;
+    let in_model = |e: CliError| e.in_model(&args.model);
+    let gravity = args
+        .gravity
+        .as_deref()
+        .map(parse_gravity)
+        .transpose()
+        .map_err(in_model)?;
     let mut subject = Subject::load(&args.model, args.ee.as_deref(), gravity)?;
     let (nq, nv) = (subject.nq(), subject.nv());
-    let q = parse_vector("--q", args.q.as_deref(), nq, "nq")?;
-    let v = parse_vector("--v", args.v.as_deref(), nv, "nv")?;
-    let a = parse_vector("--a", args.a.as_deref(), nv, "nv")?;
-    let tau = parse_vector("--tau", args.tau.as_deref(), nv, "nv")?;
-    let report = inspect(&mut subject, q, v, a, tau)?;
+    let report = (|| {
+        let q = parse_vector("--q", args.q.as_deref(), nq, "nq")?;
+        let v = parse_vector("--v", args.v.as_deref(), nv, "nv")?;
+        let a = parse_vector("--a", args.a.as_deref(), nv, "nv")?;
+        let tau = parse_vector("--tau", args.tau.as_deref(), nv, "nv")?;
+        inspect(&mut subject, q, v, a, tau)
+    })()
+    .map_err(in_model)?;
     print_json(&report)
 }
 
@@ -239,12 +269,14 @@ mod tests {
     #[test]
     fn singular_mass_matrix_is_rejected_and_spd_accepted() {
         let spd = DMatrix::from_row_slice(2, 2, &[2.0, 0.5, 0.5, 1.0]);
-        assert!(check_mass_matrix(&spd).is_ok());
+        assert!(check_mass_matrix(&spd, &[]).is_ok());
         let singular = DMatrix::from_row_slice(2, 2, &[1.0, 1.0, 1.0, 1.0]);
-        let e = check_mass_matrix(&singular).unwrap_err();
-        assert!(e.0.contains("singular"), "{e}");
-        let zero_row = DMatrix::from_row_slice(2, 2, &[1.0, 0.0, 0.0, 0.0]);
-        assert!(check_mass_matrix(&zero_row).is_err());
+        let joints = ["a".to_string(), "b".to_string()];
+        let e = check_mass_matrix(&singular, &joints).unwrap_err();
+        assert!(e.0.contains("singular") && e.0.contains("joint `b`"), "{e}");
+        let zero_row = DMatrix::from_row_slice(2, 2, &[0.0, 0.0, 0.0, 1.0]);
+        let e = check_mass_matrix(&zero_row, &joints).unwrap_err();
+        assert!(e.0.contains("joint `a`"), "{e}");
     }
 
     #[test]

@@ -62,6 +62,16 @@ impl CliError {
     pub fn new(msg: impl Into<String>) -> Self {
         CliError(msg.into())
     }
+
+    /// The error prefixed with `model: ` (the `MODEL` argument of `inspect`/`bench`: a
+    /// built-in name or a URDF file), unless the message already begins with it.
+    pub fn in_model(self, model: &str) -> Self {
+        if self.0.starts_with(&format!("{model}: ")) {
+            self
+        } else {
+            CliError(format!("{model}: {}", self.0))
+        }
+    }
 }
 
 /// Runs one parsed command.

@@ -156,10 +156,16 @@ pub struct Subject {
     pub dynamics: TreeDynamics,
 }
 
-/// The link names of `model`, for error messages.
+/// The link names of `model`, for error messages (at most 20, then `… (N links)`).
 fn link_list(model: &Model) -> String {
-    let names: Vec<&str> = model.frames().iter().map(|f| f.name()).collect();
-    names.join(", ")
+    const SHOWN: usize = 20;
+    let frames = model.frames();
+    let names: Vec<&str> = frames.iter().take(SHOWN).map(|f| f.name()).collect();
+    let mut s = names.join(", ");
+    if frames.len() > SHOWN {
+        s += &format!(", … ({} links)", frames.len());
+    }
+    s
 }
 
 impl Subject {
@@ -176,7 +182,7 @@ impl Subject {
     ) -> Result<Self, CliError> {
         let (tree, perm, g_default, closed) = if let Some(b) = built_in(model) {
             let tree = Model::from_urdf_str(b.urdf, b.source)
-                .map_err(|e| CliError::new(format!("built-in {}: {e}", b.name)))?;
+                .map_err(|e| CliError::new(format!("{}: built-in model: {e}", b.name)))?;
             let n = tree.nv();
             let perm: Vec<usize> = if b.perm.is_empty() {
                 (0..n).collect()
@@ -213,7 +219,7 @@ impl Subject {
         let ee_frame = match ee {
             Some(name) => tree.find_frame(name).ok_or_else(|| {
                 CliError::new(format!(
-                    "--ee: no link `{name}` in {model} (links: {})",
+                    "{model}: --ee: no link `{name}` (links: {})",
                     link_list(&tree)
                 ))
             })?,
@@ -242,7 +248,9 @@ impl Subject {
         let ee_name = tree.frame(ee_frame).name().to_string();
         let dynamics = TreeDynamics::checked(tree, gravity)
             .map_err(|e| match e {
-                DynamicsModelError::Invalid(e) => CliError::new(format!("--gravity: {e}")),
+                DynamicsModelError::Invalid(e) => {
+                    CliError::new(format!("{model}: --gravity: {e}"))
+                }
                 e => CliError::new(format!("{model}: {e}")),
             })?
             .with_permutation(&perm)
