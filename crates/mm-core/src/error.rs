@@ -75,6 +75,9 @@ mod tests {
             "invalid parameter mass = 1e308: must be at most 1e6"
         );
         let e = MmError::Unreachable { distance: 0.5 };
-        assert_eq!(e.to_string(), "target unreachable: 0.5 m outside the workspace");
+        assert_eq!(
+            e.to_string(),
+            "target unreachable: 0.5 m outside the workspace"
+        );
     }
 }

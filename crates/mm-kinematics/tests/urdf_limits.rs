@@ -3,6 +3,8 @@
 //! masses, inertias and lengths are bounded, axes are normalised without overflow, and
 //! every message names the file and the link or joint with numbers in short form.
 #![allow(non_snake_case)]
+// The loader's own error type is returned as is (the helpers mirror its signatures).
+#![allow(clippy::result_large_err)]
 
 use mm_kinematics::tree::urdf::{
     MAX_INERTIA, MAX_LENGTH, MAX_MASS, MAX_MOVABLE_JOINTS, MAX_URDF_BYTES,
@@ -88,7 +90,10 @@ fn fifo_and_folder_are_refused_without_blocking() {
     let dir = temp_path("folder");
     std::fs::create_dir_all(&dir).unwrap();
     let e = Model::from_urdf_file(&dir).unwrap_err();
-    assert!(e.to_string().contains("not a regular file (a folder)"), "{e}");
+    assert!(
+        e.to_string().contains("not a regular file (a folder)"),
+        "{e}"
+    );
 
     let fifo = temp_path("fifo.urdf");
     let _ = std::fs::remove_file(&fifo);
@@ -142,10 +147,17 @@ fn tree_size_is_bounded_before_any_link_is_built() {
             limit: MAX_MOVABLE_JOINTS
         })
     );
-    assert!(e.to_string().starts_with("chain.urdf:1: <robot name=\"chain\">"), "{e}");
+    assert!(
+        e.to_string()
+            .starts_with("chain.urdf:1: <robot name=\"chain\">"),
+        "{e}"
+    );
     // The 5000-joint chain of the bug report: refused at once.
     let big = chain(5000);
-    let e = quickly(Duration::from_secs(2), || Model::from_urdf_str(&big, "c.urdf")).unwrap_err();
+    let e = quickly(Duration::from_secs(2), || {
+        Model::from_urdf_str(&big, "c.urdf")
+    })
+    .unwrap_err();
     assert!(e.to_string().contains("5000 movable joints"), "{e}");
 }
 
@@ -184,19 +196,28 @@ fn mass_inertia_and_length_above_the_limits_are_refused_naming_the_link() {
         msg.starts_with("one.urdf:") && msg.contains("<link name=\"arm\"> <inertial> <mass>"),
         "{msg}"
     );
-    assert!(msg.contains("mass = 1e308 exceeds the limit of 1e6 kg"), "{msg}");
+    assert!(
+        msg.contains("mass = 1e308 exceeds the limit of 1e6 kg"),
+        "{msg}"
+    );
 
     assert!(one("0 0 1", "1", &MAX_INERTIA.to_string(), "0 0 0").is_ok());
     let e = one("0 0 1", "1", "-1e7", "0 0 0").unwrap_err();
     let msg = e.to_string();
-    assert!(msg.contains("<link name=\"arm\"> <inertial> <inertia>"), "{msg}");
+    assert!(
+        msg.contains("<link name=\"arm\"> <inertial> <inertia>"),
+        "{msg}"
+    );
     assert!(msg.contains("inertia ixx = -1e7 exceeds"), "{msg}");
 
     assert!(one("0 0 1", "1", "0.1", &format!("{MAX_LENGTH} 0 0")).is_ok());
     let e = one("0 0 1", "1", "0.1", "0 1e300 0").unwrap_err();
     let msg = e.to_string();
     assert!(msg.contains("<joint name=\"shoulder\"> <origin>"), "{msg}");
-    assert!(msg.contains("xyz component 1 = 1e300 exceeds the limit of 10000 m"), "{msg}");
+    assert!(
+        msg.contains("xyz component 1 = 1e300 exceeds the limit of 10000 m"),
+        "{msg}"
+    );
 }
 
 #[test]
@@ -215,5 +236,9 @@ fn lookup_errors_name_the_file() {
     let m = one("0 0 1", "1", "0.1", "0 0 0").unwrap();
     assert_eq!(m.source(), "one.urdf");
     let e = m.joint_id("elbow").unwrap_err();
-    assert!(e.to_string().starts_with("one.urdf: no movable joint `elbow`"), "{e}");
+    assert!(
+        e.to_string()
+            .starts_with("one.urdf: no movable joint `elbow`"),
+        "{e}"
+    );
 }

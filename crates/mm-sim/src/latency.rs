@@ -34,7 +34,9 @@
 //! machine itself adds (interrupts, preemption, frequency changes): the control step's tail
 //! `p99.99 − p50` is to be compared with the floor's.
 
-use crate::controllers::{thesis_9dof_controller, thesis_planar_controller, thesis_spatial_controller};
+use crate::controllers::{
+    thesis_9dof_controller, thesis_planar_controller, thesis_spatial_controller,
+};
 use crate::environment::Environment;
 use crate::integrator::Method;
 use crate::plant::{DynamicPlant, Plant};
@@ -47,6 +49,7 @@ use mm_dynamics::planar::PlanarDynamics;
 use mm_dynamics::TreeDynamics;
 use mm_kinematics::{MobileTree, PlanarModel, SpatialModel};
 use serde::Serialize;
+use std::f64::consts::FRAC_PI_2;
 use std::hint::black_box;
 use std::time::Instant;
 
@@ -178,7 +181,7 @@ pub fn latency(model: &str, steps: usize) -> Result<LatencyReport, MmError> {
         "ridgeback_ur10" => {
             let mut c = thesis_9dof_controller(f_d)?;
             let dynamics = TreeDynamics::new(mm_kinematics::robots::ridgeback_ur10(), g)?;
-            let q0 = [0.0, 0.0, 0.0, 0.0, -1.0, 1.4, -1.97, -1.5708, 0.0];
+            let q0 = [0.0, 0.0, 0.0, 0.0, -1.0, 1.4, -1.97, -FRAC_PI_2, 0.0];
             let plant = DynamicPlant::new(
                 MobileTree::ridgeback_ur10_spatial_convention()?,
                 dynamics,
@@ -243,7 +246,9 @@ fn calibrate_floor(target_ns: u64) -> u64 {
     let mut n = 1024u64;
     for _ in 0..3 {
         let t = median_of_work(n).max(1);
-        n = ((n as f64) * target_ns as f64 / t as f64).round().clamp(1.0, 1e9) as u64;
+        n = ((n as f64) * target_ns as f64 / t as f64)
+            .round()
+            .clamp(1.0, 1e9) as u64;
     }
     n
 }
@@ -271,37 +276,35 @@ where
     let center = plant.ee().0 - Vector3::new(radius, 0.0, 0.0);
     let mut rng = 0x6d6d_6c61_7465_6e63_u64;
     let dt = CONTROL_DT;
-    let mut step = |k: usize,
-                    ctrl: &mut Controller<R, O, F, C, M>,
-                    plant: &mut P|
-     -> Result<(), MmError> {
-        let t = k as f64 * dt;
-        let (s, c) = (omega * t).sin_cos();
-        let reference = Reference::EndEffector(TaskReference {
-            p: center + radius * Vector3::new(c, s, 0.0),
-            v: radius * omega * Vector3::new(-s, c, 0.0),
-            a: -radius * omega * omega * Vector3::new(c, s, 0.0),
-        });
-        let state = plant.state();
-        meas.joints.q.copy_from(&state.q);
-        meas.joints.v.copy_from(&state.v);
-        for (j, idx) in base_idx.iter().enumerate() {
-            meas.base_pose[j] = idx.map_or(0.0, |i| state.q[i]);
-        }
-        for j in 0..2 {
-            // xorshift64: a reproducible force sample in [−5, 5] N.
-            rng ^= rng << 13;
-            rng ^= rng >> 7;
-            rng ^= rng << 17;
-            meas.force[j] = (rng >> 11) as f64 / (1u64 << 53) as f64 * 10.0 - 5.0;
-        }
-        let input = ControllerInput {
-            reference: &reference,
-            measurement: &meas,
+    let mut step =
+        |k: usize, ctrl: &mut Controller<R, O, F, C, M>, plant: &mut P| -> Result<(), MmError> {
+            let t = k as f64 * dt;
+            let (s, c) = (omega * t).sin_cos();
+            let reference = Reference::EndEffector(TaskReference {
+                p: center + radius * Vector3::new(c, s, 0.0),
+                v: radius * omega * Vector3::new(-s, c, 0.0),
+                a: -radius * omega * omega * Vector3::new(c, s, 0.0),
+            });
+            let state = plant.state();
+            meas.joints.q.copy_from(&state.q);
+            meas.joints.v.copy_from(&state.v);
+            for (j, idx) in base_idx.iter().enumerate() {
+                meas.base_pose[j] = idx.map_or(0.0, |i| state.q[i]);
+            }
+            for j in 0..2 {
+                // xorshift64: a reproducible force sample in [−5, 5] N.
+                rng ^= rng << 13;
+                rng ^= rng >> 7;
+                rng ^= rng << 17;
+                meas.force[j] = (rng >> 11) as f64 / (1u64 << 53) as f64 * 10.0 - 5.0;
+            }
+            let input = ControllerInput {
+                reference: &reference,
+                measurement: &meas,
+            };
+            ctrl.update(t, dt, &input, &mut out)?;
+            plant.step(t, dt, &out.command)
         };
-        ctrl.update(t, dt, &input, &mut out)?;
-        plant.step(t, dt, &out.command)
-    };
     for k in 0..WARM_UP_STEPS {
         step(k, ctrl, &mut plant)?;
     }
@@ -345,7 +348,10 @@ mod tests {
             let r = latency(m, 200).unwrap();
             assert_eq!(r.steps, 200);
             let s = r.step;
-            assert!(s.p50_ns > 0 && s.p50_ns <= s.p99_ns && s.p99_ns <= s.max_ns, "{m}: {s:?}");
+            assert!(
+                s.p50_ns > 0 && s.p50_ns <= s.p99_ns && s.p99_ns <= s.max_ns,
+                "{m}: {s:?}"
+            );
             assert!(r.floor.p50_ns <= r.floor.max_ns && r.floor_work >= 1);
         }
         assert!(latency("planar3", 0).is_err());

@@ -125,3 +125,14 @@ fn sensor_environment_and_trajectories_allocate_nothing() {
     });
     assert_eq!(n, 0);
 }
+
+#[test]
+fn latency_loop_allocates_nothing_per_step() {
+    // The timed loop of `mm-sim bench --latency`: 100 and 400 steps (plus the warm-up)
+    // make the same number of allocations (all of them at construction).
+    for model in mm_sim::latency::LATENCY_MODELS {
+        let short = count_allocations(|| mm_sim::latency::latency(model, 100).unwrap());
+        let long = count_allocations(|| mm_sim::latency::latency(model, 400).unwrap());
+        assert_eq!(short, long, "{model}: {short} vs {long} allocations");
+    }
+}

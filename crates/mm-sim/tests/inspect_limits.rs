@@ -199,7 +199,10 @@ fn bench_n_is_bounded_with_a_clear_error_before_any_allocation() {
         );
     }
     for n in ["0", "20000000"] {
-        let e = err_line_within(&["bench", "planar3", "--latency", "--n", n], Duration::from_secs(5));
+        let e = err_line_within(
+            &["bench", "planar3", "--latency", "--n", n],
+            Duration::from_secs(5),
+        );
         assert!(e.contains("--n"), "{e}");
     }
     // Beyond u64: clap's usage error, exit 2 as well.

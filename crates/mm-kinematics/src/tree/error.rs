@@ -23,7 +23,10 @@ pub enum ModelError {
         candidates: Vec<String>,
     },
     /// No movable joint of that name (fixed joints are merged away and have no id).
-    #[error("{file}: no movable joint `{name}` in model `{model}`{}", hint(candidates))]
+    #[error(
+        "{file}: no movable joint `{name}` in model `{model}`{}",
+        hint(candidates)
+    )]
     UnknownJoint {
         /// The robot name of the model.
         model: String,

@@ -813,7 +813,7 @@ fn unit_axis(xyz: [f64; 3]) -> Option<Vector3<f64>> {
     }
     let v = Vector3::new(xyz[0] / scale, xyz[1] / scale, xyz[2] / scale);
     let n = v.norm(); // in [1, √3]
-    // The true length is scale · n (may overflow to +inf: then certainly not zero).
+                      // The true length is scale · n (may overflow to +inf: then certainly not zero).
     if scale * n <= 1e-12 {
         return None;
     }
@@ -849,10 +849,7 @@ impl Ctx<'_> {
             ("movable joints", movable, MAX_MOVABLE_JOINTS),
         ] {
             if count > limit {
-                return Err(self.err(
-                    robot,
-                    UrdfProblem::TreeTooLarge { what, count, limit },
-                ));
+                return Err(self.err(robot, UrdfProblem::TreeTooLarge { what, count, limit }));
             }
         }
         Ok(())

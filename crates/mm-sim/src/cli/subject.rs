@@ -248,9 +248,7 @@ impl Subject {
         let ee_name = tree.frame(ee_frame).name().to_string();
         let dynamics = TreeDynamics::checked(tree, gravity)
             .map_err(|e| match e {
-                DynamicsModelError::Invalid(e) => {
-                    CliError::new(format!("{model}: --gravity: {e}"))
-                }
+                DynamicsModelError::Invalid(e) => CliError::new(format!("{model}: --gravity: {e}")),
                 e => CliError::new(format!("{model}: {e}")),
             })?
             .with_permutation(&perm)
