@@ -12,7 +12,8 @@
 //!   Euler, physics substeps) and a kinematic servo plant;
 //! * [`scenario`]: the TOML schema (`docs/scenarios.md`); [`run`]: the closed loop;
 //!   [`output`]: trace, `trajectory.csv`, `summary.json`, SVG plots;
-//! * [`controllers`]: ready-made thesis controllers for the planar, spatial and 9-DoF models.
+//! * [`controllers`]: ready-made thesis controllers for the planar, spatial and 9-DoF models;
+//!   [`latency`]: the real-time latency benchmark of their control steps.
 
 pub use mm_core;
 pub use mm_dynamics;
@@ -37,6 +38,7 @@ pub mod blocks;
 pub mod controllers;
 pub mod environment;
 pub mod integrator;
+pub mod latency;
 pub mod output;
 pub mod plant;
 pub mod rng;
@@ -45,15 +47,7 @@ pub mod scenario;
 pub mod sensor;
 pub mod trajectory;
 
-/// A number for an error message in short form: plain for `1e-4 ≤ |v| < 1e6` (and 0),
-/// else scientific (`1e308`, `-5e-324`); NaN and ±inf as such.
-pub fn fmt_num(v: f64) -> String {
-    if v == 0.0 || (v.is_finite() && (1e-4..1e6).contains(&v.abs())) {
-        format!("{v}")
-    } else {
-        format!("{v:e}")
-    }
-}
+pub use mm_core::fmt_num;
 
 #[cfg(test)]
 pub(crate) mod test_util {
