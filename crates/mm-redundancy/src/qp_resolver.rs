@@ -191,12 +191,13 @@ pub struct PlanarQpResolver {
 
 impl PlanarQpResolver {
     /// Builds the QP (allocates) minimising the sum of `objectives` (each validated with
-    /// [`RhoModel::Planar`]) subject to the band and `constraints` (`a[1]` must be 0).
+    /// [`RhoModel::Planar`]) subject to the band and `constraints` (`a[1]` must be 0); each
+    /// call solves it exactly in closed form (see the module docs).
     ///
     /// # Errors
     /// An objective's [`RhoObjective::validate`] error (negative weight, non-PSD or
     /// two-variable `Quadratic`, `PanCentring`), `lo > hi` or `a[1] ≠ 0` in a constraint, no
-    /// objective, or a clarabel setup error.
+    /// objective.
     pub fn new(
         map: PlanarRhoMap,
         base_reference: BaseReference,

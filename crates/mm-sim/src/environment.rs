@@ -13,7 +13,7 @@
 //!
 //! `f_WE` is the force the end-effector exerts **on the wall** (project convention,
 //! positive along the penetration direction); the wall pushes the robot with `−f_WE`.
-//! The thesis writes `k_s = −1000 N/m`: the sign is a convention slip (THESIS-NOTES),
+//! The thesis writes `k_s = −1000 N/m`: the sign is a convention slip (docs/thesis.md),
 //! the stiffness here is positive. Its default damping is `k_d = 0` and there is no
 //! friction along the wall. With `k_d > 0` the magnitude is clamped at zero, so a
 //! fast-retracting end-effector is never pulled into the wall (a wall cannot pull);
@@ -53,19 +53,21 @@ impl Wall {
     ) -> Result<Self, MmError> {
         check_finite("wall.point", point.as_slice())?;
         check_finite("wall.normal", normal.as_slice())?;
-        let n = normal.norm();
-        if n < 1e-12 {
+        // Scale by the largest component first: |n| of e.g. (1e200, 1e200, 0) overflows.
+        let scale = normal.amax();
+        if scale < 1e-12 {
             return Err(MmError::InvalidParameter {
                 name: "wall.normal",
-                value: n,
+                value: scale,
                 reason: "must be a non-zero vector",
             });
         }
+        let unit = (normal / scale).normalize();
         mm_core::validate::check_positive("wall.k_s", k_s)?;
         check_non_negative("wall.k_d", k_d)?;
         Ok(Self {
             point,
-            normal: normal / n,
+            normal: unit,
             k_s,
             k_d,
         })
