@@ -35,7 +35,17 @@ fn free_motion(steps: usize) {
     let g = Vector3::new(0.0, 0.0, -9.81);
     let kin = MobileTree::ridgeback_ur10().expect("built-in robot");
     let dynamics = TreeDynamics::new(tree.clone(), g).expect("dynamics");
-    let q0 = [0.0, 0.0, 0.0, 0.0, -1.0, 1.4, -1.97, -std::f64::consts::FRAC_PI_2, 0.0];
+    let q0 = [
+        0.0,
+        0.0,
+        0.0,
+        0.0,
+        -1.0,
+        1.4,
+        -1.97,
+        -std::f64::consts::FRAC_PI_2,
+        0.0,
+    ];
     let v0 = [0.1, -0.05, 0.2, 0.5, -0.3, 0.4, 0.6, -0.5, 0.8];
     let dt = 0.002;
     let mut plant = DynamicPlant::new(kin, dynamics, Environment::default(), Method::Rk4, dt, &q0)

@@ -360,15 +360,6 @@ fn check_run(sim: &mut Simulation) -> Result<(), TestCaseError> {
     Ok(())
 }
 
-/// Edits with a known open defect, left out until it is fixed: a number of magnitude
-/// ≥ 1e150 under `controller.force_law` (the admittance / impedance discretisation then
-/// does not finish) or under `trajectory` (the reference is accepted and the trace's
-/// `ee_err` overflows to inf).
-fn open_case(key: &str, e: &Edit) -> bool {
-    matches!(e, Edit::Number(x) if x.abs() >= 1e150)
-        && (key.starts_with("controller.force_law") || key.starts_with("trajectory"))
-}
-
 /// Mutates shipped scenario `which` at path index `at` with `e`; checks every law.
 fn fuzz_one(which: usize, at: usize, e: &Edit) -> Result<(), TestCaseError> {
     let (path, table) = &shipped()[which % shipped().len()];
@@ -376,9 +367,6 @@ fn fuzz_one(which: usize, at: usize, e: &Edit) -> Result<(), TestCaseError> {
     let mut all = Vec::new();
     paths(&doc, &mut Vec::new(), &mut all);
     let target = all[at % all.len()].clone();
-    if open_case(&dotted(&target), e) {
-        return Ok(());
-    }
     let edited = apply(&mut doc, &target, e);
     let Ok(text) = toml::to_string(&doc) else {
         return Ok(()); // not expressible as TOML (e.g. a table inside an inline array)

@@ -100,24 +100,55 @@ fn names_are_validated_at_check_time() {
 }
 
 #[test]
-fn a_huge_wall_normal_is_normalised_without_overflow() {
+fn a_huge_wall_normal_is_rejected_by_key_and_normalised_without_overflow_by_the_library() {
+    // The scenario file: rejected, naming the key (every number is bounded).
     let wall = "\n[[walls]]\npoint = [8.5, 0.0, 0.0]\nnormal = [1e200, 1e200, 0.0]\n";
-    let s = scenario::parse("x.toml", &format!("{BASE}{wall}")).unwrap();
-    let loaded = scenario::LoadedScenario {
-        path: "x.toml".into(),
-        scenario: s,
-    };
-    let mut sim = Simulation::build(&loaded).unwrap();
-    let w = &sim.environment().walls()[0];
+    let e = parse_err(&format!("{BASE}{wall}"));
+    assert!(
+        e.contains("walls[0].normal[0]") && e.contains("1e200"),
+        "{e}"
+    );
+    // The library: `Wall::new` scales before normalising (|n| of it overflows).
+    let w = mm_sim::environment::Wall::new(
+        mm_core::na::Vector3::new(8.5, 0.0, 0.0),
+        mm_core::na::Vector3::new(1e200, 1e200, 0.0),
+        1000.0,
+        0.0,
+    )
+    .unwrap();
     let n = w.normal();
     assert!(
         (n.norm() - 1.0).abs() < 1e-15 && (n.x - n.y).abs() < 1e-15,
         "{n:?}"
     );
-    let trace = sim.run(&mut |_| {}).unwrap();
-    // The EE passes x + y = 10.5: the wall pushes back.
-    let s = mm_sim::output::summary::Summary::of("w", &trace);
-    assert!(s.contact_time_s > 0.0 && s.max_penetration_m > 0.0, "{s:?}");
+    // The EE 1 m inside along that normal is in contact.
+    let p = mm_core::na::Vector3::new(8.5, 0.0, 0.0) + n;
+    assert!((w.depth(&p) - 1.0).abs() < 1e-12);
+}
+
+#[test]
+fn every_number_in_a_scenario_is_bounded_by_key() {
+    for (edit, key) in [
+        (
+            "q = [1.201350250348, -1.570796326795, 3.472307430931]",
+            "initial.q[2]",
+        ),
+        (
+            "points = [[8.0, 2.0, 0.0], [9.0, 2.0, 0.0]]",
+            "trajectory.points[1][0]",
+        ),
+    ] {
+        let bad = match key {
+            "initial.q[2]" => "q = [1.2, -1.5, 1e308]".to_string(),
+            _ => "points = [[8.0, 2.0, 0.0], [1e300, 2.0, 0.0]]".to_string(),
+        };
+        let e = parse_err(&BASE.replace(edit, &bad));
+        assert!(e.contains(key), "{key}: {e}");
+    }
+    let e = parse_err(&format!(
+        "{BASE}\n[controller.force_law]\nkind = \"admittance\"\nk_a = 1.0\nk_v = 1.0\nk_s = 1e308\n"
+    ));
+    assert!(e.contains("controller.force_law.k_s"), "{e}");
 }
 
 #[test]

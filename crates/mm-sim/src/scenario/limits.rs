@@ -19,6 +19,38 @@ pub const MAX_SCENARIO_BYTES: u64 = 1 << 20;
 pub const MAX_DATA_BYTES: u64 = 16 << 20;
 /// Largest number of CSV waypoints.
 pub const MAX_CSV_ROWS: usize = 1_000_000;
+/// Largest magnitude of any number in a scenario file (beyond it the algorithms
+/// overflow: squares of 1e154 are infinite).
+pub const MAX_MAGNITUDE: f64 = 1e12;
+
+/// The dotted key (`a.b[2].c`) and value of the first number in `v` whose magnitude
+/// exceeds [`MAX_MAGNITUDE`]; `prefix` is the key of `v`.
+pub fn first_huge_number(v: &toml::Value, prefix: &mut String) -> Option<(String, f64)> {
+    let n = prefix.len();
+    let found = match v {
+        toml::Value::Integer(i) => {
+            ((*i as f64).abs() > MAX_MAGNITUDE).then(|| (prefix.clone(), *i as f64))
+        }
+        toml::Value::Float(x) => (x.abs() > MAX_MAGNITUDE).then(|| (prefix.clone(), *x)),
+        toml::Value::Array(a) => a.iter().enumerate().find_map(|(i, x)| {
+            prefix.truncate(n);
+            prefix.push_str(&format!("[{i}]"));
+            first_huge_number(x, prefix)
+        }),
+        toml::Value::Table(t) => t.iter().find_map(|(k, x)| {
+            prefix.truncate(n);
+            if n > 0 {
+                prefix.push('.');
+            }
+            prefix.push_str(k);
+            first_huge_number(x, prefix)
+        }),
+        _ => None,
+    };
+    prefix.truncate(n);
+    found
+}
+
 /// Largest link length, offset or shoulder height of a model, m.
 pub const MAX_LENGTH: f64 = 1e3;
 /// Largest coordinate of a wall point, m.

@@ -347,6 +347,19 @@ impl LoadedScenario {
 /// [`ScenarioError::Parse`] with line and column, then [`validate`]'s errors.
 pub fn parse(file: &str, text: &str) -> Result<Scenario, ScenarioError> {
     let s: Scenario = toml::from_str(text).map_err(|e| error::from_toml(file, text, &e))?;
+    // Any number beyond the magnitude bound would overflow somewhere downstream.
+    let v: toml::Value = toml::from_str(text).map_err(|e| error::from_toml(file, text, &e))?;
+    if let Some((key, x)) = limits::first_huge_number(&v, &mut String::new()) {
+        return Err(ScenarioError::Invalid {
+            file: file.to_string(),
+            key,
+            message: format!(
+                "|{}| exceeds the limit {} for any number in a scenario",
+                crate::fmt_num(x),
+                crate::fmt_num(limits::MAX_MAGNITUDE)
+            ),
+        });
+    }
     validate(file, &s)?;
     Ok(s)
 }
