@@ -168,7 +168,7 @@ fn motion6(m: &Motion) -> Vector6<f64> {
 /// The three ABA sweeps, q̈ into `qdd_out` (inputs and its length checked; `gravity` the
 /// free-fall acceleration; `external`: include `data.f_ext`).
 #[allow(clippy::too_many_arguments)]
-fn sweeps(
+pub(crate) fn sweeps(
     model: &Model,
     data: &mut Sweeps,
     q: &[f64],

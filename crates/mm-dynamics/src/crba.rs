@@ -34,12 +34,12 @@ use nalgebra::{DMatrix, Matrix3, Vector3};
 /// A symmetric 3×3 matrix by its six independent entries.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct Sym3 {
-    xx: f64,
-    yy: f64,
-    zz: f64,
-    xy: f64,
-    xz: f64,
-    yz: f64,
+    pub(crate) xx: f64,
+    pub(crate) yy: f64,
+    pub(crate) zz: f64,
+    pub(crate) xy: f64,
+    pub(crate) xz: f64,
+    pub(crate) yz: f64,
 }
 
 impl Sym3 {
@@ -54,7 +54,7 @@ impl Sym3 {
 
     /// `A w`.
     #[inline(always)]
-    fn mul(&self, w: &Vector3<f64>) -> Vector3<f64> {
+    pub(crate) fn mul(&self, w: &Vector3<f64>) -> Vector3<f64> {
         Vector3::new(
             self.xx * w.x + self.xy * w.y + self.xz * w.z,
             self.xy * w.x + self.yy * w.y + self.yz * w.z,
@@ -126,9 +126,9 @@ impl InertiaKind {
 /// entrywise (no division by the mass, massless bodies need no special case).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct PointInertia {
-    m: f64,
-    h: Vector3<f64>,
-    I_o: Sym3,
+    pub(crate) m: f64,
+    pub(crate) h: Vector3<f64>,
+    pub(crate) I_o: Sym3,
 }
 
 impl PointInertia {
@@ -142,7 +142,12 @@ impl PointInertia {
     /// `r` from the reference point: `c = R c_B + r`, `h = m c`,
     /// `I_o = R I_c Rᵀ + m (|c|² 1 − c cᵀ)`.
     #[inline(always)]
-    fn placed(body: &Inertia, diagonal: bool, R: &Matrix3<f64>, r: &Vector3<f64>) -> Self {
+    pub(crate) fn placed(
+        body: &Inertia,
+        diagonal: bool,
+        R: &Matrix3<f64>,
+        r: &Vector3<f64>,
+    ) -> Self {
         let m = body.mass;
         let c = R * body.com + r;
         let mut I_o = Sym3::rotated(R, &body.rot_inertia_com, diagonal);
@@ -162,7 +167,7 @@ impl PointInertia {
 
     /// `self += other` (both about the same point, same axes).
     #[inline(always)]
-    fn add(&mut self, o: &PointInertia) {
+    pub(crate) fn add(&mut self, o: &PointInertia) {
         self.m += o.m;
         self.h += o.h;
         self.I_o.xx += o.I_o.xx;
@@ -175,7 +180,7 @@ impl PointInertia {
 
     /// The momentum `[I_o ω + h × v; m v − h × ω]` of a motion `(ω, v)`.
     #[inline(always)]
-    fn act_motion(&self, x: &Motion) -> Force {
+    pub(crate) fn act_motion(&self, x: &Motion) -> Force {
         Force::new(
             self.I_o.mul(&x.angular) + self.h.cross(&x.linear),
             x.linear * self.m - self.h.cross(&x.angular),
@@ -186,7 +191,7 @@ impl PointInertia {
 /// The motion subspace of a joint with body-frame subspace `S` at the world placement
 /// `X_WB`, in W axes about the point `o` with `r = p_WB − o`: `[R ω_S; R v_S + r × R ω_S]`.
 #[inline(always)]
-fn world_subspace(S: &Subspace, R: &Matrix3<f64>, r: &Vector3<f64>) -> Motion {
+pub(crate) fn world_subspace(S: &Subspace, R: &Matrix3<f64>, r: &Vector3<f64>) -> Motion {
     match *S {
         Subspace::RevoluteAxis(k, s) => {
             let a = R.column(k) * s;

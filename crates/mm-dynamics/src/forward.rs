@@ -104,7 +104,11 @@ fn solve(
 
 /// Factorises `M = Lᵀ D L` in place in `M` (Featherstone Table 6.3), bodies in reverse
 /// order; `w.D` keeps the diagonal of M for the pivot test.
-fn factor_ltdl(model: &Model, w: &mut Sweeps, M: &mut DMatrix<f64>) -> Result<(), MmError> {
+pub(crate) fn factor_ltdl(
+    model: &Model,
+    w: &mut Sweeps,
+    M: &mut DMatrix<f64>,
+) -> Result<(), MmError> {
     let bodies = model.bodies();
     for (k, b) in bodies.iter().enumerate() {
         w.D[k] = M[(b.idx_v(), b.idx_v())];
@@ -137,7 +141,7 @@ fn factor_ltdl(model: &Model, w: &mut Sweeps, M: &mut DMatrix<f64>) -> Result<()
 }
 
 /// Solves `Lᵀ D L x = b` in place in `x` (Featherstone Table 6.4), the factor in `L`.
-fn solve_ltdl(model: &Model, w: &Sweeps, L: &DMatrix<f64>, x: &mut [f64]) {
+pub(crate) fn solve_ltdl(model: &Model, w: &Sweeps, L: &DMatrix<f64>, x: &mut [f64]) {
     let bodies = model.bodies();
     let n = bodies.len();
     // Lᵀ y = b: leaves first.

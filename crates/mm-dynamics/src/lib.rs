@@ -14,6 +14,9 @@
 //!   [`DynamicsData::cv`], [`DynamicsData::m`], [`DynamicsData::qdd`], [`DynamicsData::c`]),
 //!   and each algorithm has an `_into` form ([`rnea_into()`], [`crba_into()`], …) that
 //!   writes into a buffer of the caller.
+//! * Analytical derivatives (Carpentier & Mansard 2018) in a [`DerivativesData`]:
+//!   [`rnea_derivatives()`] (`∂τ/∂q`, `∂τ/∂v`, `∂τ/∂a = M`) and [`aba_derivatives()`]
+//!   (`∂q̈/∂q`, `∂q̈/∂v`, `∂q̈/∂τ = M⁻¹`).
 //! * [`check_model()`]: the construction-time check that every joint moves some mass, with
 //!   a [`DynamicsModelError`] naming the joint and link.
 //! * [`TreeDynamics`]: a tree as a [`mm_core::Dynamics`], optionally in the thesis'
@@ -49,6 +52,7 @@ pub use mm_kinematics;
 pub use nalgebra;
 
 pub mod aba;
+pub mod aba_derivatives;
 pub mod coriolis;
 pub mod crba;
 pub mod data;
@@ -57,10 +61,12 @@ pub mod forward;
 pub mod gravity;
 pub mod planar;
 pub mod rnea;
+pub mod rnea_derivatives;
 pub mod tree_dynamics;
 pub mod validate;
 
 pub use aba::{aba, aba_into, aba_with_wrenches, aba_with_wrenches_into};
+pub use aba_derivatives::aba_derivatives;
 pub use coriolis::{coriolis_matrix, coriolis_matrix_into, coriolis_vector, coriolis_vector_into};
 pub use crba::{crba, crba_into};
 pub use data::{DynamicsData, DEFAULT_GRAVITY_W};
@@ -69,6 +75,7 @@ pub use forward::{forward_dynamics_crba, forward_dynamics_crba_into};
 pub use gravity::{gravity, gravity_into};
 pub use planar::{PlanarDynamics, STANDARD_GRAVITY};
 pub use rnea::{rnea, rnea_into, rnea_with_wrenches, rnea_with_wrenches_into, FrameWrench};
+pub use rnea_derivatives::{rnea_derivatives, DerivativesData};
 pub use tree_dynamics::TreeDynamics;
 pub use validate::{check_model, DynamicsModelError};
 
@@ -80,12 +87,12 @@ pub use validate::{check_model, DynamicsModelError};
 /// and nalgebra's `Vector3`, `DVector`, `DMatrix`.
 pub mod prelude {
     pub use crate::{
-        aba, aba_into, aba_with_wrenches, aba_with_wrenches_into, check_model, coriolis_matrix,
-        coriolis_matrix_into, coriolis_vector, coriolis_vector_into, crba, crba_into,
-        forward_dynamics_crba, forward_dynamics_crba_into, gravity, gravity_into, kinetic_energy,
-        potential_energy, rnea, rnea_into, rnea_with_wrenches, rnea_with_wrenches_into,
-        DynamicsData, DynamicsModelError, FrameWrench, PlanarDynamics, TreeDynamics,
-        DEFAULT_GRAVITY_W, STANDARD_GRAVITY,
+        aba, aba_derivatives, aba_into, aba_with_wrenches, aba_with_wrenches_into, check_model,
+        coriolis_matrix, coriolis_matrix_into, coriolis_vector, coriolis_vector_into, crba,
+        crba_into, forward_dynamics_crba, forward_dynamics_crba_into, gravity, gravity_into,
+        kinetic_energy, potential_energy, rnea, rnea_derivatives, rnea_into, rnea_with_wrenches,
+        rnea_with_wrenches_into, DerivativesData, DynamicsData, DynamicsModelError, FrameWrench,
+        PlanarDynamics, TreeDynamics, DEFAULT_GRAVITY_W, STANDARD_GRAVITY,
     };
     pub use mm_core::{Dynamics, DynamicsWorkspace, MmError};
     pub use mm_kinematics::robots;

@@ -80,6 +80,17 @@ fn tree_algorithms_allocate_nothing() {
         check("errors", || {
             assert!(rnea(&model, &mut d, &q[1..], &v, &a).is_err());
         });
+        let mut dd = DerivativesData::new(&model);
+        check("rnea_derivatives", || {
+            rnea_derivatives(&model, &mut dd, &q, &v, &a).unwrap();
+        });
+        check("aba_derivatives", || {
+            aba_derivatives(&model, &mut dd, &q, &v, &a).unwrap();
+        });
+        check("derivative errors", || {
+            assert!(rnea_derivatives(&model, &mut dd, &q[1..], &v, &a).is_err());
+            assert!(aba_derivatives(&model, &mut dd, &q, &v, &a[1..]).is_err());
+        });
     }
 }
 
