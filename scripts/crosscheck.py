@@ -6,8 +6,9 @@
 
 For N random URDF trees (scripts/random_urdf.py) and the shipped models, with K
 random states each (q, v, a, tau, a random EE link, default or random gravity),
-runs `mm-sim inspect` and scripts/inspect_pinocchio.py with the same inputs and
-compares every field of docs/inspect.md. The error of a numeric field is
+runs `mm-sim inspect --derivatives` and scripts/inspect_pinocchio.py --derivatives
+with the same inputs and compares every field of docs/inspect.md (the derivative
+fields against Pinocchio's computeRNEADerivatives / computeABADerivatives). The error of a numeric field is
 
     err = max_i |ours_i - pinocchio_i| / max(max_i |pinocchio_i|, 1e-300)
 
@@ -34,7 +35,8 @@ ROOT = os.path.dirname(HERE)
 sys.path.insert(0, HERE)
 import random_urdf  # noqa: E402
 
-NUMERIC = ["p_WE", "R_WE", "J_WE", "dJ_v", "M", "C", "G", "tau", "qdd"]
+NUMERIC = ["p_WE", "R_WE", "J_WE", "dJ_v", "M", "C", "G", "tau", "qdd",
+           "dtau_dq", "dtau_dv", "dqdd_dq", "dqdd_dv", "dqdd_dtau"]
 EXACT = ["nq", "nv", "joints", "ee"]
 INPUTS = ["q", "v", "a", "tau_in"]
 ZERO_SCALE = 1e-9
@@ -128,10 +130,11 @@ def one_case(args, label, model_arg, urdf, joints, ee, n, gravity, rng, stats, f
     v = [rng.uniform(-2, 2) for _ in range(n)]
     a = [rng.uniform(-3, 3) for _ in range(n)]
     tau = [rng.uniform(-10, 10) for _ in range(n)]
-    ours_cmd = [args.bin, "inspect", model_arg, f"--q={csv(q)}", f"--v={csv(v)}", f"--a={csv(a)}",
+    ours_cmd = [args.bin, "inspect", model_arg, "--derivatives", f"--q={csv(q)}", f"--v={csv(v)}", f"--a={csv(a)}",
                 f"--tau={csv(tau)}"]
     ref_cmd = [sys.executable, os.path.join(HERE, "inspect_pinocchio.py"), urdf, "--q", csv(q),
-               "--v", csv(v), "--a", csv(a), "--tau", csv(tau), "--model-name", model_arg]
+               "--v", csv(v), "--a", csv(a), "--tau", csv(tau), "--model-name", model_arg,
+               "--derivatives"]
     if ee is not None:
         ours_cmd.append(f"--ee={ee}")
         ref_cmd += ["--ee", ee]
@@ -232,7 +235,7 @@ def main():
     overall = (0.0, "")
     for k in NUMERIC:
         e, where = stats.get(k, (0.0, ""))
-        print(f"  worst {k:5s} {e:.3e}  {where}")
+        print(f"  worst {k:9s} {e:.3e}  {where}")
         if e > overall[0]:
             overall = (e, f"{k} in {where}")
     print(f"worst relative error overall: {overall[0]:.3e} ({overall[1]})")

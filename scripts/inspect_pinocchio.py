@@ -3,6 +3,7 @@
 
     inspect_pinocchio.py URDF [--ee LINK] [--q Q] [--v V] [--a A] [--tau TAU]
                               [--gravity GX,GY,GZ] [--joints NAME,NAME,...]
+                              [--derivatives]
 
 Prints one JSON object with the fields of docs/inspect.md
 (`model, nq, nv, joints, ee, q, v, a, tau_in, p_WE, R_WE, J_WE, dJ_v, M, C, G,
@@ -18,6 +19,9 @@ nq = 2 (cos, sin): angles are converted. Quantities:
           forwardKinematics(q, v, 0)
   M = crba (symmetrised), G = computeGeneralizedGravity,
   C = nonLinearEffects - G, tau = rnea(q, v, a), qdd = aba(q, v, tau_in).
+With --derivatives also (nv x nv, rows = output, columns = input coordinate):
+  dtau_dq, dtau_dv = computeRNEADerivatives(q, v, a),
+  dqdd_dq, dqdd_dv, dqdd_dtau = computeABADerivatives(q, v, tau_in) (Minv symmetrised).
 A development tool: Pinocchio is never a dependency of the crates.
 """
 import argparse
@@ -29,6 +33,7 @@ import numpy as np
 import pinocchio as pin
 
 MOVABLE = ("revolute", "continuous", "prismatic")
+DERIVATIVES = ["dtau_dq", "dtau_dv", "dqdd_dq", "dqdd_dv", "dqdd_dtau"]
 
 
 def die(msg):
@@ -119,6 +124,8 @@ def main():
     ap.add_argument("--gravity", default="0,0,-9.81")
     ap.add_argument("--joints", help="coordinate order as comma-separated joint names")
     ap.add_argument("--model-name", help="value of the `model` field (default: the URDF path)")
+    ap.add_argument("--derivatives", action="store_true",
+                    help="also the RNEA and ABA derivatives (docs/inspect.md)")
     args = ap.parse_args(join_values(sys.argv[1:]))
 
     order, leaves, jtype = urdf_tree(args.urdf)
@@ -181,6 +188,7 @@ def main():
         dJ_v = np.zeros(6)
         M = np.zeros((0, 0))
         C = G = tau = qdd = np.zeros(0)
+        derivs = {k: [] for k in DERIVATIVES}
     else:
         pin.computeJointJacobians(model, data, qp)
         J = np.asarray(pin.getFrameJacobian(model, data, fid, pin.LOCAL_WORLD_ALIGNED))
@@ -199,6 +207,20 @@ def main():
         G = Gp[iv]
         tau = pin.rnea(model, data, qp, vp, ap_).copy()[iv]
         qdd = pin.aba(model, data, qp, vp, taup).copy()[iv]
+        derivs = {}
+        if args.derivatives:
+            nv = model.nv
+
+            def ours(m):
+                return np.asarray(m).reshape(nv, nv)[np.ix_(iv, iv)].tolist()
+
+            dq, dv, _ = pin.computeRNEADerivatives(model, data, qp, vp, ap_)
+            derivs["dtau_dq"], derivs["dtau_dv"] = ours(dq.copy()), ours(dv.copy())
+            ddq, ddv, minv = pin.computeABADerivatives(model, data, qp, vp, taup)
+            minv = np.asarray(minv).reshape(nv, nv).copy()
+            minv = np.triu(minv) + np.triu(minv, 1).T
+            derivs["dqdd_dq"], derivs["dqdd_dv"] = ours(ddq.copy()), ours(ddv.copy())
+            derivs["dqdd_dtau"] = ours(minv)
 
     out = {
         "model": args.model_name or args.urdf,
@@ -220,6 +242,8 @@ def main():
         "tau": tau.tolist(),
         "qdd": qdd.tolist(),
     }
+    if args.derivatives:
+        out.update(derivs)
     json.dump(out, sys.stdout)
     sys.stdout.write("\n")
 

@@ -1,4 +1,5 @@
-//! `mm-sim inspect MODEL [--ee FRAME] [--q Q] [--v V] [--a A] [--tau TAU] [--gravity G]`:
+//! `mm-sim inspect MODEL [--ee FRAME] [--q Q] [--v V] [--a A] [--tau TAU] [--gravity G]
+//! [--derivatives]`:
 //! the kinematics and dynamics of a model at one state, as one JSON object on stdout
 //! (the contract in `docs/inspect.md`).
 //!
@@ -6,10 +7,13 @@
 //! `p_WE` (m, in W), `R_WE`, `J_WE` (6 × nv: rows 0-2 linear velocity of E's origin, rows
 //! 3-5 angular velocity, in W), `dJ_v` (J̇_WE v, the classical acceleration at a = 0),
 //! `M` (nv × nv), `C` = C(q, v) v, `G` = G(q), `tau` = M a + C + G (thesis Eq. 2.17 without
-//! contact), `qdd` = M⁻¹ (tau_in − C − G). Matrices are arrays of rows.
+//! contact), `qdd` = M⁻¹ (tau_in − C − G); with `--derivatives` also `dtau_dq`, `dtau_dv`,
+//! `dqdd_dq`, `dqdd_dv`, `dqdd_dtau` ([`super::inspect_derivatives`]). Matrices are arrays
+//! of rows.
 #![allow(non_snake_case)]
 
 use super::args::{parse_gravity, parse_vector};
+use super::inspect_derivatives::{derivative_fields, DerivativeFields};
 use super::subject::Subject;
 use super::{print_json, CliError};
 use mm_core::Dynamics;
@@ -40,6 +44,10 @@ pub struct InspectArgs {
     /// the model's own for built-ins).
     #[arg(long, value_name = "GX,GY,GZ", allow_hyphen_values = true)]
     pub gravity: Option<String>,
+    /// Also print the analytical derivatives `dtau_dq`, `dtau_dv` (at q, v, a) and
+    /// `dqdd_dq`, `dqdd_dv`, `dqdd_dtau` (at q, v, tau).
+    #[arg(long)]
+    pub derivatives: bool,
 }
 
 /// The JSON object printed by `inspect` (field order as in `docs/inspect.md`).
@@ -81,6 +89,9 @@ pub struct InspectReport {
     pub tau: Vec<f64>,
     /// Forward dynamics M⁻¹ (tau_in − C − G) (nv).
     pub qdd: Vec<f64>,
+    /// With `--derivatives`: the derivative fields (absent from the JSON otherwise).
+    #[serde(flatten)]
+    pub derivatives: Option<DerivativeFields>,
 }
 
 fn rows(m: &DMatrix<f64>) -> Vec<Vec<f64>> {
@@ -182,6 +193,7 @@ pub fn inspect(
         G: G.iter().copied().collect(),
         tau: tau.iter().copied().collect(),
         qdd: qdd.iter().copied().collect(),
+        derivatives: None,
     };
     check_report_finite(&report)?;
     Ok(report)
@@ -228,7 +240,11 @@ pub fn run(args: &InspectArgs) -> Result<(), CliError> {
     let v = parse_vector("--v", args.v.as_deref(), nv, "nv")?;
     let a = parse_vector("--a", args.a.as_deref(), nv, "nv")?;
     let tau = parse_vector("--tau", args.tau.as_deref(), nv, "nv")?;
-    let report = inspect(&mut subject, q, v, a, tau)?;
+    let mut report = inspect(&mut subject, q, v, a, tau)?;
+    if args.derivatives {
+        let r = &report;
+        report.derivatives = Some(derivative_fields(&subject, &r.q, &r.v, &r.a, &r.tau_in)?);
+    }
     print_json(&report)
 }
 

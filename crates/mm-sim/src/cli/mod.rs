@@ -7,6 +7,7 @@
 pub mod args;
 pub mod bench;
 pub mod inspect;
+pub mod inspect_derivatives;
 pub mod models;
 pub mod run_scenarios;
 pub mod subject;
