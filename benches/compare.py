@@ -22,7 +22,8 @@ MODELS = [  # built-in, URDF, EE, gravity
     ("ur10", "crates/mm-kinematics/models/ur10.urdf", "tool0", "0,0,-9.81"),
     ("ridgeback_ur10", "crates/mm-kinematics/models/ridgeback_ur10.urdf", "tool0", "0,0,-9.81"),
 ]
-KEYS = ["fk_ns", "jacobian_ns", "rnea_ns", "crba_ns", "aba_ns"]
+KEYS = ["fk_ns", "jacobian_ns", "rnea_ns", "crba_ns", "aba_ns", "rnea_derivatives_ns",
+        "aba_derivatives_ns"]
 
 
 def best(runs):

@@ -10,19 +10,23 @@
 // the states are drawn once, the calls are timed in chunks of 100 consecutive calls on
 // different states (so the clock's own cost is < 1 %), and the median over chunks of the
 // per-call time is reported in ns. Prints one JSON object with the keys of `mm-sim bench`
-// (INSPECT.md): model, nv, fk_ns, jacobian_ns, rnea_ns, crba_ns, aba_ns, control_step_ns
-// (always null here), plus "library".
+// (docs/inspect.md): model, nv, fk_ns, jacobian_ns, rnea_ns, crba_ns, aba_ns,
+// rnea_derivatives_ns, aba_derivatives_ns, control_step_ns (always null here), plus "library".
 //
 //   fk_ns        forwardKinematics(model, data, q)          (placements of all joints)
 //   jacobian_ns  computeFrameJacobian(model, data, q, ee, LOCAL_WORLD_ALIGNED, J)
 //   rnea_ns      rnea(model, data, q, v, a)
 //   crba_ns      crba(model, data, q)                       (upper triangle, as Pinocchio fills it)
 //   aba_ns       aba(model, data, q, v, tau)
+//   rnea_derivatives_ns  computeRNEADerivatives(model, data, q, v, a)  (dtau_dq, dtau_dv, M)
+//   aba_derivatives_ns   computeABADerivatives(model, data, q, v, tau) (ddq_dq, ddq_dv, Minv)
+#include <pinocchio/algorithm/aba-derivatives.hpp>
 #include <pinocchio/algorithm/aba.hpp>
 #include <pinocchio/algorithm/crba.hpp>
 #include <pinocchio/algorithm/frames.hpp>
 #include <pinocchio/algorithm/joint-configuration.hpp>
 #include <pinocchio/algorithm/kinematics.hpp>
+#include <pinocchio/algorithm/rnea-derivatives.hpp>
 #include <pinocchio/algorithm/rnea.hpp>
 #include <pinocchio/serialization.hpp>
 
@@ -142,12 +146,21 @@ int main(int argc, char** argv) {
   const double aba = median_ns(n, [&](std::size_t i) {
     sink += pin::aba(model, data, qs[i], vs[i], taus[i])[0];
   });
+  const double rnea_d = median_ns(n, [&](std::size_t i) {
+    pin::computeRNEADerivatives(model, data, qs[i], vs[i], as[i]);
+    sink += data.dtau_dq(0, 0);
+  });
+  const double aba_d = median_ns(n, [&](std::size_t i) {
+    pin::computeABADerivatives(model, data, qs[i], vs[i], taus[i]);
+    sink += data.ddq_dq(0, 0);
+  });
   if (sink == 0.123456789) std::cerr << "";  // keep the results alive
 
   std::printf(
       "{\"model\":\"%s\",\"nv\":%d,\"fk_ns\":%.1f,\"jacobian_ns\":%.1f,\"rnea_ns\":%.1f,"
-      "\"crba_ns\":%.1f,\"aba_ns\":%.1f,\"control_step_ns\":null,\"library\":\"pinocchio %d.%d.%d\"}\n",
-      name.c_str(), model.nv, fk, jac, rnea, crba, aba, PINOCCHIO_MAJOR_VERSION,
+      "\"crba_ns\":%.1f,\"aba_ns\":%.1f,\"rnea_derivatives_ns\":%.1f,\"aba_derivatives_ns\":%.1f,"
+      "\"control_step_ns\":null,\"library\":\"pinocchio %d.%d.%d\"}\n",
+      name.c_str(), model.nv, fk, jac, rnea, crba, aba, rnea_d, aba_d, PINOCCHIO_MAJOR_VERSION,
       PINOCCHIO_MINOR_VERSION, PINOCCHIO_PATCH_VERSION);
   return 0;
 }

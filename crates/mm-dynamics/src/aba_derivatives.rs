@@ -10,8 +10,9 @@
 //! the RNEA derivatives ([`crate::rnea_derivatives()`]) taken at `(q, v, q̈)`. The steps:
 //! q̈ by the articulated-body algorithm ([`crate::aba()`]), one derivative pass (which also
 //! gives M), the tree-sparse `LᵀDL` factorisation of M ([`crate::forward_dynamics_crba()`]'s,
-//! no fill-in), and 3 nv solves with it (`M⁻¹` column by column, then the two products):
-//! O(nv · Σ depth) after the O(n) + O(Σ depth) pass.
+//! no fill-in), nv solves with it for `M⁻¹` (O(nv · Σ depth)), and the two dense products
+//! `−M⁻¹ ∂τ/∂q`, `−M⁻¹ ∂τ/∂v` (O(nv³), column-major axpy loops that skip the zero
+//! entries of `∂τ/∂x` between branches).
 //!
 //! Real-time safe: yes.
 #![allow(non_snake_case)]
@@ -81,14 +82,37 @@ pub fn aba_derivatives(
     for k in 0..nv {
         minv[(k, k)] = 1.0;
     }
-    dqdd_dq.copy_from(dtau_dq);
-    dqdd_dv.copy_from(dtau_dv);
-    for out in [minv, dqdd_dq, dqdd_dv] {
-        for col in out.as_mut_slice().chunks_exact_mut(nv.max(1)) {
-            solve_ltdl(model, &dynamics.w, ltdl, col);
+    for col in minv.as_mut_slice().chunks_exact_mut(nv.max(1)) {
+        solve_ltdl(model, &dynamics.w, ltdl, col);
+    }
+    neg_mul(
+        minv.as_slice(),
+        dtau_dq.as_slice(),
+        dqdd_dq.as_mut_slice(),
+        nv,
+    );
+    neg_mul(
+        minv.as_slice(),
+        dtau_dv.as_slice(),
+        dqdd_dv.as_mut_slice(),
+        nv,
+    );
+    Ok(())
+}
+
+/// `out = −A B` for column-major `n × n` matrices given as slices (no allocation).
+fn neg_mul(a: &[f64], b: &[f64], out: &mut [f64], n: usize) {
+    if n == 0 {
+        return;
+    }
+    for (oc, bc) in out.chunks_exact_mut(n).zip(b.chunks_exact(n)) {
+        oc.fill(0.0);
+        for (ak, &bkc) in a.chunks_exact(n).zip(bc) {
+            if bkc != 0.0 {
+                for (o, &x) in oc.iter_mut().zip(ak) {
+                    *o -= x * bkc;
+                }
+            }
         }
     }
-    dqdd_dq.neg_mut();
-    dqdd_dv.neg_mut();
-    Ok(())
 }

@@ -546,6 +546,8 @@ fn bench_prints_every_key_with_positive_times() {
         "rnea_ns",
         "crba_ns",
         "aba_ns",
+        "rnea_derivatives_ns",
+        "aba_derivatives_ns",
         "control_step_ns",
     ];
     assert_eq!(r.as_object().unwrap().len(), keys.len(), "{text}");
@@ -560,7 +562,15 @@ fn bench_prints_every_key_with_positive_times() {
     assert!(pos.windows(2).all(|w| w[0] < w[1]), "{text}");
     assert_eq!(r["model"], "planar3");
     assert_eq!(r["nv"], 3);
-    for k in ["fk_ns", "jacobian_ns", "rnea_ns", "crba_ns", "aba_ns"] {
+    for k in [
+        "fk_ns",
+        "jacobian_ns",
+        "rnea_ns",
+        "crba_ns",
+        "aba_ns",
+        "rnea_derivatives_ns",
+        "aba_derivatives_ns",
+    ] {
         let t = r[k].as_f64().unwrap();
         assert!(t > 0.0 && t.is_finite(), "{k} = {t}");
     }

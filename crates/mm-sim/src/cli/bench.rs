@@ -1,6 +1,7 @@
 //! `mm-sim bench MODEL [--ee FRAME] [--n N]`: median nanoseconds per call of each tree
 //! algorithm on N random states, as one JSON object on stdout (`docs/inspect.md`):
-//! `{"model", "nv", "fk_ns", "jacobian_ns", "rnea_ns", "crba_ns", "aba_ns", "control_step_ns"}`.
+//! `{"model", "nv", "fk_ns", "jacobian_ns", "rnea_ns", "crba_ns", "aba_ns",
+//! "rnea_derivatives_ns", "aba_derivatives_ns", "control_step_ns"}`.
 //!
 //! Method (the same as `benches/pinocchio/bench.cpp`, so the two compare): N states are
 //! drawn once (seeded): positions uniform in [−π, π], velocities, accelerations and torques
@@ -12,7 +13,9 @@
 //! thesis models, whose closed forms are not what a rigid-body library computes):
 //! `fk_ns` world placements of all bodies ([`mm_kinematics::tree::fk`]); `jacobian_ns`
 //! FK + the EE frame Jacobian ([`mm_kinematics::tree::frame_jacobian`]); `rnea_ns`
-//! inverse dynamics; `crba_ns` mass matrix; `aba_ns` forward dynamics. `control_step_ns`
+//! inverse dynamics; `crba_ns` mass matrix; `aba_ns` forward dynamics;
+//! `rnea_derivatives_ns` `∂τ/∂q`, `∂τ/∂v`, M ([`mm_dynamics::rnea_derivatives`]);
+//! `aba_derivatives_ns` `∂q̈/∂q`, `∂q̈/∂v`, M⁻¹ ([`mm_dynamics::aba_derivatives`]). `control_step_ns`
 //! is one full controller update with the thesis blocks ([`mm_sim::controllers`]) on
 //! `planar3`, `spatial6` and `ridgeback_ur10`, `null` for other models.
 //!
@@ -20,7 +23,9 @@
 
 use super::subject::Subject;
 use super::{print_json, CliError};
-use mm_dynamics::{aba, crba, rnea, DynamicsData};
+use mm_dynamics::{
+    aba, aba_derivatives, crba, rnea, rnea_derivatives, DerivativesData, DynamicsData,
+};
 use mm_kinematics::tree::{fk, frame_jacobian, Data};
 use mm_sim::rng::Rng;
 use serde::Serialize;
@@ -57,6 +62,10 @@ pub struct BenchReport {
     pub crba_ns: f64,
     /// Median ns per ABA call.
     pub aba_ns: f64,
+    /// Median ns per RNEA-derivatives call (`∂τ/∂q`, `∂τ/∂v`, M).
+    pub rnea_derivatives_ns: f64,
+    /// Median ns per ABA-derivatives call (`∂q̈/∂q`, `∂q̈/∂v`, M⁻¹).
+    pub aba_derivatives_ns: f64,
     /// Median ns per full controller update; `None` (JSON `null`) if not available.
     pub control_step_ns: Option<f64>,
 }
@@ -137,6 +146,18 @@ pub fn bench(subject: &Subject, n: usize) -> Result<BenchReport, CliError> {
         black_box(aba(model, &mut dynd, &qs[s(i)], &vs[s(i)], &taus[s(i)]).map_err(err)?);
         Ok(())
     })?;
+    let mut derd = DerivativesData::with_gravity(model, subject.gravity)
+        .map_err(|e| CliError::new(format!("--gravity: {e}")))?;
+    let rnea_derivatives_ns = median_ns(n, |i| {
+        rnea_derivatives(model, &mut derd, &qs[s(i)], &vs[s(i)], &accs[s(i)]).map_err(err)?;
+        black_box(derd.dtau_dq());
+        Ok(())
+    })?;
+    let aba_derivatives_ns = median_ns(n, |i| {
+        aba_derivatives(model, &mut derd, &qs[s(i)], &vs[s(i)], &taus[s(i)]).map_err(err)?;
+        black_box(derd.dqdd_dq());
+        Ok(())
+    })?;
     Ok(BenchReport {
         model: subject.name.clone(),
         nv,
@@ -145,6 +166,8 @@ pub fn bench(subject: &Subject, n: usize) -> Result<BenchReport, CliError> {
         rnea_ns,
         crba_ns,
         aba_ns,
+        rnea_derivatives_ns,
+        aba_derivatives_ns,
         control_step_ns: mm_sim::controllers::control_step_ns(&subject.name, n).map_err(err)?,
     })
 }
@@ -167,7 +190,15 @@ mod tests {
     fn median_of_chunks_is_positive_and_zero_states_is_an_error() {
         let s = Subject::load("planar3", None, None).unwrap();
         let r = bench(&s, 250).unwrap();
-        for t in [r.fk_ns, r.jacobian_ns, r.rnea_ns, r.crba_ns, r.aba_ns] {
+        for t in [
+            r.fk_ns,
+            r.jacobian_ns,
+            r.rnea_ns,
+            r.crba_ns,
+            r.aba_ns,
+            r.rnea_derivatives_ns,
+            r.aba_derivatives_ns,
+        ] {
             assert!(t.is_finite() && t >= 0.0);
         }
         assert_eq!(r.nv, 3);
