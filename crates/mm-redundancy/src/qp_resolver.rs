@@ -294,9 +294,7 @@ impl RedundancyResolver for PlanarQpResolver {
                     hi = (u, Active::User);
                 }
             } else if con.lo > 0.0 || con.hi < 0.0 {
-                return Err(MmError::Solver(
-                    "QP infeasible: a constraint 0 ∈ [lo, hi] fails",
-                ));
+                return Err(MmError::Solver("QP infeasible: a constraint 0 ∈ [lo, hi] fails"));
             }
         }
         if lo.0 > hi.0 {
@@ -323,14 +321,7 @@ impl RedundancyResolver for PlanarQpResolver {
         };
         let (vb, ab) = if active == Active::None {
             let (v, a) = self.hist.step(Vector3::new(x_b, 0.0, 0.0), dt);
-            (
-                v,
-                if self.active == Active::None {
-                    a
-                } else {
-                    Vector3::zeros()
-                },
-            )
+            (v, if self.active == Active::None { a } else { Vector3::zeros() })
         } else {
             let vb = Vector3::new(r.v.x - rho_d, 0.0, 0.0);
             self.hist.set(Vector3::new(x_b, 0.0, 0.0), vb);
