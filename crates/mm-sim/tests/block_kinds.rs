@@ -86,6 +86,8 @@ fn accepted(table: &str) -> BTreeSet<String> {
     let e = scenario::parse("kinds.toml", &text)
         .unwrap_err()
         .to_string();
+    // The message ends with the key it concerns: " (key `plant.kind`)".
+    let e = e.split(" (key `").next().unwrap().to_string();
     // "expected one of `a`, `b`, …", "expected `a` or `b`" or "expected `a`".
     let list = e
         .split("unknown variant `no_such_kind`, expected ")

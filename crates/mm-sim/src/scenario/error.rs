@@ -83,12 +83,55 @@ pub fn from_toml(file: &str, text: &str, e: &toml::de::Error) -> ScenarioError {
         }
     }
     let (line, column) = line_column(text, offset);
+    let mut message = e.message().trim().replace('\n', " ");
+    if let Some(key) = dotted_key_at(text, offset) {
+        if !message.contains(&format!("`{}`", key.rsplit('.').next().unwrap_or(&key))) {
+            message.push_str(&format!(" (key `{key}`)"));
+        }
+    }
     ScenarioError::Parse {
         file: file.to_string(),
         line,
         column,
-        message: e.message().trim().replace('\n', " "),
+        message,
     }
+}
+
+/// The dotted key (`sensor.bias`) of the `key = value` line at byte `offset`: the line's key
+/// under the nearest table header above it (`[sensor]`, `[[walls]]`).
+fn dotted_key_at(text: &str, offset: usize) -> Option<String> {
+    let offset = offset.min(text.len());
+    let start = text[..offset].rfind('\n').map_or(0, |i| i + 1);
+    let line = text[start..].lines().next()?.trim_start();
+    let (key, _) = line.split_once('=')?;
+    let key = key.trim();
+    if key.is_empty()
+        || !key
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || "_-.".contains(c))
+    {
+        return None;
+    }
+    let above = &text[..start];
+    let table = above
+        .lines()
+        .rev()
+        .map(str::trim)
+        .find(|l| l.starts_with('['))
+        .map(|l| {
+            let name = l.trim_matches(|c| c == '[' || c == ']').trim().to_string();
+            if l.starts_with("[[") {
+                // An array of tables: its index is the count of its headers so far.
+                let n = above.lines().filter(|x| x.trim() == l).count();
+                format!("{name}[{}]", n.saturating_sub(1))
+            } else {
+                name
+            }
+        });
+    Some(match table {
+        Some(t) if !t.is_empty() => format!("{t}.{key}"),
+        _ => key.to_string(),
+    })
 }
 
 /// The key named by a serde "unknown field `key`" message.
