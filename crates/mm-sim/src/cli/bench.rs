@@ -50,7 +50,7 @@ pub struct BenchArgs {
     pub ee: Option<String>,
     /// Number of timed calls (random states), 1 ..= 10⁷; with `--latency`: timed control
     /// steps (default 10⁶ there).
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", allow_hyphen_values = true)]
     pub n: Option<u64>,
     /// Print the latency distribution (p50, p99, p99.9, p99.99, max) of consecutive
     /// control steps of the model's thesis controller beside the machine's floor
