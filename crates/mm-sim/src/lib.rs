@@ -12,7 +12,9 @@
 //!   Euler, physics substeps) and a kinematic servo plant;
 //! * [`scenario`]: the TOML schema (`docs/scenarios.md`); [`run`]: the closed loop;
 //!   [`output`]: trace, `trajectory.csv`, `summary.json`, SVG plots;
-//! * [`controllers`]: ready-made thesis controllers for the planar, spatial and 9-DoF models.
+//! * [`controllers`]: ready-made thesis controllers for the planar, spatial and 9-DoF models;
+//! * [`sweep`]: dotted-key overrides, parameter grids and the `sweep.csv` table of
+//!   `mm-sim sweep`.
 
 pub mod blocks;
 pub mod controllers;
@@ -24,6 +26,7 @@ pub mod rng;
 pub mod run;
 pub mod scenario;
 pub mod sensor;
+pub mod sweep;
 pub mod trajectory;
 
 /// A number for an error message in short form: plain for `1e-4 ≤ |v| < 1e6` (and 0),
