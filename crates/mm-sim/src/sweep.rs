@@ -361,11 +361,20 @@ pub const MAX_VARIANTS: usize = 1_000_000;
 /// the seed fastest.
 ///
 /// # Errors
-/// A message if an axis has no value, a seed does not fit an `i64`, or the product has
-/// more than [`MAX_VARIANTS`] runs.
+/// A message if an axis has no value, a key is varied twice (or `seed` is varied and
+/// seeds are given), a seed does not fit an `i64`, or the product has more than
+/// [`MAX_VARIANTS`] runs.
 pub fn grid(axes: &[Axis], seeds: Option<&[u64]>) -> Result<Vec<Variant>, String> {
     if let Some(a) = axes.iter().find(|a| a.values.is_empty()) {
         return Err(format!("--vary {}: no value", a.key));
+    }
+    for (i, a) in axes.iter().enumerate() {
+        if axes[..i].iter().any(|b| b.key == a.key) {
+            return Err(format!("--vary {}: the key is varied twice", a.key));
+        }
+        if a.key == "seed" && seeds.is_some() {
+            return Err("--vary seed and --seeds: give the seeds once".to_string());
+        }
     }
     if let Some(s) = seeds.into_iter().flatten().find(|s| **s > i64::MAX as u64) {
         return Err(format!("--seeds: {s} is larger than {}", i64::MAX));
@@ -661,6 +670,13 @@ stiffness = 200.0
         seen.dedup();
         assert_eq!(seen.len(), 12);
         assert_eq!(grid(&[], None).unwrap().len(), 1);
+        assert!(grid(&[axes[0].clone(), axes[0].clone()], None).is_err());
+        let seed_axis = Axis {
+            key: "seed".into(),
+            values: vec![1.into()],
+        };
+        assert!(grid(std::slice::from_ref(&seed_axis), Some(&[1])).is_err());
+        assert!(grid(&[seed_axis], None).is_ok());
     }
 
     #[test]

@@ -10,6 +10,7 @@ pub mod inspect;
 pub mod models;
 pub mod run_scenarios;
 pub mod subject;
+pub mod sweep;
 
 use clap::{Parser, Subcommand};
 use std::fmt;
@@ -43,6 +44,8 @@ pub enum Command {
     Scenarios(run_scenarios::ScenariosArgs),
     /// Validate scenario files (parse and build every block) without running them.
     Check(run_scenarios::CheckArgs),
+    /// Run a scenario over a grid of overridden keys and seeds in parallel; write sweep.csv.
+    Sweep(sweep::SweepArgs),
 }
 
 /// An error of a subcommand: printed as one line on stderr, exit code 2.
@@ -73,6 +76,7 @@ pub fn dispatch(cli: &Cli) -> Result<(), CliError> {
         Command::Run(a) => run_scenarios::run(a),
         Command::Scenarios(a) => run_scenarios::list(a),
         Command::Check(a) => run_scenarios::check(a),
+        Command::Sweep(a) => sweep::run(a),
     }
 }
 
