@@ -1,0 +1,225 @@
+"""mm: kinematics, dynamics, closed-loop scenarios and parameter sweeps of mobile
+manipulators (position and force control with redundancy resolution).
+
+Models and algorithms (SI units; world frame W; coordinates in the tree's order, see
+``Model.joint_names``)::
+
+    import numpy as np, mm
+    model = mm.Model.built_in("ur10")          # or mm.Model.from_urdf("robot.urdf")
+    data = mm.Data(model)                      # buffers, made once
+    q, v, a = np.zeros(6), np.zeros(6), np.zeros(6)
+    tau = mm.rnea(model, data, q, v, a)        # N·m, shape (6,)
+    out = np.empty(6); mm.rnea(model, data, q, v, a, out=out)   # written in place
+
+Scenarios and sweeps::
+
+    sc = mm.load_scenario("scenarios/fig5_14_kd001.toml",
+                          {"controller.force_law.k_i": 0.02})
+    res = sc.run()                             # res.trajectory["ee_x"], res.summary["steps"]
+    table = mm.sweep(sc, {"controller.force_law.k_d": [0.0, 0.01, 0.1]}, seeds=range(3))
+
+Errors of the Rust library are ``ValueError`` with the same message; scenario errors are
+``mm.ScenarioError`` (a ``ValueError``) with the message ``mm-sim`` prints.
+"""
+
+from __future__ import annotations
+
+import csv as _csv
+import io as _io
+import os as _os
+from dataclasses import dataclass, field
+from typing import Any, Callable, Iterable, Mapping
+
+import numpy as _np
+
+from . import _mm
+from ._mm import (
+    Data,
+    Model,
+    Scenario,
+    ScenarioError,
+    aba,
+    apply_overrides,
+    coriolis_matrix,
+    coriolis_vector,
+    crba,
+    fk,
+    frame_jacobian,
+    frame_jdot_v,
+    gravity,
+    nonlinear_effects,
+    rnea,
+    scenario_from_dict,
+    scenario_from_toml,
+)
+
+__all__ = [
+    "Data",
+    "Model",
+    "RunResult",
+    "Scenario",
+    "ScenarioError",
+    "SweepResult",
+    "aba",
+    "apply_overrides",
+    "coriolis_matrix",
+    "coriolis_vector",
+    "crba",
+    "fk",
+    "frame_jacobian",
+    "frame_jdot_v",
+    "gravity",
+    "load_scenario",
+    "nonlinear_effects",
+    "rnea",
+    "run",
+    "scenario_from_dict",
+    "scenario_from_toml",
+    "sweep",
+]
+
+
+def load_scenario(path: str | _os.PathLike[str], overrides: Mapping[str, Any] | None = None) -> Scenario:
+    """Loads the scenario file ``path`` and applies ``overrides`` ({dotted.key: value},
+    e.g. ``{"controller.force_law.k_i": 0.02, "walls.0.stiffness": 5e3}``).
+
+    Raises ``mm.ScenarioError`` with the message of ``mm-sim run`` (file, line:column or
+    dotted key)."""
+    return _mm.load_scenario(_os.fspath(path), dict(overrides) if overrides else None)
+
+
+@dataclass(frozen=True)
+class RunResult:
+    """The outcome of one run: ``trajectory`` maps each ``trajectory.csv`` column name
+    (``t`` in s, ``q0..`` rad/m, ``v0..``, ``tau0..`` or ``v_cmd0..``, ``ee_x..`` m in W,
+    ``f_meas_x..`` N, ...) to a float64 array over the control steps; ``summary`` has the
+    ``summary.json`` fields."""
+
+    columns: list[str]
+    trajectory: dict[str, _np.ndarray]
+    summary: dict[str, Any]
+
+
+def run(scenario: Scenario | str | _os.PathLike[str], progress: Callable[[int, int], Any] | None = None) -> RunResult:
+    """Runs a scenario (a ``Scenario`` or a file path); ``progress(step, steps)`` is called
+    every 1000 control steps."""
+    if not isinstance(scenario, Scenario):
+        scenario = load_scenario(scenario)
+    return _run_result(*scenario.run_raw(progress))
+
+
+def _run_result(columns: list[str], data: _np.ndarray, summary: dict[str, Any]) -> RunResult:
+    # Used by Scenario.run (native) too.
+    return RunResult(columns=list(columns), trajectory={c: data[i] for i, c in enumerate(columns)}, summary=summary)
+
+
+def _number(cell: str) -> Any:
+    if cell == "":
+        return None
+    try:
+        return int(cell)
+    except ValueError:
+        pass
+    try:
+        return float(cell)
+    except ValueError:
+        return cell
+
+
+@dataclass
+class SweepResult:
+    """The table of a sweep, one record per run (exactly the rows of ``sweep.csv``):
+    ``index``, the varied keys, ``seed``, ``error`` (empty if the run succeeded), then every
+    summary field but the wall-clock ones."""
+
+    header: list[str]
+    records: list[list[str]]
+    rows: list[dict[str, Any]] = field(init=False)
+
+    def __post_init__(self) -> None:
+        self.rows = [{h: (c if h == "error" else _number(c)) for h, c in zip(self.header, r)} for r in self.records]
+
+    @property
+    def csv(self) -> str:
+        """The ``sweep.csv`` text, byte for byte as ``mm-sim sweep`` writes it."""
+        return _mm.sweep_csv(self.header, self.records)
+
+    def to_csv(self, path: str | _os.PathLike[str]) -> None:
+        """Writes ``sweep.csv`` to ``path``."""
+        with open(path, "w", encoding="utf-8", newline="") as f:
+            f.write(self.csv)
+
+    def column(self, name: str) -> _np.ndarray:
+        """A numeric column as float64 (NaN where a run failed)."""
+        i = self.header.index(name)
+        return _np.array([float(r[i]) if r[i] != "" else _np.nan for r in self.records])
+
+    @property
+    def failed(self) -> list[dict[str, Any]]:
+        """The rows of the runs that failed."""
+        return [r for r in self.rows if r["error"]]
+
+
+def _run_record(path: str, text: str, keys: list[str], index: int, values: list[Any], seed: int | None, keep: str | None) -> list[str]:
+    # Top-level so that process pools and Dask workers can pickle it by name.
+    from . import _mm as native
+
+    return native.sweep_record(path, text, keys, index, values, seed, keep)
+
+
+def sweep(
+    scenario: Scenario | str | _os.PathLike[str],
+    grid: Mapping[str, Iterable[Any]],
+    seeds: Iterable[int] | None = None,
+    executor: Any = None,
+    keep_runs: str | _os.PathLike[str] | None = None,
+    progress: Callable[[int, int], Any] | None = None,
+) -> SweepResult:
+    """Runs ``scenario`` for every combination of the ``grid`` values ({dotted.key:
+    [values]}, first key slowest) and every seed (fastest), like ``mm-sim sweep``.
+
+    ``executor``: ``None`` runs on all cores of this machine (rayon, in Rust); otherwise any
+    object with ``submit(fn, *args)`` returning a future with ``result()``: a
+    ``concurrent.futures`` executor or a ``dask.distributed.Client`` (the scenario's
+    relative files must then be readable by the workers at the same path). Each run is a
+    pure function of the scenario text, its overrides and its seed, so the table is the
+    same, bit for bit, whichever executor ran it. A failing run is a row with its error.
+    ``keep_runs``: a folder to write each run's own output to (``runs/INDEX/NAME/``).
+    ``progress(done, total)`` is called after each run."""
+    if not isinstance(scenario, Scenario):
+        scenario = load_scenario(scenario)
+    path, text = _os.fspath(scenario.path), scenario.text
+    keys = list(grid.keys())
+    values = [list(grid[k]) for k in keys]
+    seed_list = None if seeds is None else [int(s) for s in seeds]
+    plan = _mm.sweep_plan(keys, values, seed_list)
+    keep = None if keep_runs is None else _os.fspath(keep_runs)
+    total = len(plan)
+    if executor is None:
+        count = [0]
+
+        def tick() -> None:
+            count[0] += 1
+            if progress is not None:
+                progress(count[0], total)
+
+        records = _mm.sweep_local(path, text, keys, plan, keep, tick if progress else None)
+    else:
+        futures = [executor.submit(_run_record, path, text, keys, i, vals, seed, keep) for i, vals, seed in plan]
+        records = []
+        for n, f in enumerate(futures, 1):
+            records.append(list(f.result()))
+            if progress is not None:
+                progress(n, total)
+    return SweepResult(header=_mm.sweep_header(keys), records=[list(r) for r in records])
+
+
+def read_sweep_csv(path: str | _os.PathLike[str]) -> SweepResult:
+    """Reads a ``sweep.csv`` written by ``mm-sim sweep`` or ``SweepResult.to_csv``."""
+    with open(path, encoding="utf-8", newline="") as f:
+        rows = list(_csv.reader(f))
+    return SweepResult(header=rows[0], records=rows[1:])
+
+
+__all__.append("read_sweep_csv")
+del _io

@@ -1,0 +1,418 @@
+//! Scenarios from Python: loading, dotted-key overrides, runs, and the sweep engine
+//! (`mm_sim::sweep`) that `mm.sweep` drives on any executor.
+
+use crate::model::value_error;
+use mm_sim::sweep::{self, Axis, Override, Variant};
+use numpy::{PyArray2, PyArrayMethods};
+use pyo3::create_exception;
+use pyo3::exceptions::{PyTypeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyAny, PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
+use std::path::PathBuf;
+use toml::{Table, Value};
+
+create_exception!(
+    mm,
+    ScenarioError,
+    PyValueError,
+    "A scenario error, with the message `mm-sim` prints (file, line:column or dotted key)."
+);
+
+fn scenario_error(e: mm_sim::scenario::ScenarioError) -> PyErr {
+    ScenarioError::new_err(e.to_string())
+}
+
+/// A Python value as a TOML value (bool, int, float, str, list/tuple, dict).
+pub fn to_toml(obj: &Bound<'_, PyAny>) -> PyResult<Value> {
+    if obj.is_instance_of::<PyBool>() {
+        return Ok(Value::Boolean(obj.extract()?));
+    }
+    if obj.is_instance_of::<PyInt>() {
+        return Ok(Value::Integer(obj.extract()?));
+    }
+    if obj.is_instance_of::<PyFloat>() {
+        return Ok(Value::Float(obj.extract()?));
+    }
+    if obj.is_instance_of::<PyString>() {
+        return Ok(Value::String(obj.extract()?));
+    }
+    if let Ok(d) = obj.cast::<PyDict>() {
+        let mut t = Table::new();
+        for (k, v) in d.iter() {
+            let k: String = k
+                .extract()
+                .map_err(|_| PyTypeError::new_err("scenario keys must be strings"))?;
+            t.insert(k, to_toml(&v)?);
+        }
+        return Ok(Value::Table(t));
+    }
+    if obj.is_instance_of::<PyList>() || obj.is_instance_of::<PyTuple>() {
+        let items: Vec<Bound<'_, PyAny>> = obj.extract()?;
+        return Ok(Value::Array(
+            items.iter().map(to_toml).collect::<PyResult<_>>()?,
+        ));
+    }
+    // NumPy scalars and arrays: through their Python equivalents.
+    if obj.hasattr("tolist")? {
+        return to_toml(&obj.call_method0("tolist")?);
+    }
+    Err(PyTypeError::new_err(format!(
+        "cannot put a {} into a scenario (bool, int, float, str, list, dict)",
+        obj.get_type().name()?
+    )))
+}
+
+/// A TOML value as a Python object.
+pub fn to_py<'py>(py: Python<'py>, v: &Value) -> PyResult<Bound<'py, PyAny>> {
+    Ok(match v {
+        Value::String(s) => s.into_pyobject(py)?.into_any(),
+        Value::Integer(i) => i.into_pyobject(py)?.into_any(),
+        Value::Float(x) => x.into_pyobject(py)?.into_any(),
+        Value::Boolean(b) => b.into_pyobject(py)?.to_owned().into_any(),
+        Value::Datetime(d) => d.to_string().into_pyobject(py)?.into_any(),
+        Value::Array(a) => {
+            let items: Vec<Bound<'py, PyAny>> =
+                a.iter().map(|x| to_py(py, x)).collect::<PyResult<_>>()?;
+            PyList::new(py, items)?.into_any()
+        }
+        Value::Table(t) => {
+            let d = PyDict::new(py);
+            for (k, x) in t {
+                d.set_item(k, to_py(py, x)?)?;
+            }
+            d.into_any()
+        }
+    })
+}
+
+fn overrides_of(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<Override>> {
+    let Some(obj) = obj else {
+        return Ok(Vec::new());
+    };
+    let d = obj
+        .cast::<PyDict>()
+        .map_err(|_| PyTypeError::new_err("overrides: expected a dict {dotted.key: value}"))?;
+    d.iter()
+        .map(|(k, v)| {
+            let key: String = k
+                .extract()
+                .map_err(|_| PyTypeError::new_err("overrides: keys must be strings"))?;
+            Ok(Override::new(key, to_toml(&v)?))
+        })
+        .collect()
+}
+
+/// A scenario: its file (relative paths inside are resolved from its folder), its text
+/// and the overrides applied to it; validated when made.
+#[pyclass(module = "mm", frozen)]
+#[derive(Debug, Clone)]
+pub struct Scenario {
+    path: PathBuf,
+    /// Text with the overrides applied.
+    text: String,
+    loaded: mm_sim::scenario::LoadedScenario,
+}
+
+impl Scenario {
+    fn make(path: PathBuf, base: &str, overrides: &[Override]) -> PyResult<Self> {
+        let loaded =
+            sweep::load_with_overrides(&path, base, overrides).map_err(scenario_error)?;
+        let text = if overrides.is_empty() {
+            base.to_string()
+        } else {
+            sweep::apply_overrides(&path.display().to_string(), base, overrides)
+                .map_err(scenario_error)?
+        };
+        Ok(Self { path, text, loaded })
+    }
+}
+
+/// Loads the scenario file `path`, with `overrides` ({dotted.key: value}) applied.
+#[pyfunction]
+#[pyo3(signature = (path, overrides = None))]
+pub fn load_scenario(path: PathBuf, overrides: Option<&Bound<'_, PyAny>>) -> PyResult<Scenario> {
+    let text = sweep::read_scenario(&path).map_err(scenario_error)?;
+    Scenario::make(path, &text, &overrides_of(overrides)?)
+}
+
+/// A scenario from a dict with the keys of a scenario file; `path` names it in messages
+/// and is the folder relative paths are resolved from (default `./scenario.toml`).
+#[pyfunction]
+#[pyo3(signature = (table, path = None, overrides = None))]
+pub fn scenario_from_dict(
+    table: &Bound<'_, PyDict>,
+    path: Option<PathBuf>,
+    overrides: Option<&Bound<'_, PyAny>>,
+) -> PyResult<Scenario> {
+    let Value::Table(t) = to_toml(table.as_any())? else {
+        return Err(PyTypeError::new_err("expected a dict"));
+    };
+    let text = toml::to_string(&t).map_err(value_error)?;
+    let path = path.unwrap_or_else(|| PathBuf::from("scenario.toml"));
+    Scenario::make(path, &text, &overrides_of(overrides)?)
+}
+
+/// A scenario from TOML text; `path` as in [`scenario_from_dict`].
+#[pyfunction]
+#[pyo3(signature = (text, path = None, overrides = None))]
+pub fn scenario_from_toml(
+    text: &str,
+    path: Option<PathBuf>,
+    overrides: Option<&Bound<'_, PyAny>>,
+) -> PyResult<Scenario> {
+    let path = path.unwrap_or_else(|| PathBuf::from("scenario.toml"));
+    Scenario::make(path, text, &overrides_of(overrides)?)
+}
+
+#[pymethods]
+impl Scenario {
+    /// The scenario's name (`name`, else the file stem).
+    #[getter]
+    fn name(&self) -> String {
+        self.loaded.name()
+    }
+
+    /// The file path (for messages and relative paths).
+    #[getter]
+    fn path(&self) -> PathBuf {
+        self.path.clone()
+    }
+
+    /// The TOML text, overrides applied.
+    #[getter]
+    fn text(&self) -> &str {
+        &self.text
+    }
+
+    /// Simulated time, s.
+    #[getter]
+    fn duration(&self) -> f64 {
+        self.loaded.scenario.duration
+    }
+
+    /// Control period, s.
+    #[getter]
+    fn control_dt(&self) -> f64 {
+        self.loaded.scenario.control_dt
+    }
+
+    /// Seed of the sensor noise.
+    #[getter]
+    fn seed(&self) -> u64 {
+        self.loaded.scenario.seed
+    }
+
+    /// The scenario as a dict (the TOML value).
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let t: Table = self.text.parse().map_err(value_error)?;
+        to_py(py, &Value::Table(t))
+    }
+
+    /// A copy with more overrides ({dotted.key: value}) applied.
+    fn with_overrides(&self, overrides: &Bound<'_, PyAny>) -> PyResult<Scenario> {
+        Scenario::make(self.path.clone(), &self.text, &overrides_of(Some(overrides))?)
+    }
+
+    /// Runs the closed loop; returns `(columns, data, summary)`: the `trajectory.csv`
+    /// column names, a (ncolumns, nsteps) float64 array (row i = column i) and the
+    /// `summary.json` fields as a dict. `progress(step, steps)` is called every 1000
+    /// control steps (an exception in it stops nothing and is raised at the end).
+    #[pyo3(signature = (progress = None))]
+    fn run_raw<'py>(
+        &self,
+        py: Python<'py>,
+        progress: Option<Py<PyAny>>,
+    ) -> PyResult<Bound<'py, PyTuple>> {
+        let loaded = &self.loaded;
+        let steps = (loaded.scenario.duration / loaded.scenario.control_dt).round() as usize;
+        let mut cb_err: Option<PyErr> = None;
+        let result = py.detach(|| {
+            let mut cb = |k: usize| {
+                if let (Some(p), None) = (&progress, &cb_err) {
+                    if let Err(e) = Python::attach(|py| p.call1(py, (k, steps)).map(drop)) {
+                        cb_err = Some(e);
+                    }
+                }
+            };
+            sweep::run_trace(loaded, &mut cb)
+        });
+        if let Some(e) = cb_err {
+            return Err(e);
+        }
+        let (summary, trace) = result.map_err(scenario_error)?;
+        let columns = trace.columns(sweep::command_label(loaded));
+        let (n, m) = (trace.len(), columns.len());
+        let data = PyArray2::<f64>::zeros(py, [m, n], false);
+        {
+            let mut w = data.readwrite();
+            let mut a = w.as_array_mut();
+            for k in 0..n {
+                for (c, x) in trace.row(k)[..m].iter().enumerate() {
+                    a[[c, k]] = *x;
+                }
+            }
+        }
+        let table = Table::try_from(&summary).map_err(value_error)?;
+        let summary = to_py(py, &Value::Table(table))?;
+        PyTuple::new(
+            py,
+            [
+                PyList::new(py, columns)?.into_any(),
+                data.into_any(),
+                summary,
+            ],
+        )
+    }
+
+    /// Runs the closed loop; returns an `mm.RunResult` (`trajectory`: column name →
+    /// float64 array over the control steps, names as in `trajectory.csv`; `summary`: the
+    /// `summary.json` fields). `progress(step, steps)` is called every 1000 control steps.
+    #[pyo3(signature = (progress = None))]
+    fn run<'py>(
+        &self,
+        py: Python<'py>,
+        progress: Option<Py<PyAny>>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let raw = self.run_raw(py, progress)?;
+        py.import("mm")?.getattr("_run_result")?.call1(raw)
+    }
+
+    fn __repr__(&self) -> String {
+        format!("Scenario(name={:?}, path={:?})", self.loaded.name(), self.path)
+    }
+}
+
+fn axes_of(keys: Vec<String>, values: &[Bound<'_, PyAny>]) -> PyResult<Vec<Axis>> {
+    if keys.len() != values.len() {
+        return Err(PyValueError::new_err("grid: one value list per key"));
+    }
+    keys.into_iter()
+        .zip(values)
+        .map(|(key, v)| {
+            let Value::Array(values) = to_toml(v)? else {
+                return Err(PyValueError::new_err(format!(
+                    "grid[{key:?}]: expected a list of values"
+                )));
+            };
+            Ok(Axis { key, values })
+        })
+        .collect()
+}
+
+/// The runs of a sweep: `[(index, values, seed)]`, the cartesian product of the value
+/// lists (first key slowest, seed fastest) as `mm-sim sweep` orders them.
+#[pyfunction]
+#[pyo3(signature = (keys, values, seeds = None))]
+pub fn sweep_plan<'py>(
+    py: Python<'py>,
+    keys: Vec<String>,
+    values: Vec<Bound<'py, PyAny>>,
+    seeds: Option<Vec<u64>>,
+) -> PyResult<Vec<Bound<'py, PyTuple>>> {
+    let axes = axes_of(keys, &values)?;
+    let plan = sweep::grid(&axes, seeds.as_deref()).map_err(PyValueError::new_err)?;
+    plan.iter()
+        .map(|v| {
+            let vals: Vec<Bound<'py, PyAny>> =
+                v.values.iter().map(|x| to_py(py, x)).collect::<PyResult<_>>()?;
+            PyTuple::new(
+                py,
+                [
+                    v.index.into_pyobject(py)?.into_any(),
+                    PyList::new(py, vals)?.into_any(),
+                    v.seed.into_pyobject(py)?.into_any(),
+                ],
+            )
+        })
+        .collect()
+}
+
+fn variant_of(index: usize, values: &Bound<'_, PyAny>, seed: Option<u64>) -> PyResult<Variant> {
+    let Value::Array(values) = to_toml(values)? else {
+        return Err(PyValueError::new_err("values: expected a list"));
+    };
+    Ok(Variant {
+        index,
+        values,
+        seed,
+    })
+}
+
+fn axes_keys(keys: &[String], n: usize) -> Vec<Axis> {
+    keys.iter()
+        .take(n)
+        .map(|k| Axis {
+            key: k.clone(),
+            values: Vec::new(),
+        })
+        .collect()
+}
+
+/// One run of a sweep: its `sweep.csv` record (list of str, see `sweep_header`), a pure
+/// function of `(path, text, keys, values, seed)`. `keep` writes the run's folder under
+/// `keep/runs/INDEX/`.
+#[pyfunction]
+#[pyo3(signature = (path, text, keys, index, values, seed = None, keep = None))]
+#[allow(clippy::too_many_arguments)]
+pub fn sweep_record(
+    py: Python<'_>,
+    path: PathBuf,
+    text: String,
+    keys: Vec<String>,
+    index: usize,
+    values: &Bound<'_, PyAny>,
+    seed: Option<u64>,
+    keep: Option<PathBuf>,
+) -> PyResult<Vec<String>> {
+    let variant = variant_of(index, values, seed)?;
+    let axes = axes_keys(&keys, variant.values.len());
+    Ok(py.detach(|| sweep::run_record(&path, &text, &axes, &variant, keep.as_deref())))
+}
+
+/// All runs of a sweep on the cores of this machine (rayon), in plan order; `progress()`
+/// is called after each run.
+#[pyfunction]
+#[pyo3(signature = (path, text, keys, plan, keep = None, progress = None))]
+pub fn sweep_local(
+    py: Python<'_>,
+    path: PathBuf,
+    text: String,
+    keys: Vec<String>,
+    plan: Vec<(usize, Bound<'_, PyAny>, Option<u64>)>,
+    keep: Option<PathBuf>,
+    progress: Option<Py<PyAny>>,
+) -> PyResult<Vec<Vec<String>>> {
+    let variants: Vec<Variant> = plan
+        .iter()
+        .map(|(i, v, s)| variant_of(*i, v, *s))
+        .collect::<PyResult<_>>()?;
+    let axes = axes_keys(&keys, keys.len());
+    let done = || {
+        if let Some(p) = &progress {
+            Python::attach(|py| {
+                if let Err(e) = p.call0(py) {
+                    e.write_unraisable(py, None);
+                }
+            });
+        }
+    };
+    Ok(py.detach(|| sweep::run_all(&path, &text, &axes, &variants, keep.as_deref(), &done)))
+}
+
+/// The `sweep.csv` header for the varied `keys`.
+#[pyfunction]
+pub fn sweep_header(keys: Vec<String>) -> Vec<String> {
+    sweep::csv_header(&keys)
+}
+
+/// `sweep.csv` text of `header` and `records`, exactly as `mm-sim sweep` writes it.
+#[pyfunction]
+pub fn sweep_csv(header: Vec<String>, records: Vec<Vec<String>>) -> PyResult<String> {
+    sweep::csv_text(&header, &records).map_err(PyValueError::new_err)
+}
+
+/// Applies `overrides` to scenario `text` (named `file` in errors); returns TOML text.
+#[pyfunction]
+pub fn apply_overrides(file: &str, text: &str, overrides: &Bound<'_, PyAny>) -> PyResult<String> {
+    sweep::apply_overrides(file, text, &overrides_of(Some(overrides))?).map_err(scenario_error)
+}
