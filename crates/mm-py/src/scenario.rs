@@ -103,7 +103,8 @@ fn overrides_of(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<Override>> {
 }
 
 /// A scenario: its file (relative paths inside are resolved from its folder), its text
-/// and the overrides applied to it; validated when made.
+/// and the overrides applied to it; validated when made (parsed and every block built, as
+/// `mm-sim check` does).
 #[pyclass(module = "mm", frozen)]
 #[derive(Debug, Clone)]
 pub struct Scenario {
@@ -117,6 +118,8 @@ impl Scenario {
     fn make(path: PathBuf, base: &str, overrides: &[Override]) -> PyResult<Self> {
         let loaded =
             sweep::load_with_overrides(&path, base, overrides).map_err(scenario_error)?;
+        // Build every block once, as `mm-sim check` does: parameter errors show here.
+        mm_sim::run::Simulation::build(&loaded).map_err(scenario_error)?;
         let text = if overrides.is_empty() {
             base.to_string()
         } else {

@@ -1,0 +1,56 @@
+"""Shared fixtures: the mm-sim binary (the Rust oracle) and the shipped scenarios."""
+
+import json
+import os
+import pathlib
+import subprocess
+
+import pytest
+
+REPO = pathlib.Path(__file__).resolve().parents[3]
+SCENARIOS = REPO / "scenarios"
+
+
+def _mm_sim() -> str:
+    exe = os.environ.get("MM_SIM")
+    if exe and pathlib.Path(exe).is_file():
+        return exe
+    target = pathlib.Path(os.environ.get("CARGO_TARGET_DIR", REPO / "target"))
+    for profile in ("release", "debug"):
+        p = target / profile / "mm-sim"
+        if p.is_file():
+            return str(p)
+    raise RuntimeError("mm-sim not found: set MM_SIM or run `cargo build -p mm-sim` (scripts/test_python.sh does)")
+
+
+@pytest.fixture(scope="session")
+def mm_sim():
+    exe = _mm_sim()
+
+    def run(*args, check=True):
+        r = subprocess.run([exe, *map(str, args)], capture_output=True, text=True)
+        if check and r.returncode != 0:
+            raise AssertionError(f"mm-sim {args}: {r.stderr}")
+        return r
+
+    return run
+
+
+@pytest.fixture(scope="session")
+def inspect(mm_sim):
+    def run(model, **state):
+        args = ["inspect", model]
+        for k, v in state.items():
+            args.append(f"--{k}={','.join(repr(float(x)) for x in v)}")
+        return json.loads(mm_sim(*args).stdout)
+
+    return run
+
+
+def short_scenario(tmp_path, name="fig5_14_kd001", duration=3.0, extra=None):
+    """A copy of a shipped scenario with `duration` seconds and a `name`."""
+    text = (SCENARIOS / f"{name}.toml").read_text()
+    lines = [f"duration = {duration}" if l.startswith("duration = ") else l for l in text.splitlines()]
+    out = tmp_path / f"{name}_short.toml"
+    out.write_text(f'name = "{name}_short"\n' + "\n".join(lines) + "\n" + (extra or ""))
+    return out
