@@ -20,7 +20,10 @@ fn _mm(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<model::Model>()?;
     m.add_class::<model::Data>()?;
     m.add_class::<scenario::Scenario>()?;
-    m.add("ScenarioError", m.py().get_type::<scenario::ScenarioError>())?;
+    m.add(
+        "ScenarioError",
+        m.py().get_type::<scenario::ScenarioError>(),
+    )?;
     m.add_function(wrap_pyfunction!(model::fk, m)?)?;
     m.add_function(wrap_pyfunction!(model::frame_jacobian, m)?)?;
     m.add_function(wrap_pyfunction!(model::frame_jdot_v, m)?)?;

@@ -25,7 +25,11 @@ pub fn value_error(e: impl std::fmt::Display) -> PyErr {
 /// The built-in robots: name, URDF text, source name.
 const BUILT_INS: [(&str, &str, &str); 4] = [
     ("ur10", UR10_URDF, "models/ur10.urdf"),
-    ("ridgeback_ur10", RIDGEBACK_UR10_URDF, "models/ridgeback_ur10.urdf"),
+    (
+        "ridgeback_ur10",
+        RIDGEBACK_UR10_URDF,
+        "models/ridgeback_ur10.urdf",
+    ),
     (
         "planar3",
         mm_kinematics::planar::PLANAR3_URDF,
@@ -56,9 +60,9 @@ impl Model {
                 self.inner.frames().len()
             )));
         }
-        let name: &str = frame
-            .extract()
-            .map_err(|_| PyValueError::new_err("frame: expected a frame id (int) or a link name"))?;
+        let name: &str = frame.extract().map_err(|_| {
+            PyValueError::new_err("frame: expected a frame id (int) or a link name")
+        })?;
         self.inner.frame_id(name).map_err(value_error)
     }
 }
@@ -343,8 +347,14 @@ pub fn nonlinear_effects<'py>(
     check_pair(model, data)?;
     let (q, v) = (vec_in("q", q)?, vec_in("v", v)?);
     let d = &mut *data;
-    let tau = mm_dynamics::rnea(&model.inner, &mut d.dynamics, q.slice(), v.slice(), &d.zeros)
-        .map_err(value_error)?;
+    let tau = mm_dynamics::rnea(
+        &model.inner,
+        &mut d.dynamics,
+        q.slice(),
+        v.slice(),
+        &d.zeros,
+    )
+    .map_err(value_error)?;
     dvec_out(py, tau, out)
 }
 
@@ -401,7 +411,8 @@ pub fn gravity<'py>(
 ) -> PyResult<Bound<'py, PyAny>> {
     check_pair(model, data)?;
     let q = vec_in("q", q)?;
-    let g = mm_dynamics::gravity(&model.inner, &mut data.dynamics, q.slice()).map_err(value_error)?;
+    let g =
+        mm_dynamics::gravity(&model.inner, &mut data.dynamics, q.slice()).map_err(value_error)?;
     dvec_out(py, g, out)
 }
 

@@ -116,8 +116,7 @@ pub struct Scenario {
 
 impl Scenario {
     fn make(path: PathBuf, base: &str, overrides: &[Override]) -> PyResult<Self> {
-        let loaded =
-            sweep::load_with_overrides(&path, base, overrides).map_err(scenario_error)?;
+        let loaded = sweep::load_with_overrides(&path, base, overrides).map_err(scenario_error)?;
         // Build every block once, as `mm-sim check` does: parameter errors show here.
         mm_sim::run::Simulation::build(&loaded).map_err(scenario_error)?;
         let text = if overrides.is_empty() {
@@ -213,7 +212,11 @@ impl Scenario {
 
     /// A copy with more overrides ({dotted.key: value}) applied.
     fn with_overrides(&self, overrides: &Bound<'_, PyAny>) -> PyResult<Scenario> {
-        Scenario::make(self.path.clone(), &self.text, &overrides_of(Some(overrides))?)
+        Scenario::make(
+            self.path.clone(),
+            &self.text,
+            &overrides_of(Some(overrides))?,
+        )
     }
 
     /// Runs the closed loop; returns `(columns, data, summary)`: the `trajectory.csv`
@@ -281,7 +284,11 @@ impl Scenario {
     }
 
     fn __repr__(&self) -> String {
-        format!("Scenario(name={:?}, path={:?})", self.loaded.name(), self.path)
+        format!(
+            "Scenario(name={:?}, path={:?})",
+            self.loaded.name(),
+            self.path
+        )
     }
 }
 
@@ -316,8 +323,11 @@ pub fn sweep_plan<'py>(
     let plan = sweep::grid(&axes, seeds.as_deref()).map_err(PyValueError::new_err)?;
     plan.iter()
         .map(|v| {
-            let vals: Vec<Bound<'py, PyAny>> =
-                v.values.iter().map(|x| to_py(py, x)).collect::<PyResult<_>>()?;
+            let vals: Vec<Bound<'py, PyAny>> = v
+                .values
+                .iter()
+                .map(|x| to_py(py, x))
+                .collect::<PyResult<_>>()?;
             PyTuple::new(
                 py,
                 [

@@ -49,7 +49,9 @@ pub fn parse_value(text: &str) -> Value {
     let text = text.trim();
     let doc = format!("v = {text}");
     match doc.parse::<Table>() {
-        Ok(mut t) => t.remove("v").unwrap_or_else(|| Value::String(text.to_string())),
+        Ok(mut t) => t
+            .remove("v")
+            .unwrap_or_else(|| Value::String(text.to_string())),
         Err(_) => Value::String(text.to_string()),
     }
 }
@@ -594,7 +596,10 @@ stiffness = 200.0
         );
         let e = apply_overrides("f", TEXT, &[Override::new("walls.2.stiffness", 1.into())])
             .unwrap_err();
-        assert!(e.to_string().contains("index 2 out of range (length 2)"), "{e}");
+        assert!(
+            e.to_string().contains("index 2 out of range (length 2)"),
+            "{e}"
+        );
         let e = apply_overrides("f", TEXT, &[Override::new("a..b", 1.into())]).unwrap_err();
         assert!(e.to_string().contains("non-empty"), "{e}");
     }
@@ -692,7 +697,12 @@ stiffness = 200.0
     fn csv_header_has_every_summary_field_but_the_timing_ones() {
         let h = csv_header(&["k".into()]);
         assert_eq!(&h[..4], &["index", "k", "seed", "error"]);
-        for f in ["name", "steps", "ee_rms_error_free_m", "saturated_steps_effort"] {
+        for f in [
+            "name",
+            "steps",
+            "ee_rms_error_free_m",
+            "saturated_steps_effort",
+        ] {
             assert!(h.iter().any(|c| c == f), "{f} missing from {h:?}");
         }
         for f in TIMING_FIELDS {

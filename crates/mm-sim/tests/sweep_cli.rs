@@ -78,7 +78,12 @@ fn each_sweep_row_equals_a_run_of_the_hand_edited_file() {
         let file = edited_copy(&dir, &format!("k_i_{k_i}.toml"), Some(k_i));
         let run_out = dir.join(format!("run_{k_i}"));
         let r = mm_sim(
-            &["run", file.to_str().unwrap(), "--out", run_out.to_str().unwrap()],
+            &[
+                "run",
+                file.to_str().unwrap(),
+                "--out",
+                run_out.to_str().unwrap(),
+            ],
             None,
         );
         assert!(r.status.success());
@@ -121,7 +126,10 @@ fn sweep_table_is_the_same_on_one_thread_and_on_all_cores_and_keeps_failures() {
     let (one, many) = (dir.join("one"), dir.join("many"));
     let a1: Vec<String> = args(&one);
     let a2: Vec<String> = args(&many);
-    let o1 = mm_sim(&a1.iter().map(String::as_str).collect::<Vec<_>>(), Some("1"));
+    let o1 = mm_sim(
+        &a1.iter().map(String::as_str).collect::<Vec<_>>(),
+        Some("1"),
+    );
     let o2 = mm_sim(&a2.iter().map(String::as_str).collect::<Vec<_>>(), None);
     assert!(o1.status.success() && o2.status.success());
     let t1 = std::fs::read_to_string(one.join("sweep.csv")).unwrap();
@@ -132,7 +140,10 @@ fn sweep_table_is_the_same_on_one_thread_and_on_all_cores_and_keeps_failures() {
     for row in &rows[1..] {
         // k_i = -1 is out of range: that variant is a row with the validation error.
         if row[2] == "-1" {
-            assert!(row[4].contains("controller.force_law") && row[4].contains("k_i = -1"), "{row:?}");
+            assert!(
+                row[4].contains("controller.force_law") && row[4].contains("k_i = -1"),
+                "{row:?}"
+            );
             assert!(row[5..].iter().all(String::is_empty));
         } else {
             assert_eq!(row[4], "", "{row:?}");
@@ -153,7 +164,10 @@ fn bad_sweep_arguments_exit_2_with_one_line() {
     for (args, needle) in [
         (vec!["sweep", b, "--vary", "k_i", "--out", o], "KEY=V1"),
         (vec!["sweep", b, "--seeds", "3..1", "--out", o], "no seed"),
-        (vec!["sweep", "/nonexistent.toml", "--out", o], "nonexistent"),
+        (
+            vec!["sweep", "/nonexistent.toml", "--out", o],
+            "nonexistent",
+        ),
         (
             vec!["sweep", b, "--vary", "duration.x=1", "--out", o],
             "every run failed",

@@ -19,7 +19,11 @@ pub struct SweepArgs {
     /// `KEY=V1,V2,...`: a dotted scenario key (`controller.force_law.k_i`,
     /// `walls.0.stiffness`) and its values (TOML literals; bare words are strings).
     /// Repeat for more axes; the runs are the cartesian product.
-    #[arg(long = "vary", value_name = "KEY=V1,V2,...", allow_hyphen_values = true)]
+    #[arg(
+        long = "vary",
+        value_name = "KEY=V1,V2,...",
+        allow_hyphen_values = true
+    )]
     pub vary: Vec<String>,
     /// Seeds of every variant: `A..B` (A to B-1), `A..=B` or `S1,S2,...` (default: the
     /// scenario's `seed`).
@@ -55,8 +59,7 @@ pub fn run(args: &SweepArgs) -> Result<(), CliError> {
     let variants = sweep::grid(&axes, seeds.as_deref()).map_err(err)?;
     let text = sweep::read_scenario(&args.file).map_err(|e| CliError::new(e.to_string()))?;
     // The file itself must be valid: a typo there is no failing variant but a bad input.
-    sweep::load_with_overrides(&args.file, &text, &[])
-        .map_err(|e| CliError::new(e.to_string()))?;
+    sweep::load_with_overrides(&args.file, &text, &[]).map_err(|e| CliError::new(e.to_string()))?;
     std::fs::create_dir_all(&args.out)
         .map_err(|e| CliError::new(format!("{}: {e}", args.out.display())))?;
     let bar = ProgressBar::new(variants.len() as u64);
@@ -73,7 +76,10 @@ pub fn run(args: &SweepArgs) -> Result<(), CliError> {
     let path = sweep::csv_path(&args.out);
     std::fs::write(&path, csv).map_err(|e| CliError::new(format!("{}: {e}", path.display())))?;
     let error_col = keys.len() + 2;
-    let failed: Vec<&Vec<String>> = records.iter().filter(|r| !r[error_col].is_empty()).collect();
+    let failed: Vec<&Vec<String>> = records
+        .iter()
+        .filter(|r| !r[error_col].is_empty())
+        .collect();
     println!(
         "{}: {} runs, {} failed -> {}",
         args.file.display(),
