@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
-# Every test of the project: the workspace (unit, integration and doc tests) and the two
-# downstream crates that depend on single crates of the workspace (tests/downstream/*).
+# Every test of the project: the workspace (unit, integration and doc tests), the two
+# downstream crates that depend on single crates of the workspace (tests/downstream/*) and
+# the Python package's pytest suite (scripts/test_python.sh: creates ./.venv, installs what
+# it needs from PyPI). Needs only Rust and Python 3.11.
 # They share the workspace's target folder, so their dependencies are built once.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -11,3 +13,5 @@ for crate in tests/downstream/*/; do
     cargo clippy --manifest-path "$crate/Cargo.toml" --all-targets -- -D warnings
     cargo test --manifest-path "$crate/Cargo.toml"
 done
+# The Python package (crates/mm-py) and its pytest suite, in the repository's own .venv.
+bash scripts/test_python.sh

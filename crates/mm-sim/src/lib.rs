@@ -13,7 +13,9 @@
 //! * [`scenario`]: the TOML schema (`docs/scenarios.md`); [`run`]: the closed loop;
 //!   [`output`]: trace, `trajectory.csv`, `summary.json`, SVG plots;
 //! * [`controllers`]: ready-made thesis controllers for the planar, spatial and 9-DoF models;
-//!   [`latency`]: the real-time latency benchmark of their control steps.
+//!   [`latency`]: the real-time latency benchmark of their control steps;
+//! * [`sweep`]: dotted-key overrides, parameter grids and the `sweep.csv` table of
+//!   `mm-sim sweep`.
 
 pub use mm_core;
 pub use mm_dynamics;
@@ -45,6 +47,7 @@ pub mod rng;
 pub mod run;
 pub mod scenario;
 pub mod sensor;
+pub mod sweep;
 pub mod trajectory;
 
 pub use mm_core::fmt_num;
