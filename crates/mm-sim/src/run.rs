@@ -130,6 +130,8 @@ pub struct Simulation {
     rho_of_state: RhoOfState,
     env: Environment,
     command_kind: CommandKind,
+    /// Whether the observer takes Eq. (4.11)'s position error (fed before each update).
+    observer_uses_position_error: bool,
 }
 
 impl std::fmt::Debug for Simulation {
@@ -369,6 +371,13 @@ impl Simulation {
             rho_of_state: RhoOfState::of(&model),
             env,
             command_kind: s.plant.command_kind(),
+            observer_uses_position_error: matches!(
+                c.observer,
+                crate::scenario::ObserverConfig::Threshold {
+                    position_error: Some(_),
+                    ..
+                }
+            ),
         };
         sim.plant
             .set_state(&s.initial.q, &v0)
@@ -518,10 +527,12 @@ impl Simulation {
                 measurement: &meas,
             };
             // Eq. (4.11)'s position condition: e = p_d − p_WE (observers that use it).
-            let (p_WE_now, _) = self.plant.ee();
-            self.controller
-                .observer
-                .set_position_error(&(p_ref - p_WE_now));
+            if self.observer_uses_position_error {
+                let (p_WE_now, _) = self.plant.ee();
+                self.controller
+                    .observer
+                    .set_position_error(&(p_ref - p_WE_now));
+            }
             if let Err(e) = self.controller.update(t, dt, &input, &mut out) {
                 return Err(ScenarioError::Invalid {
                     file: self.file.clone(),
