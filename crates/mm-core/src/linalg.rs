@@ -1,8 +1,15 @@
 //! Small dense linear algebra on preallocated buffers, allocation-free.
 //!
 //! The controller blocks solve systems of at most a few dozen unknowns per step. nalgebra's
-//! `DMatrix` products and decompositions allocate (see the project's DEPS notes), so the
-//! few operations the loop needs are written here as plain loops on caller buffers.
+//! `DMatrix` products and decompositions return new matrices (they allocate on every call;
+//! the counting-allocator tests of this workspace would fail on them), so the few
+//! operations the loop needs are written here as plain loops on caller buffers.
+//!
+//! Why the size-specialised kernels of [`mat_vec`] and [`mat_t_vec_add`]: with the sizes of
+//! the shipped models as constants the loops unroll and lose their bounds checks; measured
+//! with callgrind on the planar closed loop this and the other hot-path changes of the same
+//! round took a control step from 12.2 k to 7.0 k instructions
+//! (`crates/mm-sim/benches/README.md`, "What the planar loop costs").
 
 use crate::MmError;
 use nalgebra::{DMatrix, DVector};
