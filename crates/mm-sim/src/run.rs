@@ -609,6 +609,30 @@ pub struct RunFailure {
     pub stats: RunStats,
 }
 
+/// The optional outputs of a run folder ([`run_to_dir_with`]).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct OutputOptions {
+    /// Also write `recording.rrd`, a Rerun recording of the run (needs the cargo feature
+    /// `rerun`; without it [`run_to_dir_with`] fails before running).
+    pub rerun: bool,
+}
+
+/// [`run_to_dir_with`] with the default outputs.
+///
+/// # Errors
+/// As [`run_to_dir_with`].
+pub fn run_to_dir(
+    loaded: &LoadedScenario,
+    out: &std::path::Path,
+    progress: &mut dyn FnMut(usize),
+) -> Result<crate::output::summary::Summary, ScenarioError> {
+    run_to_dir_with(loaded, out, progress, &OutputOptions::default())
+}
+
+/// The message of a `--rerun` / [`OutputOptions::rerun`] request to a build without the
+/// cargo feature `rerun`.
+pub const RERUN_FEATURE_MISSING: &str = "recording.rrd needs the cargo feature `rerun`, which this mm-sim was built without: rebuild with `cargo build --release -p mm-sim --features rerun` (see docs/rerun.md)";
+
 /// Runs a loaded scenario and writes `OUT/NAME/{trajectory.csv, summary.json, *.svg}`,
 /// streaming the trajectory to disk (constant memory) into a staging folder that is renamed
 /// into place when complete ([`crate::output::result_dir`]). A run that fails midway keeps
@@ -618,19 +642,23 @@ pub struct RunFailure {
 /// # Errors
 /// Build or run errors of the scenario (after the partial result is written); output
 /// errors as [`ScenarioError::Io`].
-pub fn run_to_dir(
+pub fn run_to_dir_with(
     loaded: &LoadedScenario,
     out: &std::path::Path,
     progress: &mut dyn FnMut(usize),
+    options: &OutputOptions,
 ) -> Result<crate::output::summary::Summary, ScenarioError> {
     use crate::output::result_dir::ResultDir;
     use crate::output::stream::StreamOutput;
-    let mut sim = Simulation::build(loaded)?;
     let target = loaded.file();
     let io = |message: String| ScenarioError::Io {
         file: target.clone(),
         message,
     };
+    if options.rerun && !cfg!(feature = "rerun") {
+        return Err(io(RERUN_FEATURE_MISSING.to_string()));
+    }
+    let mut sim = Simulation::build(loaded)?;
     let label = match sim.command_kind {
         CommandKind::Torque => "tau",
         CommandKind::Position => "v_cmd",
@@ -639,11 +667,40 @@ pub fn run_to_dir(
     let staging = ResultDir::begin(out, &sim.name).map_err(io)?;
     let layout = sim.layout();
     let mut sink = StreamOutput::create(staging.path(), &layout, label, &sim.name).map_err(io)?;
+    #[cfg(feature = "rerun")]
+    let mut rrd = if options.rerun {
+        use crate::output::rrd::{RrdScene, RrdWriter, FILE_NAME};
+        let scene = RrdScene {
+            name: &sim.name,
+            planar: loaded.scenario.model == crate::scenario::ModelName::Planar3,
+            walls: sim.env.walls(),
+            steps: sim.steps(),
+        };
+        Some(RrdWriter::create(&staging.path().join(FILE_NAME), &layout, &scene).map_err(io)?)
+    } else {
+        None
+    };
     let res = {
-        let mut rec = Recorder::streaming(&layout, &mut sink);
-        sim.run_with(&mut rec, progress)
+        #[cfg(feature = "rerun")]
+        if let Some(rrd) = rrd.as_mut() {
+            let mut tee = crate::output::stream::Tee(&mut sink, rrd);
+            let mut rec = Recorder::streaming(&layout, &mut tee);
+            sim.run_with(&mut rec, progress)
+        } else {
+            let mut rec = Recorder::streaming(&layout, &mut sink);
+            sim.run_with(&mut rec, progress)
+        }
+        #[cfg(not(feature = "rerun"))]
+        {
+            let mut rec = Recorder::streaming(&layout, &mut sink);
+            sim.run_with(&mut rec, progress)
+        }
     };
     sink.finish_csv().map_err(io)?;
+    #[cfg(feature = "rerun")]
+    if let Some(rrd) = rrd {
+        rrd.finish().map_err(io)?;
+    }
     let (summary, failure) = match res {
         Ok(stats) => (
             sink.summary.finish(stats.wall_time_s, stats.saturation),

@@ -1,6 +1,6 @@
 //! `mm-sim run FILE|DIR [--out DIR]`: runs one scenario, or every `*.toml` of a folder in
 //! parallel (rayon, one scenario per core), writing `OUT/NAME/` for each (trajectory.csv,
-//! summary.json, SVG plots) and printing one summary line per scenario on stdout. A
+//! summary.json, SVG plots; with `--rerun` also recording.rrd) and printing one summary line per scenario on stdout. A
 //! progress bar (indicatif) on stderr follows the control steps of all runs.
 
 use super::CliError;
@@ -17,6 +17,10 @@ pub struct RunArgs {
     /// Output folder (one sub-folder per scenario).
     #[arg(long, default_value = "out")]
     pub out: PathBuf,
+    /// Also write OUT/NAME/recording.rrd, a Rerun recording (needs a build with
+    /// `--features rerun`; open it with `rerun recording.rrd`, see docs/rerun.md).
+    #[arg(long)]
+    pub rerun: bool,
 }
 
 /// The scenario files named by `path` (a file, or the `*.toml` of a folder).
@@ -63,6 +67,13 @@ pub fn load_all(files: &[PathBuf]) -> Result<Vec<LoadedScenario>, CliError> {
 /// # Errors
 /// Bad input (exit code 2): the failures, one line each.
 pub fn run(args: &RunArgs) -> Result<(), CliError> {
+    if args.rerun && !cfg!(feature = "rerun") {
+        return Err(CliError::new(format!(
+            "--rerun: {}",
+            mm_sim::run::RERUN_FEATURE_MISSING
+        )));
+    }
+    let options = mm_sim::run::OutputOptions { rerun: args.rerun };
     let files = scenario_files(&args.path)?;
     let mut failures: Vec<String> = Vec::new();
     let mut loaded = Vec::with_capacity(files.len());
@@ -98,10 +109,15 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
         .par_iter()
         .map(|l| {
             let mut last = 0usize;
-            let summary = mm_sim::run::run_to_dir(l, &args.out, &mut |k| {
-                bar.inc((k - last) as u64);
-                last = k;
-            })
+            let summary = mm_sim::run::run_to_dir_with(
+                l,
+                &args.out,
+                &mut |k| {
+                    bar.inc((k - last) as u64);
+                    last = k;
+                },
+                &options,
+            )
             .map_err(|e| e.to_string())?;
             bar.inc((summary.steps.saturating_sub(last)) as u64);
             Ok(format!(

@@ -1,11 +1,14 @@
 //! What a run produces: the trace of every control step ([`Trace`]), its summary
 //! ([`summary::Summary`], `summary.json`), `trajectory.csv` ([`csv`]) and SVG plots
-//! ([`plots`]) in `OUT/NAME/`.
+//! ([`plots`]) in `OUT/NAME/`; with the cargo feature `rerun`, optionally `recording.rrd`
+//! (`rrd`).
 #![allow(non_snake_case)]
 
 pub mod csv;
 pub mod plots;
 pub mod result_dir;
+#[cfg(feature = "rerun")]
+pub mod rrd;
 pub mod stream;
 pub mod summary;
 

@@ -26,6 +26,23 @@ pub trait RowSink {
     fn rows(&mut self, block: &Trace) -> Result<(), String>;
 }
 
+/// Two sinks that receive the same blocks, `0` first (e.g. the CSV and a recording).
+#[derive(Debug)]
+pub struct Tee<A, B>(pub A, pub B);
+
+impl<A: RowSink, B: RowSink> RowSink for Tee<A, B> {
+    fn rows(&mut self, block: &Trace) -> Result<(), String> {
+        self.0.rows(block)?;
+        self.1.rows(block)
+    }
+}
+
+impl<S: RowSink + ?Sized> RowSink for &mut S {
+    fn rows(&mut self, block: &Trace) -> Result<(), String> {
+        (**self).rows(block)
+    }
+}
+
 /// The recorder of the control loop: a preallocated block of rows, flushed to a sink when
 /// full (or kept whole when there is no sink). `push` allocates nothing.
 pub struct Recorder<'s> {
