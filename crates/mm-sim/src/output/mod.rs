@@ -9,6 +9,8 @@ pub mod plots;
 pub mod result_dir;
 #[cfg(feature = "rerun")]
 pub mod rrd;
+#[cfg(feature = "rerun")]
+pub mod urdf_visuals;
 pub mod stream;
 pub mod summary;
 
