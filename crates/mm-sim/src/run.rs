@@ -128,6 +128,8 @@ pub struct Simulation {
     sensor: ForceSensor,
     base: BaseCoordinates,
     rho_of_state: RhoOfState,
+    /// The model (for the displayed frames of the outputs).
+    model: ModelCtx,
     env: Environment,
     command_kind: CommandKind,
     /// Whether the observer takes Eq. (4.11)'s position error (fed before each update).
@@ -369,6 +371,7 @@ impl Simulation {
             sensor,
             base: model.base(),
             rho_of_state: RhoOfState::of(&model),
+            model,
             env,
             command_kind: s.plant.command_kind(),
             observer_uses_position_error: matches!(
@@ -407,6 +410,22 @@ impl Simulation {
     /// The walls.
     pub fn environment(&self) -> &Environment {
         &self.env
+    }
+
+    /// The model the simulation was built with (e.g. for
+    /// [`crate::output::frames::FrameExport`]).
+    pub fn model(&self) -> &ModelCtx {
+        &self.model
+    }
+
+    /// The label of the command columns (`tau` for torques, `v_cmd` for velocity
+    /// commands), as in `trajectory.csv`'s header.
+    pub fn command_label(&self) -> &'static str {
+        match self.command_kind {
+            CommandKind::Torque => "tau",
+            CommandKind::Position => "v_cmd",
+            _ => "u",
+        }
     }
 
     /// Runs the scenario keeping every step in memory; `progress(k)` is called every 1000
@@ -609,20 +628,51 @@ pub struct RunFailure {
     pub stats: RunStats,
 }
 
-/// Runs a loaded scenario and writes `OUT/NAME/{trajectory.csv, summary.json, *.svg}`,
-/// streaming the trajectory to disk (constant memory) into a staging folder that is renamed
-/// into place when complete ([`crate::output::result_dir`]). A run that fails midway keeps
-/// what it simulated: the CSV up to the failure and `summary.json` with
-/// `"status": "failed"`, the error and the failure time.
+/// What a run folder holds besides `trajectory.csv`, `summary.json`, `scenario.toml` and
+/// the SVG plots.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct OutputOptions {
+    /// Write `replay.html` ([`crate::output::replay`]; default on).
+    pub replay: bool,
+}
+
+impl Default for OutputOptions {
+    fn default() -> Self {
+        Self { replay: true }
+    }
+}
+
+/// [`run_to_dir_with`] with the default [`OutputOptions`] (the replay page included).
 ///
 /// # Errors
-/// Build or run errors of the scenario (after the partial result is written); output
-/// errors as [`ScenarioError::Io`].
+/// As [`run_to_dir_with`].
 pub fn run_to_dir(
     loaded: &LoadedScenario,
     out: &std::path::Path,
     progress: &mut dyn FnMut(usize),
 ) -> Result<crate::output::summary::Summary, ScenarioError> {
+    run_to_dir_with(loaded, out, &OutputOptions::default(), progress)
+}
+
+/// Runs a loaded scenario and writes `OUT/NAME/`: `trajectory.csv`, `summary.json`, the
+/// SVG plots, `scenario.toml` (the source the run was built from, when known; with
+/// `robot.urdf`, a copy of the URDF, for `model = "urdf"`) and, with `opts.replay`,
+/// `replay.html`. The trajectory is streamed to disk (constant memory) into a staging
+/// folder that is renamed into place when complete ([`crate::output::result_dir`]). A run
+/// that fails midway keeps what it simulated: the CSV up to the failure, `summary.json`
+/// with `"status": "failed"`, the error and the failure time, and the page of the steps
+/// simulated.
+///
+/// # Errors
+/// Build or run errors of the scenario (after the partial result is written); output
+/// errors as [`ScenarioError::Io`].
+pub fn run_to_dir_with(
+    loaded: &LoadedScenario,
+    out: &std::path::Path,
+    opts: &OutputOptions,
+    progress: &mut dyn FnMut(usize),
+) -> Result<crate::output::summary::Summary, ScenarioError> {
+    use crate::output::replay::{self, ReplayMeta, ReplayRecorder};
     use crate::output::result_dir::ResultDir;
     use crate::output::stream::StreamOutput;
     let mut sim = Simulation::build(loaded)?;
@@ -631,14 +681,28 @@ pub fn run_to_dir(
         file: target.clone(),
         message,
     };
-    let label = match sim.command_kind {
-        CommandKind::Torque => "tau",
-        CommandKind::Position => "v_cmd",
-        _ => "u",
-    };
+    let label = sim.command_label();
     let staging = ResultDir::begin(out, &sim.name).map_err(io)?;
+    let dir = staging.path().to_path_buf();
+    if let Some(text) = &loaded.source {
+        let p = dir.join(replay::SCENARIO_FILE);
+        std::fs::write(&p, text).map_err(|e| io(format!("{}: {e}", p.display())))?;
+        if let (crate::scenario::ModelName::Urdf, Some(f)) = (
+            loaded.scenario.model,
+            loaded.scenario.robot.as_ref().and_then(|r| r.file.as_ref()),
+        ) {
+            let p = dir.join(replay::URDF_FILE);
+            std::fs::copy(loaded.dir().join(f), &p)
+                .map_err(|e| io(format!("{}: {e}", p.display())))?;
+        }
+    }
     let layout = sim.layout();
-    let mut sink = StreamOutput::create(staging.path(), &layout, label, &sim.name).map_err(io)?;
+    let mut sink = StreamOutput::create(&dir, &layout, label, &sim.name).map_err(io)?;
+    if opts.replay {
+        let columns = layout.columns(label);
+        sink.replay =
+            Some(ReplayRecorder::new(sim.model(), &columns, sim.dt, sim.steps()).map_err(io)?);
+    }
     let res = {
         let mut rec = Recorder::streaming(&layout, &mut sink);
         sim.run_with(&mut rec, progress)
@@ -656,10 +720,14 @@ pub fn run_to_dir(
             Some(f.error),
         ),
     };
-    let dir = staging.path();
-    std::fs::write(dir.join("summary.json"), summary.to_json() + "\n")
+    let summary_json = summary.to_json();
+    std::fs::write(dir.join("summary.json"), summary_json.clone() + "\n")
         .map_err(|e| io(e.to_string()))?;
-    crate::output::plots::write_plots(dir, &sim.name, sink.plot.trace(), &sim.env).map_err(io)?;
+    crate::output::plots::write_plots(&dir, &sim.name, sink.plot.trace(), &sim.env).map_err(io)?;
+    if let Some(rec) = sink.replay.as_mut() {
+        let meta = ReplayMeta::new(&sim.name, &loaded.scenario, &summary_json).map_err(io)?;
+        replay::write_page(&dir, &meta, rec).map_err(io)?;
+    }
     staging.commit().map_err(io)?;
     match failure {
         None => Ok(summary),

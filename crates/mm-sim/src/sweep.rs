@@ -17,6 +17,7 @@
 
 use crate::output::summary::Summary;
 use crate::output::Trace;
+use crate::run::OutputOptions;
 use crate::scenario::{self, error::from_toml, LoadedScenario, ScenarioError};
 use mm_core::CommandKind;
 use rayon::prelude::*;
@@ -174,21 +175,22 @@ pub fn load_with_overrides(
     overrides: &[Override],
 ) -> Result<LoadedScenario, ScenarioError> {
     let file = path.display().to_string();
-    let scenario = if overrides.is_empty() {
-        scenario::parse(&file, text)?
+    let (scenario, source) = if overrides.is_empty() {
+        (scenario::parse(&file, text)?, text.to_string())
     } else {
         // Errors of the file itself keep the file's line numbers.
         text.parse::<Table>()
             .map_err(|e| from_toml(&file, text, &e))?;
         let edited = apply_overrides(&file, text, overrides)?;
-        scenario::parse(&file, &edited).map_err(|e| match e {
+        let s = scenario::parse(&file, &edited).map_err(|e| match e {
             ScenarioError::Parse { line, message, .. } => ScenarioError::Invalid {
                 file: file.clone(),
                 key: key_at_line(&edited, line),
                 message,
             },
             e => e,
-        })?
+        })?;
+        (s, edited)
     };
     if scenario.name.is_none() {
         let stem = path
@@ -203,6 +205,7 @@ pub fn load_with_overrides(
     Ok(LoadedScenario {
         path: path.to_path_buf(),
         scenario,
+        source: Some(source),
     })
 }
 
@@ -445,13 +448,26 @@ pub fn csv_header(keys: &[String]) -> Vec<String> {
 /// record (see [`csv_header`]): the varied values, the seed used, an empty error and the
 /// summary; or, if the variant fails, the error message (one line, as `mm-sim run` prints
 /// it) and empty summary cells. With `keep` the run's own folder is written to
-/// `keep/runs/INDEX/NAME/` as `mm-sim run` writes it.
+/// `keep/runs/INDEX/NAME/` as `mm-sim run` writes it (the replay page included; see
+/// [`run_record_with`]).
 pub fn run_record(
     path: &Path,
     text: &str,
     axes: &[Axis],
     variant: &Variant,
     keep: Option<&Path>,
+) -> Vec<String> {
+    run_record_with(path, text, axes, variant, keep, &OutputOptions::default())
+}
+
+/// [`run_record`] whose kept run folder holds the outputs `opts` asks for.
+pub fn run_record_with(
+    path: &Path,
+    text: &str,
+    axes: &[Axis],
+    variant: &Variant,
+    keep: Option<&Path>,
+    opts: &OutputOptions,
 ) -> Vec<String> {
     let mut rec = vec![variant.index.to_string()];
     rec.extend(variant.values.iter().map(cell));
@@ -461,7 +477,7 @@ pub fn run_record(
         let summary = match keep {
             Some(dir) => {
                 let out = dir.join("runs").join(format!("{:04}", variant.index));
-                crate::run::run_to_dir(&l, &out, &mut |_| {})?
+                crate::run::run_to_dir_with(&l, &out, opts, &mut |_| {})?
             }
             None => run_trace(&l, &mut |_| {})?.0,
         };
@@ -492,10 +508,31 @@ pub fn run_all(
     keep: Option<&Path>,
     done: &(dyn Fn() + Sync),
 ) -> Vec<Vec<String>> {
+    run_all_with(
+        path,
+        text,
+        axes,
+        variants,
+        keep,
+        &OutputOptions::default(),
+        done,
+    )
+}
+
+/// [`run_all`] whose kept run folders hold the outputs `opts` asks for.
+pub fn run_all_with(
+    path: &Path,
+    text: &str,
+    axes: &[Axis],
+    variants: &[Variant],
+    keep: Option<&Path>,
+    opts: &OutputOptions,
+    done: &(dyn Fn() + Sync),
+) -> Vec<Vec<String>> {
     variants
         .par_iter()
         .map(|v| {
-            let r = run_record(path, text, axes, v, keep);
+            let r = run_record_with(path, text, axes, v, keep, opts);
             done();
             r
         })

@@ -136,3 +136,31 @@ fn latency_loop_allocates_nothing_per_step() {
         assert_eq!(short, long, "{model}: {short} vs {long} allocations");
     }
 }
+
+#[test]
+fn frame_export_update_allocates_nothing() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios");
+    for name in [
+        "fig5_13_wall_block",
+        "e1_smooth",
+        "ridgeback_ur10_wall_dynamic",
+    ] {
+        let loaded = mm_sim::scenario::load(&dir.join(format!("{name}.toml"))).unwrap();
+        let s = &loaded.scenario;
+        let planar = s.model == mm_sim::scenario::ModelName::Planar3;
+        let limits = s.controller.resolver.rho_limits(planar).unwrap();
+        let model =
+            mm_sim::blocks::ModelCtx::build(s, &loaded.file(), loaded.dir(), limits, 9.81).unwrap();
+        let mut f = mm_sim::output::frames::FrameExport::new(&model);
+        let mut q = s.initial.q.clone();
+        f.update(&q).unwrap();
+        let n = count_allocations(|| {
+            for k in 0..20 {
+                q[0] += 0.01 * k as f64;
+                f.update(&q).unwrap();
+            }
+            f.ee()
+        });
+        assert_eq!(n, 0, "{name}");
+    }
+}

@@ -183,6 +183,7 @@ fn the_readme_scenario_snippet_is_a_valid_scenario() {
     let loaded = scenario::LoadedScenario {
         path: root().join("README.md"),
         scenario: s,
+        source: None,
     };
     Simulation::build(&loaded).unwrap_or_else(|e| panic!("{e}"));
 }

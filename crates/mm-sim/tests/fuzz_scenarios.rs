@@ -329,6 +329,7 @@ fn shortened(path: &Path, mut s: scenario::Scenario) -> LoadedScenario {
     LoadedScenario {
         path: path.to_path_buf(),
         scenario: s,
+        source: None,
     }
 }
 

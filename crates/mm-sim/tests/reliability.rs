@@ -422,6 +422,7 @@ fn build_err(text: &str) -> String {
             let loaded = scenario::LoadedScenario {
                 path: "x.toml".into(),
                 scenario: s,
+                source: None,
             };
             Simulation::build(&loaded).unwrap_err().to_string()
         }

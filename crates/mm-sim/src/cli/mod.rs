@@ -9,6 +9,7 @@ pub mod bench;
 pub mod inspect;
 pub mod inspect_derivatives;
 pub mod models;
+pub mod replay;
 pub mod run_scenarios;
 pub mod subject;
 pub mod sweep;
@@ -47,6 +48,8 @@ pub enum Command {
     Check(run_scenarios::CheckArgs),
     /// Run a scenario over a grid of overridden keys and seeds in parallel; write sweep.csv.
     Sweep(sweep::SweepArgs),
+    /// Rebuild `replay.html` of a run folder (OUT/NAME) from its files.
+    Replay(replay::ReplayArgs),
 }
 
 /// An error of a subcommand: printed as one line on stderr, exit code 2.
@@ -88,6 +91,7 @@ pub fn dispatch(cli: &Cli) -> Result<(), CliError> {
         Command::Scenarios(a) => run_scenarios::list(a),
         Command::Check(a) => run_scenarios::check(a),
         Command::Sweep(a) => sweep::run(a),
+        Command::Replay(a) => replay::run(a),
     }
 }
 

@@ -1,6 +1,6 @@
-//! `mm-sim run FILE|DIR [--out DIR]`: runs one scenario, or every `*.toml` of a folder in
-//! parallel (rayon, one scenario per core), writing `OUT/NAME/` for each (trajectory.csv,
-//! summary.json, SVG plots) and printing one summary line per scenario on stdout. A
+//! `mm-sim run FILE|DIR [--out DIR] [--no-replay]`: runs one scenario, or every `*.toml` of
+//! a folder in parallel (rayon, one scenario per core), writing `OUT/NAME/` for each
+//! (trajectory.csv, summary.json, scenario.toml, SVG plots, replay.html) and printing one summary line per scenario on stdout. A
 //! progress bar (indicatif) on stderr follows the control steps of all runs.
 
 use super::CliError;
@@ -17,6 +17,18 @@ pub struct RunArgs {
     /// Output folder (one sub-folder per scenario).
     #[arg(long, default_value = "out")]
     pub out: PathBuf,
+    /// Do not write `replay.html` (the replay page) into the run folders.
+    #[arg(long)]
+    pub no_replay: bool,
+}
+
+impl RunArgs {
+    /// The outputs the flags ask for.
+    pub fn output_options(&self) -> mm_sim::run::OutputOptions {
+        mm_sim::run::OutputOptions {
+            replay: !self.no_replay,
+        }
+    }
 }
 
 /// The scenario files named by `path` (a file, or the `*.toml` of a folder).
@@ -98,7 +110,8 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
         .par_iter()
         .map(|l| {
             let mut last = 0usize;
-            let summary = mm_sim::run::run_to_dir(l, &args.out, &mut |k| {
+            let opts = args.output_options();
+            let summary = mm_sim::run::run_to_dir_with(l, &args.out, &opts, &mut |k| {
                 bar.inc((k - last) as u64);
                 last = k;
             })

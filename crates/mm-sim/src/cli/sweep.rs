@@ -4,7 +4,8 @@
 //! (one row per run: index, varied values, seed, error, every summary field but the
 //! wall-clock ones; see [`mm_sim::sweep`]). A failing variant is a row with its error; the
 //! command then still writes the table and fails (exit code 2) only if every run failed.
-//! `--keep-runs` also writes each run's folder, `DIR/runs/INDEX/NAME/`, as `mm-sim run` does.
+//! `--keep-runs` also writes each run's folder, `DIR/runs/INDEX/NAME/`, as `mm-sim run` does
+//! (`--no-replay` leaves out their `replay.html`).
 
 use super::CliError;
 use indicatif::{ProgressBar, ProgressStyle};
@@ -32,9 +33,12 @@ pub struct SweepArgs {
     /// Output folder (`sweep.csv`, and `runs/` with `--keep-runs`).
     #[arg(long, default_value = "out/sweep")]
     pub out: PathBuf,
-    /// Also write each run's own folder (trajectory.csv, summary.json, plots).
+    /// Also write each run's own folder (trajectory.csv, summary.json, plots, replay.html).
     #[arg(long)]
     pub keep_runs: bool,
+    /// With `--keep-runs`: do not write `replay.html` into the kept run folders.
+    #[arg(long)]
+    pub no_replay: bool,
 }
 
 /// Runs `mm-sim sweep`.
@@ -68,7 +72,12 @@ pub fn run(args: &SweepArgs) -> Result<(), CliError> {
             .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
     let keep = args.keep_runs.then_some(args.out.as_path());
-    let records = sweep::run_all(&args.file, &text, &axes, &variants, keep, &|| bar.inc(1));
+    let opts = mm_sim::run::OutputOptions {
+        replay: !args.no_replay,
+    };
+    let records = sweep::run_all_with(&args.file, &text, &axes, &variants, keep, &opts, &|| {
+        bar.inc(1)
+    });
     bar.finish_and_clear();
     let keys: Vec<String> = axes.iter().map(|a| a.key.clone()).collect();
     let header = sweep::csv_header(&keys);

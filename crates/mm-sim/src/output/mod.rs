@@ -1,10 +1,13 @@
 //! What a run produces: the trace of every control step ([`Trace`]), its summary
 //! ([`summary::Summary`], `summary.json`), `trajectory.csv` ([`csv`]) and SVG plots
-//! ([`plots`]) in `OUT/NAME/`.
+//! ([`plots`]) in `OUT/NAME/`, and `replay.html` ([`replay`]) drawn from the poses of
+//! [`frames`].
 #![allow(non_snake_case)]
 
 pub mod csv;
+pub mod frames;
 pub mod plots;
+pub mod replay;
 pub mod result_dir;
 pub mod stream;
 pub mod summary;

@@ -1,12 +1,13 @@
 //! The streamed output of a run: rows go from the control loop into a fixed block of the
 //! [`Recorder`], and each full block to a [`RowSink`] — for `mm-sim run`, the
-//! [`StreamOutput`] that writes `trajectory.csv`, updates the summary online and keeps a
-//! decimated copy for the plots. Memory is constant whatever the duration.
+//! [`StreamOutput`] that writes `trajectory.csv`, updates the summary online and keeps
+//! decimated copies for the plots and for `replay.html` ([`super::replay`]). Memory is constant whatever the duration.
 //!
 //! The time spent in the sink is measured per block and left out of the loop's wall-clock
 //! time (`realtime_factor` is the loop's, as for an in-memory run).
 
 use super::csv::CsvWriter;
+use super::replay::ReplayRecorder;
 use super::summary::SummaryAccumulator;
 use super::{Row, Trace};
 use std::path::Path;
@@ -146,6 +147,8 @@ pub struct StreamOutput {
     pub summary: SummaryAccumulator,
     /// The rows kept for the plots.
     pub plot: Decimated,
+    /// The displayed frames of `replay.html` (none: no page).
+    pub replay: Option<ReplayRecorder>,
 }
 
 impl StreamOutput {
@@ -167,6 +170,7 @@ impl StreamOutput {
             )?),
             summary: SummaryAccumulator::new(name, layout, layout.dt),
             plot: Decimated::new(layout),
+            replay: None,
         })
     }
 
@@ -191,6 +195,9 @@ impl RowSink for StreamOutput {
             }
             self.summary.add(r);
             self.plot.add(r);
+            if let Some(rep) = self.replay.as_mut() {
+                rep.add(r)?;
+            }
         }
         Ok(())
     }

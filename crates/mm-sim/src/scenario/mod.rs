@@ -317,6 +317,9 @@ pub struct LoadedScenario {
     pub path: PathBuf,
     /// The scenario.
     pub scenario: Scenario,
+    /// The TOML text `scenario` was parsed from (with any sweep overrides applied); `None`
+    /// for a scenario built or changed in code. A run folder keeps it as `scenario.toml`.
+    pub source: Option<String>,
 }
 
 impl LoadedScenario {
@@ -390,6 +393,7 @@ pub fn load(path: &Path) -> Result<LoadedScenario, ScenarioError> {
     Ok(LoadedScenario {
         path: path.to_path_buf(),
         scenario,
+        source: Some(text),
     })
 }
 

@@ -1,0 +1,392 @@
+//! `replay.html`: written into every run folder unless `--no-replay`, rebuilt byte for byte
+//! by `mm-sim replay DIR`, its embedded JSON holds the expected frames, the drawn EE is the
+//! model's FK EE (= `trajectory.csv`'s), its size stays bounded, and `mm-sim replay`
+//! follows the error contract (exit code 2, one line naming the folder or file).
+
+use mm_sim::output::frames::FrameExport;
+use mm_sim::output::replay::{self, ReplayMeta, ReplayRecorder};
+use mm_sim::run::Simulation;
+use mm_sim::scenario;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn mm_sim(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_mm-sim"))
+        .args(args)
+        .output()
+        .expect("mm-sim runs")
+}
+
+fn ok(args: &[&str]) -> String {
+    let out = mm_sim(args);
+    assert!(
+        out.status.success(),
+        "mm-sim {args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout).unwrap()
+}
+
+fn err_line(args: &[&str]) -> String {
+    let out = mm_sim(args);
+    assert_eq!(out.status.code(), Some(2), "mm-sim {args:?}");
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert_eq!(err.trim_end().lines().count(), 1, "{err:?}");
+    err.trim_end().to_string()
+}
+
+fn scenarios() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios")
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("mm_sim_replay_{}_{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// A copy of the shipped scenario `rel` (`NAME` or `blocks/NAME`) with duration `d` s in
+/// `dir`; a relative `file = "…"` is made absolute so the copy still finds it.
+fn short_copy(rel: &str, dir: &Path, d: f64) -> PathBuf {
+    let src = scenarios().join(format!("{rel}.toml"));
+    let text = std::fs::read_to_string(&src).unwrap();
+    let mut out = String::new();
+    for line in text.lines() {
+        if line.starts_with("duration = ") {
+            out.push_str(&format!("duration = {d}\n"));
+        } else if let Some(f) = line.strip_prefix("file = \"") {
+            let f = f.trim_end_matches('"');
+            let abs = src.parent().unwrap().join(f);
+            out.push_str(&format!("file = {:?}\n", abs.display().to_string()));
+        } else {
+            out.push_str(line);
+            out.push('\n');
+        }
+    }
+    let name = Path::new(rel).file_name().unwrap().to_str().unwrap();
+    let p = dir.join(format!("{name}.toml"));
+    std::fs::write(&p, out).unwrap();
+    p
+}
+
+/// The JSON embedded in a page.
+fn data_of(page: &str) -> serde_json::Value {
+    let start = page
+        .find("<script id=\"mm-data\" type=\"application/json\">")
+        .expect("data element");
+    let rest = &page[start..];
+    let open = rest.find('>').unwrap() + 1;
+    let close = rest.find("</script>").unwrap();
+    serde_json::from_str(&rest[open..close]).expect("the embedded JSON parses")
+}
+
+/// `trajectory.csv` as (header, rows).
+fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let header = lines.next().unwrap().split(',').map(String::from).collect();
+    let rows = lines
+        .map(|l| l.split(',').map(|c| c.parse().unwrap()).collect())
+        .collect();
+    (header, rows)
+}
+
+#[test]
+fn run_writes_replay_and_scenario_by_default_and_no_replay_skips_the_page() {
+    let dir = tmp("default");
+    let f = short_copy("fig5_13_wall_block", &dir, 1.0);
+    let out = dir.join("out");
+    ok(&["run", f.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    let run = out.join("fig5_13_wall_block");
+    assert!(run.join("replay.html").is_file());
+    assert_eq!(
+        std::fs::read_to_string(run.join("scenario.toml")).unwrap(),
+        std::fs::read_to_string(&f).unwrap(),
+        "scenario.toml is the source of the run"
+    );
+    let out2 = dir.join("out2");
+    ok(&[
+        "run",
+        f.to_str().unwrap(),
+        "--out",
+        out2.to_str().unwrap(),
+        "--no-replay",
+    ]);
+    let run2 = out2.join("fig5_13_wall_block");
+    assert!(run2.join("trajectory.csv").is_file());
+    assert!(run2.join("scenario.toml").is_file());
+    assert!(!run2.join("replay.html").exists(), "--no-replay");
+    // The page can still be made afterwards, and equals the one written by the run.
+    let printed = ok(&["replay", run2.to_str().unwrap()]);
+    assert_eq!(
+        printed.trim(),
+        run2.join("replay.html").display().to_string()
+    );
+    assert_eq!(
+        std::fs::read(run2.join("replay.html")).unwrap(),
+        std::fs::read(run.join("replay.html")).unwrap()
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn replay_dir_rebuilds_the_page_byte_identically_for_every_model() {
+    let dir = tmp("rebuild");
+    let input = dir.join("in");
+    std::fs::create_dir_all(&input).unwrap();
+    let cases = [
+        ("fig5_13_wall_block", 2.0),
+        ("e1_smooth", 1.0),
+        ("ridgeback_ur10_wall_dynamic", 0.5),
+        ("blocks/urdf_file", 0.5),
+    ];
+    for (rel, d) in cases {
+        short_copy(rel, &input, d);
+    }
+    let out = dir.join("out");
+    ok(&[
+        "run",
+        input.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    for (rel, _) in cases {
+        let name = Path::new(rel).file_name().unwrap().to_str().unwrap();
+        let run = out.join(name);
+        let page = std::fs::read(run.join("replay.html")).unwrap();
+        std::fs::remove_file(run.join("replay.html")).unwrap();
+        ok(&["replay", run.to_str().unwrap()]);
+        let again = std::fs::read(run.join("replay.html")).unwrap();
+        assert!(page == again, "{name}: the rebuilt page differs");
+        if name == "urdf_file" {
+            assert!(run.join("robot.urdf").is_file(), "the URDF is kept");
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn embedded_json_parses_and_has_one_frame_per_stride_and_the_last_step() {
+    let dir = tmp("frames");
+    // 2.05 s at 0.01 s: 205 rows, stride 2, frames at rows 0, 2, …, 204 = 103 frames.
+    let f = short_copy("fig5_13_wall_block", &dir, 2.05);
+    // 0.5 s at 0.002 s: 250 rows, stride 10, rows 0 … 240 and the last row 249 = 26 frames.
+    let g = short_copy("ridgeback_ur10_wall_dynamic", &dir, 0.5);
+    let out = dir.join("out");
+    for (file, name, rows, stride, frames) in [
+        (&f, "fig5_13_wall_block", 205, 2, 103),
+        (&g, "ridgeback_ur10_wall_dynamic", 250, 10, 26),
+    ] {
+        ok(&[
+            "run",
+            file.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        let run = out.join(name);
+        let d = data_of(&std::fs::read_to_string(run.join("replay.html")).unwrap());
+        let (_, csv) = read_csv(&run.join("trajectory.csv"));
+        assert_eq!(csv.len(), rows, "{name}: the CSV is not decimated");
+        assert_eq!(d["stride"], stride, "{name}");
+        assert_eq!(d["frames"], frames, "{name}");
+        let n = frames as usize;
+        let np = d["names"].as_array().unwrap().len();
+        let dims = d["dims"].as_u64().unwrap() as usize;
+        assert_eq!(d["t"].as_array().unwrap().len(), n);
+        assert_eq!(d["pts"].as_array().unwrap().len(), n * np * dims);
+        assert_eq!(d["base"].as_array().unwrap().len(), n * 3);
+        assert_eq!(d["rho"].as_array().unwrap().len(), n * 6);
+        assert_eq!(d["err"].as_array().unwrap().len(), n);
+        // The last frame is the last control step.
+        let t_last = d["t"][n - 1].as_f64().unwrap() * 1e-4;
+        assert!((t_last - csv[rows - 1][0]).abs() < 1e-9, "{name}: {t_last}");
+        assert_eq!(d["name"], name);
+        assert_eq!(d["summary"]["name"], name);
+        assert!(!d["walls"].as_array().unwrap().is_empty());
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn page_ee_equals_trajectory_csv_ee_within_the_display_rounding() {
+    let dir = tmp("ee");
+    let input = dir.join("in");
+    std::fs::create_dir_all(&input).unwrap();
+    for (rel, d) in [
+        ("fig5_13_wall_block", 3.0),
+        ("e1_smooth", 1.0),
+        ("ridgeback_ur10_wall_dynamic", 0.5),
+    ] {
+        short_copy(rel, &input, d);
+    }
+    let out = dir.join("out");
+    ok(&[
+        "run",
+        input.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    for name in [
+        "fig5_13_wall_block",
+        "e1_smooth",
+        "ridgeback_ur10_wall_dynamic",
+    ] {
+        let run = out.join(name);
+        let d = data_of(&std::fs::read_to_string(run.join("replay.html")).unwrap());
+        let (header, csv) = read_csv(&run.join("trajectory.csv"));
+        let col = |c: &str| header.iter().position(|h| h == c).unwrap();
+        let (ex, ey, ez, rho) = (col("ee_x"), col("ee_y"), col("ee_z"), col("rho"));
+        let stride = d["stride"].as_u64().unwrap() as usize;
+        let np = d["names"].as_array().unwrap().len();
+        let dims = d["dims"].as_u64().unwrap() as usize;
+        let ee = d["ee"].as_u64().unwrap() as usize;
+        let n = d["frames"].as_u64().unwrap() as usize;
+        let at = |key: &str, i: usize| d[key][i].as_f64().unwrap() * 1e-4;
+        for f in 0..n {
+            let row = &csv[(f * stride).min(csv.len() - 1)];
+            let base = (f * np + ee) * dims;
+            let mut drawn = [0.0; 3];
+            for k in 0..dims {
+                drawn[k] = at("pts", base + k);
+            }
+            for (k, c) in [ex, ey, ez].into_iter().enumerate() {
+                assert!(
+                    (drawn[k] - row[c]).abs() <= 0.5e-4 + 1e-12,
+                    "{name} frame {f}: drawn EE {drawn:?}, csv {}",
+                    row[c]
+                );
+            }
+            // ρ is the horizontal distance of the EE from the exported ρ centre (planar:
+            // the signed x offset).
+            let rc: Vec<f64> = (0..dims).map(|k| at("rc", f * dims + k)).collect();
+            let r = if dims == 2 {
+                drawn[0] - rc[0]
+            } else {
+                (drawn[0] - rc[0]).hypot(drawn[1] - rc[1])
+            };
+            assert!(
+                (r - row[rho]).abs() <= 2e-4,
+                "{name} frame {f}: ρ {r} vs {}",
+                row[rho]
+            );
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+fn loaded(rel: &str, duration: f64) -> scenario::LoadedScenario {
+    let mut l = scenario::load(&scenarios().join(format!("{rel}.toml"))).unwrap();
+    l.scenario.duration = duration;
+    l.source = None;
+    l
+}
+
+#[test]
+fn frame_export_ee_equals_the_fk_ee_of_every_step() {
+    for (rel, d) in [
+        ("fig5_13_wall_block", 3.0),
+        ("e1_smooth", 1.0),
+        ("ridgeback_ur10_wall_dynamic", 0.3),
+        ("blocks/urdf_file", 0.3),
+    ] {
+        let l = loaded(rel, d);
+        let mut sim = Simulation::build(&l).unwrap();
+        let trace = sim.run(&mut |_| {}).unwrap();
+        let mut f = FrameExport::new(sim.model());
+        let (e, r) = (trace.col("ee_x"), trace.col("rho"));
+        let nq = trace.nq();
+        for k in 0..trace.len() {
+            let row = trace.row(k);
+            f.update(&row[1..1 + nq]).unwrap();
+            for c in 0..3 {
+                assert!(
+                    (f.ee()[c] - row[e + c]).abs() <= 1e-12,
+                    "{rel} step {k}: {} vs {}",
+                    f.ee()[c],
+                    row[e + c]
+                );
+            }
+            let (p, o) = (f.ee(), f.rho_center());
+            let rho = if nq == 3 {
+                p.x - o.x
+            } else {
+                (p.x - o.x).hypot(p.y - o.y)
+            };
+            assert!(
+                (rho - row[r]).abs() <= 1e-9,
+                "{rel} step {k}: ρ {rho} vs {}",
+                row[r]
+            );
+        }
+    }
+}
+
+#[test]
+fn page_of_a_60_s_run_stays_under_2_mb() {
+    // The 9-DoF robot (the most frames per step) at 500 Hz for 60 s, every quantity moving
+    // over its whole range (worst case for the digits).
+    let l = loaded("ridgeback_ur10_wall_dynamic", 60.0);
+    let sim = Simulation::build(&l).unwrap();
+    let layout = sim.layout();
+    let columns = layout.columns(sim.command_label());
+    let steps = sim.steps();
+    assert_eq!(steps, 30_000);
+    let mut rec = ReplayRecorder::new(sim.model(), &columns, sim.control_dt(), steps).unwrap();
+    let mut row = vec![0.0; layout.ncols()];
+    for k in 0..steps {
+        let t = k as f64 * sim.control_dt();
+        for (i, x) in row.iter_mut().enumerate() {
+            *x = 3.0 * (0.37 * t + i as f64).sin() + 0.123_456_789 * i as f64;
+        }
+        row[0] = t;
+        rec.add(&row).unwrap();
+    }
+    let meta = ReplayMeta::new(&sim.name, &l.scenario, "{\"name\": \"x\"}").unwrap();
+    let page = replay::page(&meta, &mut rec);
+    let d = data_of(&page);
+    // Rows 0, 10, …, 29 990 and the last one.
+    assert_eq!(d["frames"], 3001);
+    assert!(page.len() < 2_000_000, "{} bytes", page.len());
+}
+
+#[test]
+fn replay_errors_name_the_folder_or_the_file() {
+    let dir = tmp("errors");
+    let e = err_line(&["replay", dir.join("nope").to_str().unwrap()]);
+    assert!(e.contains("nope") && e.contains("no such folder"), "{e}");
+    let e = err_line(&["replay", dir.to_str().unwrap()]);
+    assert!(e.contains("not a run folder"), "{e}");
+    let f = short_copy("fig5_13_wall_block", &dir, 0.3);
+    let out = dir.join("out");
+    ok(&["run", f.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    let run = out.join("fig5_13_wall_block");
+    let run_s = run.to_str().unwrap();
+    let csv = std::fs::read_to_string(run.join("trajectory.csv")).unwrap();
+    // A corrupt cell: the file and line are named.
+    let mut bad = csv.clone();
+    let third = bad.match_indices('\n').nth(2).unwrap().0;
+    bad.insert_str(third + 1, "x");
+    std::fs::write(run.join("trajectory.csv"), &bad).unwrap();
+    let e = err_line(&["replay", run_s]);
+    assert!(e.contains("trajectory.csv") && e.contains("line 4"), "{e}");
+    std::fs::remove_file(run.join("trajectory.csv")).unwrap();
+    let e = err_line(&["replay", run_s]);
+    assert!(e.contains("trajectory.csv") && e.contains("missing"), "{e}");
+    std::fs::write(run.join("trajectory.csv"), &csv).unwrap();
+    let summary = std::fs::read_to_string(run.join("summary.json")).unwrap();
+    std::fs::write(run.join("summary.json"), "{\"name\": ").unwrap();
+    let e = err_line(&["replay", run_s]);
+    assert!(e.contains("summary.json") && e.contains("JSON"), "{e}");
+    std::fs::write(run.join("summary.json"), &summary).unwrap();
+    let toml = std::fs::read_to_string(run.join("scenario.toml")).unwrap();
+    std::fs::write(run.join("scenario.toml"), "model = 3\n").unwrap();
+    let e = err_line(&["replay", run_s]);
+    assert!(e.contains("scenario.toml"), "{e}");
+    std::fs::remove_file(run.join("scenario.toml")).unwrap();
+    let e = err_line(&["replay", run_s]);
+    assert!(e.contains("scenario.toml") && e.contains("missing"), "{e}");
+    std::fs::write(run.join("scenario.toml"), &toml).unwrap();
+    ok(&["replay", run_s]);
+    let _ = std::fs::remove_dir_all(&dir);
+}
