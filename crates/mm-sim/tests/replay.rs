@@ -117,16 +117,21 @@ fn run_writes_replay_and_scenario_by_default_and_no_replay_skips_the_page() {
     assert!(run2.join("trajectory.csv").is_file());
     assert!(run2.join("scenario.toml").is_file());
     assert!(!run2.join("replay.html").exists(), "--no-replay");
-    // The page can still be made afterwards, and equals the one written by the run.
+    // The page can still be made afterwards: the same frames as the other run's page (the
+    // runs differ only in their wall-clock times).
     let printed = ok(&["replay", run2.to_str().unwrap()]);
     assert_eq!(
         printed.trim(),
         run2.join("replay.html").display().to_string()
     );
-    assert_eq!(
-        std::fs::read(run2.join("replay.html")).unwrap(),
-        std::fs::read(run.join("replay.html")).unwrap()
-    );
+    let page = |d: &Path| data_of(&std::fs::read_to_string(d.join("replay.html")).unwrap());
+    let (mut a, mut b) = (page(&run), page(&run2));
+    for d in [&mut a, &mut b] {
+        for k in ["wall_time_s", "realtime_factor"] {
+            d["summary"].as_object_mut().unwrap().remove(k);
+        }
+    }
+    assert_eq!(a, b);
     let _ = std::fs::remove_dir_all(&dir);
 }
 
