@@ -1,6 +1,7 @@
-//! `mm-sim run FILE|DIR [--out DIR]`: runs one scenario, or every `*.toml` of a folder in
-//! parallel (rayon, one scenario per core), writing `OUT/NAME/` for each (trajectory.csv,
-//! summary.json, SVG plots; with `--rerun` also recording.rrd) and printing one summary line per scenario on stdout. A
+//! `mm-sim run FILE|DIR [--out DIR] [--no-replay] [--rerun]`: runs one scenario, or every
+//! `*.toml` of a folder in parallel (rayon, one scenario per core), writing `OUT/NAME/` for
+//! each (trajectory.csv, summary.json, scenario.toml, SVG plots, replay.html; with `--rerun`
+//! also recording.rrd) and printing one summary line per scenario on stdout. A
 //! progress bar (indicatif) on stderr follows the control steps of all runs.
 
 use super::CliError;
@@ -17,10 +18,23 @@ pub struct RunArgs {
     /// Output folder (one sub-folder per scenario).
     #[arg(long, default_value = "out")]
     pub out: PathBuf,
+    /// Do not write `replay.html` (the replay page) into the run folders.
+    #[arg(long)]
+    pub no_replay: bool,
     /// Also write OUT/NAME/recording.rrd, a Rerun recording (needs a build with
     /// `--features rerun`; open it with `rerun recording.rrd`, see docs/rerun.md).
     #[arg(long)]
     pub rerun: bool,
+}
+
+impl RunArgs {
+    /// The outputs the flags ask for.
+    pub fn output_options(&self) -> mm_sim::run::OutputOptions {
+        mm_sim::run::OutputOptions {
+            replay: !self.no_replay,
+            rerun: self.rerun,
+        }
+    }
 }
 
 /// The scenario files named by `path` (a file, or the `*.toml` of a folder).
@@ -73,7 +87,7 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
             mm_sim::run::RERUN_FEATURE_MISSING
         )));
     }
-    let options = mm_sim::run::OutputOptions { rerun: args.rerun };
+    let options = args.output_options();
     let files = scenario_files(&args.path)?;
     let mut failures: Vec<String> = Vec::new();
     let mut loaded = Vec::with_capacity(files.len());
@@ -109,15 +123,10 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
         .par_iter()
         .map(|l| {
             let mut last = 0usize;
-            let summary = mm_sim::run::run_to_dir_with(
-                l,
-                &args.out,
-                &mut |k| {
-                    bar.inc((k - last) as u64);
-                    last = k;
-                },
-                &options,
-            )
+            let summary = mm_sim::run::run_to_dir_with(l, &args.out, &options, &mut |k| {
+                bar.inc((k - last) as u64);
+                last = k;
+            })
             .map_err(|e| e.to_string())?;
             bar.inc((summary.steps.saturating_sub(last)) as u64);
             Ok(format!(

@@ -1,12 +1,13 @@
 //! The streamed output of a run: rows go from the control loop into a fixed block of the
 //! [`Recorder`], and each full block to a [`RowSink`] — for `mm-sim run`, the
-//! [`StreamOutput`] that writes `trajectory.csv`, updates the summary online and keeps a
-//! decimated copy for the plots. Memory is constant whatever the duration.
+//! [`StreamOutput`] that writes `trajectory.csv`, updates the summary online and keeps
+//! decimated copies for the plots and for `replay.html` ([`super::replay`]). Memory is constant whatever the duration.
 //!
 //! The time spent in the sink is measured per block and left out of the loop's wall-clock
 //! time (`realtime_factor` is the loop's, as for an in-memory run).
 
 use super::csv::CsvWriter;
+use super::replay::ReplayRecorder;
 use super::summary::SummaryAccumulator;
 use super::{Row, Trace};
 use std::path::Path;
@@ -24,23 +25,6 @@ pub trait RowSink {
     /// # Errors
     /// An I/O error, as text naming the file.
     fn rows(&mut self, block: &Trace) -> Result<(), String>;
-}
-
-/// Two sinks that receive the same blocks, `0` first (e.g. the CSV and a recording).
-#[derive(Debug)]
-pub struct Tee<A, B>(pub A, pub B);
-
-impl<A: RowSink, B: RowSink> RowSink for Tee<A, B> {
-    fn rows(&mut self, block: &Trace) -> Result<(), String> {
-        self.0.rows(block)?;
-        self.1.rows(block)
-    }
-}
-
-impl<S: RowSink + ?Sized> RowSink for &mut S {
-    fn rows(&mut self, block: &Trace) -> Result<(), String> {
-        (**self).rows(block)
-    }
 }
 
 /// The recorder of the control loop: a preallocated block of rows, flushed to a sink when
@@ -163,6 +147,11 @@ pub struct StreamOutput {
     pub summary: SummaryAccumulator,
     /// The rows kept for the plots.
     pub plot: Decimated,
+    /// The displayed frames of `replay.html` (none: no page).
+    pub replay: Option<ReplayRecorder>,
+    /// The writer of `recording.rrd` (feature `rerun`; none: no recording).
+    #[cfg(feature = "rerun")]
+    pub rrd: Option<super::rrd::RrdWriter>,
 }
 
 impl StreamOutput {
@@ -184,6 +173,9 @@ impl StreamOutput {
             )?),
             summary: SummaryAccumulator::new(name, layout, layout.dt),
             plot: Decimated::new(layout),
+            replay: None,
+            #[cfg(feature = "rerun")]
+            rrd: None,
         })
     }
 
@@ -208,6 +200,13 @@ impl RowSink for StreamOutput {
             }
             self.summary.add(r);
             self.plot.add(r);
+            if let Some(rep) = self.replay.as_mut() {
+                rep.add(r)?;
+            }
+        }
+        #[cfg(feature = "rerun")]
+        if let Some(rrd) = self.rrd.as_mut() {
+            rrd.rows(block)?;
         }
         Ok(())
     }
