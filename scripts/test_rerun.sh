@@ -6,11 +6,12 @@
 #     Rerun Python SDK (rerun-sdk, same version as the crate, in ./.venv): the end-effector
 #     positions equal trajectory.csv (tests/rerun/test_rrd.py, pytest);
 #  3. `rerun --serve-web` serves the recording on localhost and Debian's Chromium, driven by
-#     Playwright (playwright-core from npm, in tests/rerun/node_modules), renders it: the
+#     Playwright (playwright-core from npm, in tests/browser/node_modules), renders it: the
 #     viewer opens the recording on the sim_time timeline of the run and its screenshot
-#     (target/rerun-test/rerun_9dof.png) is not blank (tests/rerun/web_viewer.mjs).
+#     (target/rerun-test/rerun_9dof.png) is not blank and shows the robot
+#     (tests/browser/rerun_web_viewer.mjs).
 # Installs what it needs: rerun-sdk and pytest into ./.venv, playwright-core with npm,
-# Debian's chromium with apt-get when it is missing (as root).
+# Debian's chromium with apt-get when it is missing (as root, else through sudo).
 #
 # MM_TEST_RERUN=0 skips everything (the feature's build is the long part: see
 # crates/mm-sim/benches/README.md, "Build cost of the rerun feature").
@@ -48,17 +49,14 @@ fi
 .venv/bin/python -m pip install --quiet "rerun-sdk==$RERUN_VERSION" pytest
 MM_RRD_RUN="$out/$scenario" .venv/bin/python -m pytest -q tests/rerun/test_rrd.py
 
-# 3. The web viewer in headless Chromium.
-if ! command -v chromium >/dev/null 2>&1; then
-    if [ "$(id -u)" = "0" ]; then
-        apt-get update -qq
-        DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium >/dev/null
-    else
-        echo "test_rerun.sh: Debian's chromium is missing: apt-get install chromium (as root)" >&2
-        exit 1
-    fi
+# 3. The web viewer in headless Chromium (Debian's package; playwright-core as for the
+#    replay page's tests, tests/browser).
+if [ ! -x /usr/bin/chromium ]; then
+    if [ "$(id -u)" -eq 0 ]; then SUDO=""; else SUDO="sudo"; fi
+    $SUDO apt-get update -q
+    DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -q chromium
 fi
-(cd tests/rerun && npm ci --no-audit --no-fund --silent)
+(cd tests/browser && npm ci --no-audit --no-fund --loglevel=error)
 # Free ports on localhost for the gRPC server and the web viewer.
 read -r grpc_port web_port < <("$python" - <<'EOF'
 import socket
@@ -80,4 +78,4 @@ for _ in $(seq 1 100); do
 done
 duration=$(sed -n 's/^duration *= *\([0-9.]*\).*/\1/p' "scenarios/$scenario.toml")
 url="http://127.0.0.1:$web_port/?url=rerun%2Bhttp%3A%2F%2F127.0.0.1%3A$grpc_port%2Fproxy"
-node tests/rerun/web_viewer.mjs "$url" "$out/rerun_9dof.png" "$duration"
+node tests/browser/rerun_web_viewer.mjs "$url" "$out/rerun_9dof.png" "$duration"

@@ -92,3 +92,24 @@ def test_force_series_is_the_norm_of_the_csv_force(run):
     want = np.sqrt(traj["f_true_x"] ** 2 + traj["f_true_y"] ** 2 + traj["f_true_z"] ** 2)
     np.testing.assert_allclose(got, want, rtol=1e-15, atol=1e-12)
     assert got.max() > 5.0  # the 9-DoF scenario pushes 10 N on its wall
+
+
+def test_the_robots_end_effector_frame_is_at_the_recorded_end_effector(run):
+    """The robot is drawn from the model's FK: one displayed frame (the end-effector's)
+    has the CSV's end-effector position at every step (both f32)."""
+    traj, chunks = run
+    want = np.stack([traj["ee_x"], traj["ee_y"], traj["ee_z"]], axis=1).astype(np.float32)
+    frames = sorted(
+        {c.entity_path for c in chunks if c.entity_path.startswith("/world/robot/frames/")}
+    )
+    assert len(frames) >= 5, frames  # base, mount, arm joints, tool
+    best = np.inf
+    for f in frames:
+        try:
+            _, tr = timeline_and_values(chunks, f, "Transform3D:translation")
+        except ValueError:  # a visual's static child: no timeline
+            continue
+        got = np.array([t[0] if isinstance(t, list) and len(t) == 1 else t for t in tr], dtype=np.float32)
+        if got.shape == want.shape:
+            best = min(best, float(np.abs(got - want).max()))
+    assert best <= 1e-6, best

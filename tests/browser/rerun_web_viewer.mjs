@@ -1,20 +1,21 @@
 // The Rerun web viewer, served locally by `rerun --serve-web recording.rrd`, renders a
 // recording of mm-sim in headless Chromium (scripts/test_rerun.sh starts the server).
 //
-//   node web_viewer.mjs VIEWER_URL SCREENSHOT.png DURATION_S
+//   node rerun_web_viewer.mjs VIEWER_URL SCREENSHOT.png DURATION_S
 //
 // Checks, through the viewer's own JavaScript API (its `WebHandle`):
 // * the viewer starts without panicking and opens a recording;
 // * its active timeline is `sim_time` and spans the run: [0, DURATION_S − control_dt];
 // * seeking to the end of the run, the screenshot is not blank (many distinct colours) and
-//   shows the end-effector path and point (pixels of the red that mm-sim gives them).
+//   its 3-D view (the left half) shows the end-effector path and the robot's links (pixels
+//   of the red and the orange that mm-sim gives them).
 // Every request that leaves the machine (the page links web fonts) is refused: the viewer
 // must work from localhost alone.
 import { chromium } from "playwright-core";
 
 const [url, shotPath, durationArg] = process.argv.slice(2);
 if (!url || !shotPath || !durationArg) {
-  console.error("usage: node web_viewer.mjs VIEWER_URL SCREENSHOT.png DURATION_S");
+  console.error("usage: node rerun_web_viewer.mjs VIEWER_URL SCREENSHOT.png DURATION_S");
   process.exit(2);
 }
 const duration = Number(durationArg);
@@ -119,17 +120,23 @@ try {
     const d = ctx.getImageData(0, 0, c.width, c.height).data;
     const colours = new Set();
     let red = 0;
+    let orange = 0;
     for (let i = 0; i < d.length; i += 4) {
       const [r, g, b] = [d[i], d[i + 1], d[i + 2]];
       colours.add((r << 16) | (g << 8) | b);
-      // mm-sim's end-effector red (230, 57, 70), shaded.
+      // The 3-D view is the left part of the layout (the plots are on the right).
+      const x = (i / 4) % c.width;
+      if (x > 0.5 * c.width) continue;
+      // mm-sim's end-effector red (230, 57, 70) and link orange (245, 150, 30), shaded.
       if (r > 150 && r > 2.2 * g && r > 2 * b) red += 1;
+      if (r > 180 && g > 0.45 * r && g < 0.75 * r && b < 0.35 * r) orange += 1;
     }
-    return { width: c.width, height: c.height, colours: colours.size, red };
+    return { width: c.width, height: c.height, colours: colours.size, red, orange };
   }, png.toString("base64"));
   console.log(`screenshot ${shotPath}: ${JSON.stringify(stats)}`);
   check(stats.colours > 200, `screenshot is not blank (${stats.colours} distinct colours)`);
-  check(stats.red > 200, `end-effector path drawn (${stats.red} red pixels)`);
+  check(stats.red > 200, `end-effector path drawn in the 3-D view (${stats.red} red pixels)`);
+  check(stats.orange > 200, `robot links drawn in the 3-D view (${stats.orange} orange pixels)`);
   const fatal = errors.filter((e) => /panic|RuntimeError|unreachable/i.test(e));
   check(fatal.length === 0, `no fatal console error${fatal.length ? ": " + fatal[0] : ""}`);
   if (refused.length) console.log(`refused ${refused.length} non-local request(s), e.g. ${refused[0]}`);
