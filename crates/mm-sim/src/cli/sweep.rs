@@ -74,6 +74,7 @@ pub fn run(args: &SweepArgs) -> Result<(), CliError> {
     let keep = args.keep_runs.then_some(args.out.as_path());
     let opts = mm_sim::run::OutputOptions {
         replay: !args.no_replay,
+        ..Default::default()
     };
     let records = sweep::run_all_with(&args.file, &text, &axes, &variants, keep, &opts, &|| {
         bar.inc(1)
