@@ -13,6 +13,7 @@
 # Installs what it needs: rerun-sdk and pytest into ./.venv, playwright-core with npm,
 # Debian's chromium with apt-get when it is missing (as root, else through sudo).
 #
+# MM_UPDATE_SCREENSHOTS=1 also copies the screenshot to docs/img/rerun_9dof.png.
 # MM_TEST_RERUN=0 skips everything (the feature's build is the long part: see
 # crates/mm-sim/benches/README.md, "Build cost of the rerun feature").
 # The Rerun CLI and viewer are kept off the network: CI=1 turns off the CLI's analytics,
@@ -79,3 +80,6 @@ done
 duration=$(sed -n 's/^duration *= *\([0-9.]*\).*/\1/p' "scenarios/$scenario.toml")
 url="http://127.0.0.1:$web_port/?url=rerun%2Bhttp%3A%2F%2F127.0.0.1%3A$grpc_port%2Fproxy"
 node tests/browser/rerun_web_viewer.mjs "$url" "$out/rerun_9dof.png" "$duration"
+if [ "${MM_UPDATE_SCREENSHOTS:-0}" = "1" ]; then
+    cp "$out/rerun_9dof.png" docs/img/rerun_9dof.png
+fi

@@ -45,25 +45,49 @@ fn short_copy(name: &str, dir: &Path, d: f64) -> PathBuf {
 #[cfg(feature = "rerun")]
 #[test]
 fn rerun_flag_adds_a_nonempty_recording_and_leaves_the_csv_unchanged() {
-    for (name, d) in [("ridgeback_ur10_wall_dynamic", 0.5), ("fig5_13_wall_block", 1.0)] {
+    for (name, d) in [
+        ("ridgeback_ur10_wall_dynamic", 0.5),
+        ("fig5_13_wall_block", 1.0),
+    ] {
         let dir = tmp(name);
         let file = short_copy(name, &dir, d);
         let (with, without) = (dir.join("with"), dir.join("without"));
         let f = file.to_str().unwrap();
         let out = mm_sim(&["run", f, "--out", with.to_str().unwrap(), "--rerun"]);
-        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
         let out = mm_sim(&["run", f, "--out", without.to_str().unwrap()]);
-        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
         let rrd = with.join(name).join("recording.rrd");
         let bytes = std::fs::read(&rrd).unwrap_or_else(|e| panic!("{}: {e}", rrd.display()));
         // Far more than a header: every step's end-effector, force and time series.
-        let steps = (d / if name.starts_with("ridgeback") { 0.002 } else { 0.01 }) as usize;
-        assert!(bytes.len() > 20 * steps, "{}: {} bytes", rrd.display(), bytes.len());
+        let steps = (d / if name.starts_with("ridgeback") {
+            0.002
+        } else {
+            0.01
+        }) as usize;
+        assert!(
+            bytes.len() > 20 * steps,
+            "{}: {} bytes",
+            rrd.display(),
+            bytes.len()
+        );
         // Rerun's file magic: the bytes `RRF` and the format version.
         assert_eq!(&bytes[..3], b"RRF", "{}", rrd.display());
         assert!(!without.join(name).join("recording.rrd").exists());
         let csv = |root: &Path| std::fs::read(root.join(name).join("trajectory.csv")).unwrap();
-        assert_eq!(csv(&with), csv(&without), "{name}: trajectory.csv differs with --rerun");
+        assert_eq!(
+            csv(&with),
+            csv(&without),
+            "{name}: trajectory.csv differs with --rerun"
+        );
         let _ = std::fs::remove_dir_all(&dir);
     }
 }

@@ -12,10 +12,10 @@ pub mod replay;
 pub mod result_dir;
 #[cfg(feature = "rerun")]
 pub mod rrd;
-#[cfg(feature = "rerun")]
-pub mod urdf_visuals;
 pub mod stream;
 pub mod summary;
+#[cfg(feature = "rerun")]
+pub mod urdf_visuals;
 
 use mm_core::na::Vector3;
 

@@ -108,11 +108,9 @@ impl RrdScene {
             sim.model(),
         ) {
             let path = loaded.dir().join(file);
-            let text = crate::scenario::limits::read_text(
-                &path,
-                crate::scenario::limits::MAX_DATA_BYTES,
-            )
-            .map_err(|e| format!("{}: {e}", path.display()))?;
+            let text =
+                crate::scenario::limits::read_text(&path, crate::scenario::limits::MAX_DATA_BYTES)
+                    .map_err(|e| format!("{}: {e}", path.display()))?;
             let dir = path.parent().unwrap_or(Path::new("."));
             let parsed = super::urdf_visuals::parse(&text, dir)
                 .map_err(|e| format!("{}: {e}", path.display()))?;
@@ -274,19 +272,84 @@ impl RrdWriter {
             .map_err(|e| format!("{name}: {e}"))?;
         let col = |c: &str| layout.col(c);
         let series = vec![
-            ("plots/rho/rho", "ρ (actual)", [29, 120, 230], Value::Col(col("rho"))),
-            ("plots/rho/rho_cmd", "ρ (commanded)", [120, 170, 240], Value::Col(col("rho_cmd"))),
-            ("plots/rho/band_lo", "band low", [60, 160, 90], Value::Col(col("band_lo"))),
-            ("plots/rho/band_hi", "band high", [60, 160, 90], Value::Col(col("band_hi"))),
-            ("plots/rho/rho_min", "ρ_min", [120, 120, 120], Value::Col(col("rho_lo"))),
-            ("plots/rho/rho_max", "ρ_max", [120, 120, 120], Value::Col(col("rho_hi"))),
-            ("plots/force/f_true", "|f| (true)", [29, 120, 230], Value::Norm(col("f_true_x"))),
-            ("plots/force/f_meas", "|f| (measured)", [240, 150, 40], Value::Norm(col("f_meas_x"))),
-            ("plots/force/f_d", "|f_d|", [230, 57, 70], Value::Norm(col("f_d_x"))),
-            ("plots/ee_error", "|p_WE − p_ref|", [29, 120, 230], Value::Col(col("ee_err"))),
-            ("plots/ee_position/x", "ee x", [230, 57, 70], Value::Col(col("ee_x"))),
-            ("plots/ee_position/y", "ee y", [60, 160, 90], Value::Col(col("ee_y"))),
-            ("plots/ee_position/z", "ee z", [29, 120, 230], Value::Col(col("ee_z"))),
+            (
+                "plots/rho/rho",
+                "ρ (actual)",
+                [29, 120, 230],
+                Value::Col(col("rho")),
+            ),
+            (
+                "plots/rho/rho_cmd",
+                "ρ (commanded)",
+                [120, 170, 240],
+                Value::Col(col("rho_cmd")),
+            ),
+            (
+                "plots/rho/band_lo",
+                "band low",
+                [60, 160, 90],
+                Value::Col(col("band_lo")),
+            ),
+            (
+                "plots/rho/band_hi",
+                "band high",
+                [60, 160, 90],
+                Value::Col(col("band_hi")),
+            ),
+            (
+                "plots/rho/rho_min",
+                "ρ_min",
+                [120, 120, 120],
+                Value::Col(col("rho_lo")),
+            ),
+            (
+                "plots/rho/rho_max",
+                "ρ_max",
+                [120, 120, 120],
+                Value::Col(col("rho_hi")),
+            ),
+            (
+                "plots/force/f_true",
+                "|f| (true)",
+                [29, 120, 230],
+                Value::Norm(col("f_true_x")),
+            ),
+            (
+                "plots/force/f_meas",
+                "|f| (measured)",
+                [240, 150, 40],
+                Value::Norm(col("f_meas_x")),
+            ),
+            (
+                "plots/force/f_d",
+                "|f_d|",
+                [230, 57, 70],
+                Value::Norm(col("f_d_x")),
+            ),
+            (
+                "plots/ee_error",
+                "|p_WE − p_ref|",
+                [29, 120, 230],
+                Value::Col(col("ee_err")),
+            ),
+            (
+                "plots/ee_position/x",
+                "ee x",
+                [230, 57, 70],
+                Value::Col(col("ee_x")),
+            ),
+            (
+                "plots/ee_position/y",
+                "ee y",
+                [60, 160, 90],
+                Value::Col(col("ee_y")),
+            ),
+            (
+                "plots/ee_position/z",
+                "ee z",
+                [29, 120, 230],
+                Value::Col(col("ee_z")),
+            ),
         ]
         .into_iter()
         .map(|(path, name, color, value)| Series {
@@ -368,12 +431,12 @@ impl RrdWriter {
             ])
             .with_column_shares([3.0, 2.0]),
         )
-        .with_blueprint_panel(BlueprintPanel::new().with_state(
-            ::rerun::blueprint::components::PanelState::Collapsed,
-        ))
-        .with_selection_panel(SelectionPanel::new().with_state(
-            ::rerun::blueprint::components::PanelState::Collapsed,
-        ))
+        .with_blueprint_panel(
+            BlueprintPanel::new().with_state(::rerun::blueprint::components::PanelState::Collapsed),
+        )
+        .with_selection_panel(
+            SelectionPanel::new().with_state(::rerun::blueprint::components::PanelState::Collapsed),
+        )
         .with_time_panel(TimePanel::new().with_timeline(TIMELINE));
         blueprint
             .send(rec, BlueprintActivation::default())
@@ -459,7 +522,10 @@ impl RrdWriter {
             .zip(&self.scene.visual_parents)
         {
             let i = count.entry(v.link.as_str()).or_insert(0);
-            let path = format!("world/robot/frames/{}/visual_{}_{i}", names[*parent], v.link);
+            let path = format!(
+                "world/robot/frames/{}/visual_{}_{i}",
+                names[*parent], v.link
+            );
             *i += 1;
             let Visual {
                 xyz,
@@ -483,16 +549,17 @@ impl RrdWriter {
                     rec.log_static(path.as_str(), &[&t as &dyn ::rerun::AsComponents, &b])
                 }
                 Geometry::Cylinder { radius, length } => {
-                    let mut c3 = Cylinders3D::from_lengths_and_radii([*length as f32], [*radius as f32])
-                        .with_fill_mode(FillMode::Solid);
+                    let mut c3 =
+                        Cylinders3D::from_lengths_and_radii([*length as f32], [*radius as f32])
+                            .with_fill_mode(FillMode::Solid);
                     if let Some(c) = color {
                         c3 = c3.with_colors([c]);
                     }
                     rec.log_static(path.as_str(), &[&t as &dyn ::rerun::AsComponents, &c3])
                 }
                 Geometry::Sphere { radius } => {
-                    let mut s = Ellipsoids3D::from_radii([*radius as f32])
-                        .with_fill_mode(FillMode::Solid);
+                    let mut s =
+                        Ellipsoids3D::from_radii([*radius as f32]).with_fill_mode(FillMode::Solid);
                     if let Some(c) = color {
                         s = s.with_colors([c]);
                     }
@@ -623,7 +690,10 @@ impl RrdWriter {
                 Scalars::new(s.values.drain(..)).columns_of_unit_batches()?,
             )?;
         }
-        for (path, pts) in [("world/ee", &mut self.ee), ("world/reference", &mut self.reference)] {
+        for (path, pts) in [
+            ("world/ee", &mut self.ee),
+            ("world/reference", &mut self.reference),
+        ] {
             rec.send_columns(
                 path,
                 [time()],
@@ -777,15 +847,24 @@ mod tests {
 
     #[test]
     fn wall_quad_lies_in_the_wall_plane_and_covers_the_projected_box() {
-        let w = Wall::new(Vector3::new(1.35, 0.0, 0.0), Vector3::new(1.0, 0.0, 0.0), 1e3, 0.0)
-            .unwrap();
+        let w = Wall::new(
+            Vector3::new(1.35, 0.0, 0.0),
+            Vector3::new(1.0, 0.0, 0.0),
+            1e3,
+            0.0,
+        )
+        .unwrap();
         let (lo, hi) = (Vector3::new(-1.0, -0.5, 0.0), Vector3::new(1.4, 0.5, 1.2));
         let q = wall_quad(&w, &lo, &hi);
         for p in &q {
             assert!((p.x - 1.35).abs() < 1e-15, "{p}");
         }
-        let (ymin, ymax) = q.iter().fold((f64::MAX, f64::MIN), |(a, b), p| (a.min(p.y), b.max(p.y)));
-        let (zmin, zmax) = q.iter().fold((f64::MAX, f64::MIN), |(a, b), p| (a.min(p.z), b.max(p.z)));
+        let (ymin, ymax) = q
+            .iter()
+            .fold((f64::MAX, f64::MIN), |(a, b), p| (a.min(p.y), b.max(p.y)));
+        let (zmin, zmax) = q
+            .iter()
+            .fold((f64::MAX, f64::MIN), |(a, b), p| (a.min(p.z), b.max(p.z)));
         assert!((ymin + 0.5).abs() < 1e-12 && (ymax - 0.5).abs() < 1e-12);
         assert!(zmin.abs() < 1e-12 && (zmax - 1.2).abs() < 1e-12);
     }

@@ -71,7 +71,10 @@ pub struct Visuals {
 fn numbers<const N: usize>(text: &str, what: &str) -> Result<[f64; N], String> {
     let v: Vec<f64> = text
         .split_whitespace()
-        .map(|s| s.parse::<f64>().map_err(|_| format!("{what}: {s:?} is not a number")))
+        .map(|s| {
+            s.parse::<f64>()
+                .map_err(|_| format!("{what}: {s:?} is not a number"))
+        })
         .collect::<Result<_, _>>()?;
     let arr: [f64; N] = v
         .try_into()
@@ -168,14 +171,16 @@ pub fn parse(text: &str, dir: &Path) -> Result<Visuals, String> {
                     match mesh_path(file, dir) {
                         Ok(path) => Geometry::Mesh { path, scale },
                         Err(reason) => {
-                            out.skipped.push(format!("{what}: mesh {file:?} ({reason})"));
+                            out.skipped
+                                .push(format!("{what}: mesh {file:?} ({reason})"));
                             continue;
                         }
                     }
                 }
                 other => {
-                    out.skipped
-                        .push(format!("{what}: geometry <{other}> is not a URDF primitive"));
+                    out.skipped.push(format!(
+                        "{what}: geometry <{other}> is not a URDF primitive"
+                    ));
                     continue;
                 }
             };
@@ -262,8 +267,16 @@ mod tests {
         let v = parse(URDF, &dir).unwrap();
         assert_eq!(v.shown.len(), 5, "{v:?}");
         let b = &v.shown[0];
-        assert_eq!((b.link.as_str(), b.rgba), ("base", Some([128, 128, 128, 255])));
-        assert_eq!(b.geometry, Geometry::Box { size: [0.8, 0.6, 0.2] });
+        assert_eq!(
+            (b.link.as_str(), b.rgba),
+            ("base", Some([128, 128, 128, 255]))
+        );
+        assert_eq!(
+            b.geometry,
+            Geometry::Box {
+                size: [0.8, 0.6, 0.2]
+            }
+        );
         assert_eq!(b.xyz, Vector3::new(0.0, 0.0, 0.1));
         // rpy = (0, 0, π/2): the visual's x axis is the link's y axis.
         let x = b.rotation * Vector3::x();
@@ -271,16 +284,25 @@ mod tests {
         assert_eq!(v.shown[1].rgba, Some([255, 0, 0, 128]));
         assert_eq!(
             v.shown[1].geometry,
-            Geometry::Cylinder { radius: 0.05, length: 0.3 }
+            Geometry::Cylinder {
+                radius: 0.05,
+                length: 0.3
+            }
         );
         assert_eq!(v.shown[2].geometry, Geometry::Sphere { radius: 0.02 });
         assert_eq!(
             v.shown[3].geometry,
-            Geometry::Mesh { path: pkg.join("meshes/tool.stl"), scale: [1.0; 3] }
+            Geometry::Mesh {
+                path: pkg.join("meshes/tool.stl"),
+                scale: [1.0; 3]
+            }
         );
         assert_eq!(
             v.shown[4].geometry,
-            Geometry::Mesh { path: dir.join("meshes/tool.stl"), scale: [0.001; 3] }
+            Geometry::Mesh {
+                path: dir.join("meshes/tool.stl"),
+                scale: [0.001; 3]
+            }
         );
         assert_eq!(v.skipped.len(), 3, "{:?}", v.skipped);
         assert!(v.skipped[0].contains("package \"ur\""), "{}", v.skipped[0]);
@@ -294,7 +316,10 @@ mod tests {
         let bad = r#"<robot name="r"><link name="l"><visual>
             <geometry><box size="1 x 2"/></geometry></visual></link></robot>"#;
         let e = parse(bad, Path::new(".")).unwrap_err();
-        assert!(e.contains("link l visual 0") && e.contains("not a number"), "{e}");
+        assert!(
+            e.contains("link l visual 0") && e.contains("not a number"),
+            "{e}"
+        );
         let bad = r#"<robot name="r"><link name="l"><visual>
             <geometry><cylinder radius="1"/></geometry></visual></link></robot>"#;
         let e = parse(bad, Path::new(".")).unwrap_err();
