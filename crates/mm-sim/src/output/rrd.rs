@@ -570,7 +570,7 @@ impl RrdWriter {
                     let mut a = Asset3D::from_file_path(file)
                         .map_err(|x| format!("{}: {x}", file.display()))?;
                     if let Some(c) = color {
-                        a = a.with_albedo_factor(c);
+                        a = a.with_albedo_factor(*c);
                     }
                     rec.log_static(path.as_str(), &[&t as &dyn ::rerun::AsComponents, &a])
                 }
@@ -792,7 +792,7 @@ impl RrdWriter {
                 path.as_str(),
                 &Mesh3D::new(v)
                     .with_triangle_indices([[0u32, 1, 2], [0, 2, 3]])
-                    .with_albedo_factor(Color::from_unmultiplied_rgba(c[0], c[1], c[2], c[3])),
+                    .with_albedo_factor(*Color::from_unmultiplied_rgba(c[0], c[1], c[2], c[3])),
             )?;
             rec.log_static(
                 format!("{path}/outline").as_str(),
