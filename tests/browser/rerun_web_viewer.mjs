@@ -7,8 +7,8 @@
 // * the viewer starts without panicking and opens a recording;
 // * its active timeline is `sim_time` and spans the run: [0, DURATION_S − control_dt];
 // * seeking to the end of the run, the screenshot is not blank (many distinct colours) and
-//   its 3-D view (the left half) shows the end-effector path and the robot's links (pixels
-//   of the red and the orange that mm-sim gives them).
+//   its 3-D view (the left half) shows the robot's links and base box (pixels of the orange
+//   and the green that only mm-sim's data has).
 // Every request that leaves the machine (the page links web fonts) is refused: the viewer
 // must work from localhost alone.
 import { chromium } from "playwright-core";
@@ -67,26 +67,35 @@ try {
     if (m.type() === "error") errors.push(m.text());
   });
   await page.goto(url, { waitUntil: "load", timeout: 120_000 });
-  // The wasm bundle (~40 MB) compiles, then the app connects to the gRPC server and loads
-  // the recording: wait for a recording with our timeline.
-  const info = await page
-    .waitForFunction(
-      () => {
-        const h = window.__mmHandle;
-        if (!h) return null;
-        if (h.has_panicked()) return { panic: h.panic_message() };
-        const id = h.get_active_recording_id();
-        if (!id) return null;
-        const timeline = h.get_active_timeline(id);
-        if (timeline !== "sim_time") return null;
-        const range = h.get_timeline_time_range(id, "sim_time");
-        if (!range) return null;
-        return { id, timeline, range };
-      },
-      null,
-      { timeout: 180_000, polling: 500 },
-    )
-    .then((h) => h.jsonValue());
+  // The wasm bundle (~40 MB) compiles, then the app connects to the gRPC server and streams
+  // the recording in: wait for a recording with our timeline, loaded to the run's end.
+  const state = (endS) => {
+    const h = window.__mmHandle;
+    if (!h) return null;
+    if (h.has_panicked()) return { panic: h.panic_message() };
+    const id = h.get_active_recording_id();
+    if (!id) return null;
+    const timeline = h.get_active_timeline(id);
+    const range = timeline === "sim_time" ? h.get_timeline_time_range(id, "sim_time") : null;
+    const loaded = range && Number(range.max) / 1e9 > endS;
+    return { id, timeline, range, loaded };
+  };
+  let info;
+  try {
+    info = await page
+      .waitForFunction(
+        ([fn, endS]) => {
+          const s = eval(fn)(endS);
+          return s && (s.panic || s.loaded) ? s : null;
+        },
+        [state.toString(), duration - 0.1],
+        { timeout: 180_000, polling: 500 },
+      )
+      .then((h) => h.jsonValue());
+  } catch (e) {
+    const last = await page.evaluate(([fn, endS]) => eval(fn)(endS), [state.toString(), duration - 0.1]);
+    throw new Error(`the viewer did not load the recording to its end: ${JSON.stringify(last)} (${e})`);
+  }
   check(!info.panic, `viewer did not panic${info.panic ? ": " + info.panic : ""}`);
   if (!info.panic) {
     const { min, max } = info.range;
@@ -119,24 +128,25 @@ try {
     ctx.drawImage(img, 0, 0);
     const d = ctx.getImageData(0, 0, c.width, c.height).data;
     const colours = new Set();
-    let red = 0;
-    let orange = 0;
+    let links = 0;
+    let base = 0;
     for (let i = 0; i < d.length; i += 4) {
       const [r, g, b] = [d[i], d[i + 1], d[i + 2]];
       colours.add((r << 16) | (g << 8) | b);
       // The 3-D view is the left part of the layout (the plots are on the right).
       const x = (i / 4) % c.width;
       if (x > 0.5 * c.width) continue;
-      // mm-sim's end-effector red (230, 57, 70) and link orange (245, 150, 30), shaded.
-      if (r > 150 && r > 2.2 * g && r > 2 * b) red += 1;
-      if (r > 180 && g > 0.45 * r && g < 0.75 * r && b < 0.35 * r) orange += 1;
+      // Colours only mm-sim's data has: the links' orange (245, 150, 30) and the base box's
+      // green (40, 150, 110), shaded.
+      if (r > 180 && g > 0.45 * r && g < 0.75 * r && b < 0.35 * r) links += 1;
+      if (g > 110 && g > 2.2 * r && b > 0.55 * g && b < 0.9 * g) base += 1;
     }
-    return { width: c.width, height: c.height, colours: colours.size, red, orange };
+    return { width: c.width, height: c.height, colours: colours.size, links, base };
   }, png.toString("base64"));
   console.log(`screenshot ${shotPath}: ${JSON.stringify(stats)}`);
   check(stats.colours > 200, `screenshot is not blank (${stats.colours} distinct colours)`);
-  check(stats.red > 200, `end-effector path drawn in the 3-D view (${stats.red} red pixels)`);
-  check(stats.orange > 200, `robot links drawn in the 3-D view (${stats.orange} orange pixels)`);
+  check(stats.links > 500, `robot links drawn in the 3-D view (${stats.links} orange pixels)`);
+  check(stats.base > 500, `base box drawn in the 3-D view (${stats.base} green pixels)`);
   const fatal = errors.filter((e) => /panic|RuntimeError|unreachable/i.test(e));
   check(fatal.length === 0, `no fatal console error${fatal.length ? ": " + fatal[0] : ""}`);
   if (refused.length) console.log(`refused ${refused.length} non-local request(s), e.g. ${refused[0]}`);
