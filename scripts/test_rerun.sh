@@ -32,9 +32,9 @@ out="$target/rerun-test"
 python="${PYTHON:-python3}"
 export CI="${CI:-1}"
 
-# 1. Rust: the feature's tests (builds mm-sim with --features rerun, binary included).
+# 1. Rust: the feature's tests. They build the mm-sim binary with --features rerun (the
+#    test profile's, in target/debug), which the next steps use.
 cargo test -p mm-sim --features rerun --test rerun_cli
-cargo build --quiet -p mm-sim --features rerun --bin mm-sim
 mm_sim="$target/debug/mm-sim"
 
 # 2. The 9-DoF run and its recording read back in Python.
