@@ -2,7 +2,9 @@
 # Every test of the project: the workspace (unit, integration and doc tests), the two
 # downstream crates that depend on single crates of the workspace (tests/downstream/*) and
 # the Python package's pytest suite (scripts/test_python.sh: creates ./.venv, installs what
-# it needs from PyPI). Needs only Rust and Python 3.11.
+# it needs from PyPI) and the browser tests of the replay page (scripts/test_browser.sh:
+# installs Debian's chromium if missing and playwright-core from npm into tests/browser).
+# Needs Rust, Python 3.11 and Node.js with npm.
 # They share the workspace's target folder, so their dependencies are built once.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -15,3 +17,5 @@ for crate in tests/downstream/*/; do
 done
 # The Python package (crates/mm-py) and its pytest suite, in the repository's own .venv.
 bash scripts/test_python.sh
+# The replay pages in a real browser (Chromium from file://).
+bash scripts/test_browser.sh

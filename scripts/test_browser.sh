@@ -18,8 +18,12 @@ fi
 
 (cd tests/browser && npm ci --no-audit --no-fund --loglevel=error)
 
-cargo build -p mm-sim
-export MM_SIM="$CARGO_TARGET_DIR/debug/mm-sim"
+# The mm-sim binary that `cargo test --workspace` builds (scripts/test.sh has just built it:
+# then this is a no-op; MM_SIM=PATH uses another one).
+if [ -z "${MM_SIM:-}" ]; then
+    cargo test --workspace --no-run --quiet
+    export MM_SIM="$CARGO_TARGET_DIR/debug/mm-sim"
+fi
 export MM_OUT="$CARGO_TARGET_DIR/browser-tests"
 rm -rf "$MM_OUT"
 (cd tests/browser && node --test --test-concurrency=1 replay.test.mjs)

@@ -245,7 +245,7 @@
     el('rect', { x: PADL, y: PADT, width: W - PADL - PADR, height: Hpx - PADT - PADB }, clip);
     // Grid and axis labels.
     var grid = el('g', {}, svg);
-    var step = niceStep(a1 - a0, 8);
+    var step = niceStep(Math.max(a1 - a0, b1 - b0), 12);
     for (var g = Math.ceil(a0 / step) * step; g <= a1; g += step) {
       el('line', { x1: X(g), y1: PADT, x2: X(g), y2: Hpx - PADB, stroke: '#eceff3' }, grid);
       var tx = el('text', { x: X(g), y: Hpx - 6, 'text-anchor': 'middle' }, grid);
@@ -499,7 +499,10 @@
         v.arrowLine.setAttribute('x1', e[0]); v.arrowLine.setAttribute('y1', e[1]);
         v.arrowLine.setAttribute('x2', ex - ux * 8); v.arrowLine.setAttribute('y2', ey - uy * 8);
         v.arrowHead.setAttribute('points', [ex, ey, ex - ux * 11 - uy * 6, ey - uy * 11 + ux * 6, ex - ux * 11 + uy * 6, ey - uy * 11 - ux * 6].join(','));
-        v.arrowText.setAttribute('x', ex + 6); v.arrowText.setAttribute('y', ey - 6);
+        // The label on the side of the EE away from the arrow (stays inside the view).
+        v.arrowText.setAttribute('x', e[0] - ux * 10);
+        v.arrowText.setAttribute('y', e[1] - uy * 10 - 8);
+        v.arrowText.setAttribute('text-anchor', ux > 0.3 ? 'end' : ux < -0.3 ? 'start' : 'middle');
         v.arrowText.textContent = fmt(fmag, 2) + ' N';
         v.arrow.setAttribute('visibility', 'visible');
       } else {

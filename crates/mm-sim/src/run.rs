@@ -655,13 +655,13 @@ pub fn run_to_dir(
 }
 
 /// Runs a loaded scenario and writes `OUT/NAME/`: `trajectory.csv`, `summary.json`, the
-/// SVG plots, `scenario.toml` (the source the run was built from, when known; with
-/// `robot.urdf`, a copy of the URDF, for `model = "urdf"`) and, with `opts.replay`,
-/// `replay.html`. The trajectory is streamed to disk (constant memory) into a staging
-/// folder that is renamed into place when complete ([`crate::output::result_dir`]). A run
-/// that fails midway keeps what it simulated: the CSV up to the failure, `summary.json`
-/// with `"status": "failed"`, the error and the failure time, and the page of the steps
-/// simulated.
+/// SVG plots, `scenario.toml` (the source the run was built from, when it is known and
+/// parses to `loaded.scenario`; with `robot.urdf`, a copy of the URDF, for
+/// `model = "urdf"`) and, with `opts.replay`, `replay.html`. The trajectory is streamed to
+/// disk (constant memory) into a staging folder that is renamed into place when complete
+/// ([`crate::output::result_dir`]). A run that fails midway keeps what it simulated: the
+/// CSV up to the failure, `summary.json` with `"status": "failed"`, the error and the
+/// failure time, and the page of the steps simulated.
 ///
 /// # Errors
 /// Build or run errors of the scenario (after the partial result is written); output
@@ -684,7 +684,12 @@ pub fn run_to_dir_with(
     let label = sim.command_label();
     let staging = ResultDir::begin(out, &sim.name).map_err(io)?;
     let dir = staging.path().to_path_buf();
-    if let Some(text) = &loaded.source {
+    // The source only if it is what runs (not a scenario changed in code after loading).
+    let source = loaded
+        .source
+        .as_ref()
+        .filter(|text| crate::scenario::parse(&target, text).is_ok_and(|s| s == loaded.scenario));
+    if let Some(text) = source {
         let p = dir.join(replay::SCENARIO_FILE);
         std::fs::write(&p, text).map_err(|e| io(format!("{}: {e}", p.display())))?;
         if let (crate::scenario::ModelName::Urdf, Some(f)) = (
