@@ -1,7 +1,7 @@
 //! # mm-sim
 //!
 //! The closed-loop simulator of `mm`, the thesis' scenarios as TOML files and the `mm-sim`
-//! CLI (`run`, `scenarios`, `check`, `models`, `inspect`, `bench`).
+//! CLI (`run`, `scenarios`, `check`, `models`, `inspect`, `bench`, `sweep`, `replay`).
 //!
 //! Simulator building blocks:
 //! * [`environment`]: compliant walls (soft contact, Eq. 3.12); [`sensor`]: a force sensor
@@ -11,7 +11,7 @@
 //! * [`integrator`] and [`plant`]: the rigid-body plant of Eq. 5.1 (RK4 / semi-implicit
 //!   Euler, physics substeps) and a kinematic servo plant;
 //! * [`scenario`]: the TOML schema (`docs/scenarios.md`); [`run`]: the closed loop;
-//!   [`output`]: trace, `trajectory.csv`, `summary.json`, SVG plots;
+//!   [`output`]: trace, `trajectory.csv`, `summary.json`, SVG plots, `replay.html`;
 //! * [`controllers`]: ready-made thesis controllers for the planar, spatial and 9-DoF models;
 //!   [`latency`]: the real-time latency benchmark of their control steps;
 //! * [`sweep`]: dotted-key overrides, parameter grids and the `sweep.csv` table of

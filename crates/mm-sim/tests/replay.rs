@@ -371,7 +371,7 @@ fn replay_errors_name_the_folder_or_the_file() {
     // A corrupt cell: the file and line are named.
     let mut bad = csv.clone();
     let third = bad.match_indices('\n').nth(2).unwrap().0;
-    bad.insert_str(third + 1, "x");
+    bad.insert(third + 1, 'x');
     std::fs::write(run.join("trajectory.csv"), &bad).unwrap();
     let e = err_line(&["replay", run_s]);
     assert!(e.contains("trajectory.csv") && e.contains("line 4"), "{e}");

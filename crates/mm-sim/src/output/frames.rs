@@ -534,7 +534,7 @@ mod tests {
     fn tree_frames_are_the_fk_body_origins_and_end_at_the_fk_ee() {
         let m = shipped("ridgeback_ur10_wall_dynamic");
         let mut f = FrameExport::new(&m);
-        let q = [0.5, -0.2, 0.3, 0.1, -1.0, 1.4, -1.97, -1.5708, 0.2];
+        let q = [0.5, -0.2, 0.3, 0.1, -1.0, 1.4, -1.97, -1.2, 0.2];
         f.update(&q).unwrap();
         let ModelCtx::Tree { kin, tree, .. } = &m else {
             unreachable!()
