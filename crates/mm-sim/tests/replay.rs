@@ -1,7 +1,8 @@
-//! `replay.html`: written into every run folder unless `--no-replay`, rebuilt byte for byte
-//! by `mm-sim replay DIR`, its embedded JSON holds the expected frames, the drawn EE is the
-//! model's FK EE (= `trajectory.csv`'s), its size stays bounded, and `mm-sim replay`
-//! follows the error contract (exit code 2, one line naming the folder or file).
+//! `replay.html`: written into every run folder (of `run` and `sweep --keep-runs`) unless
+//! `--no-replay`, rebuilt byte for byte by `mm-sim replay DIR`, its embedded JSON holds the
+//! expected frames, the drawn EE is the model's FK EE (= `trajectory.csv`'s), its size
+//! stays bounded, and `mm-sim replay` follows the error contract (exit code 2, one line
+//! naming the folder or file).
 
 use mm_sim::output::frames::FrameExport;
 use mm_sim::output::replay::{self, ReplayMeta, ReplayRecorder};
@@ -393,5 +394,39 @@ fn replay_errors_name_the_folder_or_the_file() {
     assert!(e.contains("scenario.toml") && e.contains("missing"), "{e}");
     std::fs::write(run.join("scenario.toml"), &toml).unwrap();
     ok(&["replay", run_s]);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn sweep_keep_runs_writes_pages_unless_no_replay() {
+    let dir = tmp("sweep");
+    let f = short_copy("fig5_13_wall_block", &dir, 0.5);
+    for (flag, page) in [(None, true), (Some("--no-replay"), false)] {
+        let out = dir.join(if page { "with" } else { "without" });
+        let mut args = vec![
+            "sweep",
+            f.to_str().unwrap(),
+            "--vary",
+            "controller.force_law.k_i=0.01,0.02",
+            "--keep-runs",
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        args.extend(flag);
+        ok(&args);
+        for i in ["0000", "0001"] {
+            let run = out.join("runs").join(i).join("fig5_13_wall_block");
+            assert!(run.join("trajectory.csv").is_file(), "{run:?}");
+            assert_eq!(run.join("replay.html").is_file(), page, "{run:?}");
+            // The kept source is the overridden one.
+            let src = std::fs::read_to_string(run.join("scenario.toml")).unwrap();
+            let k_i = if i == "0000" {
+                "k_i = 0.01"
+            } else {
+                "k_i = 0.02"
+            };
+            assert!(src.contains(k_i), "{src}");
+        }
+    }
     let _ = std::fs::remove_dir_all(&dir);
 }
