@@ -1,16 +1,29 @@
 //! NumPy arguments: float64 inputs of any memory order, and `out=` arrays written in place.
+//!
+//! # The fast path
+//! A contiguous, aligned float64 array (what `np.zeros`, `np.array(..., float)` and most
+//! NumPy results are) is read and written in place through the unsafe slice accessors of
+//! the `numpy` crate, after a cheap type/shape check and without registering a borrow in
+//! NumPy's borrow tracker: that registration is a dictionary update per array and was most
+//! of the per-call cost of the bindings (`benches/README.md`, "RNEA from Python"). It is
+//! sound because every function here holds the GIL for its whole duration and calls no
+//! Python code between taking a slice and dropping it, so no other code can touch the
+//! array meanwhile; and because the callers drop every input slice before they write the
+//! result into `out` (so `out` may even be one of the inputs). Anything else (strided
+//! views, other dtypes, lists, read-only `out`) goes through the safe, checked path.
+#![allow(unsafe_code)]
 
-use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyUntypedArrayMethods};
+use numpy::{PyArray1, PyArray2, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
-use pyo3::types::PyAny;
+use pyo3::types::{PyAny, PyList, PyTuple};
 
-/// A 1-D float64 input: a borrowed contiguous array (C or F order, no copy), or a copy of
-/// anything else that NumPy converts (a list, a strided view, another dtype).
+/// A 1-D float64 input: a view of a contiguous array (no copy), or a copy of anything else
+/// that NumPy converts (a list, a strided view, another dtype).
 #[derive(Debug)]
-pub enum VecIn<'py> {
-    /// Borrowed contiguous float64 array.
-    Borrowed(PyReadonlyArray1<'py, f64>),
+pub enum VecIn<'a> {
+    /// The data of a contiguous aligned float64 array.
+    Borrowed(&'a [f64]),
     /// Converted copy.
     Owned(Vec<f64>),
 }
@@ -19,10 +32,19 @@ impl VecIn<'_> {
     /// The values.
     pub fn slice(&self) -> &[f64] {
         match self {
-            VecIn::Borrowed(a) => a.as_slice().unwrap_or(&[]),
+            VecIn::Borrowed(a) => a,
             VecIn::Owned(v) => v,
         }
     }
+}
+
+/// The data of `a` if it is contiguous and aligned (see the module docs for why reading
+/// it without a registered borrow is sound).
+fn contiguous<'a>(a: &'a Bound<'_, PyArray1<f64>>) -> Option<&'a [f64]> {
+    // SAFETY: the GIL is held for the lifetime of the slice (it borrows `a`, which borrows
+    // the caller's argument), no Python code runs while it exists, and the callers write
+    // `out` only after dropping their input slices: nothing aliases it mutably.
+    unsafe { a.as_slice() }.ok()
 }
 
 fn shape_text(shape: &[usize]) -> String {
@@ -42,14 +64,14 @@ fn shape_text(shape: &[usize]) -> String {
 ///
 /// # Errors
 /// `ValueError` if the value is not convertible to a 1-D float64 array.
-pub fn vec_in<'py>(name: &str, obj: &Bound<'py, PyAny>) -> PyResult<VecIn<'py>> {
+pub fn vec_in<'a>(name: &str, obj: &'a Bound<'_, PyAny>) -> PyResult<VecIn<'a>> {
     if let Ok(a) = obj.cast::<PyArray1<f64>>() {
+        if let Some(s) = contiguous(a) {
+            return Ok(VecIn::Borrowed(s));
+        }
         let r = a
             .try_readonly()
             .map_err(|e| PyValueError::new_err(format!("{name}: {e}")))?;
-        if r.as_slice().is_ok() {
-            return Ok(VecIn::Borrowed(r));
-        }
         return Ok(VecIn::Owned(r.as_array().to_vec()));
     }
     let py = obj.py();
@@ -68,6 +90,51 @@ pub fn vec_in<'py>(name: &str, obj: &Bound<'py, PyAny>) -> PyResult<VecIn<'py>> 
     Ok(VecIn::Owned(a.readonly().as_array().to_vec()))
 }
 
+/// Reads `N` finite numbers (`name` for messages): a float64 array, a tuple or list of
+/// numbers, or anything NumPy converts to a 1-D array.
+///
+/// # Errors
+/// `ValueError` for another length, a NaN/inf entry or an unconvertible value.
+pub fn fixed<const N: usize>(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<[f64; N]> {
+    let mut out = [0.0; N];
+    let seq = if let Ok(t) = obj.cast::<PyTuple>() {
+        Some((t.len(), t.iter().collect::<Vec<_>>()))
+    } else if let Ok(l) = obj.cast::<PyList>() {
+        Some((l.len(), l.iter().collect::<Vec<_>>()))
+    } else {
+        None
+    };
+    match seq {
+        Some((n, items)) if n == N => {
+            for (o, x) in out.iter_mut().zip(items) {
+                *o = x.extract().map_err(|_| {
+                    PyValueError::new_err(format!("{name}: expected {N} numbers"))
+                })?;
+            }
+        }
+        Some((n, _)) => {
+            return Err(PyValueError::new_err(format!(
+                "{name}: expected length {N}, got {n}"
+            )))
+        }
+        None => {
+            let v = vec_in(name, obj)?;
+            let s = v.slice();
+            if s.len() != N {
+                return Err(PyValueError::new_err(format!(
+                    "{name}: expected length {N}, got {}",
+                    s.len()
+                )));
+            }
+            out.copy_from_slice(s);
+        }
+    }
+    if let Some(i) = out.iter().position(|x| !x.is_finite()) {
+        return Err(PyValueError::new_err(format!("{name}[{i}] is not finite")));
+    }
+    Ok(out)
+}
+
 /// Checks that the array `out` has shape `shape`.
 fn check_out(name: &str, got: &[usize], shape: &[usize]) -> PyResult<()> {
     if got != shape {
@@ -78,6 +145,17 @@ fn check_out(name: &str, got: &[usize], shape: &[usize]) -> PyResult<()> {
         )));
     }
     Ok(())
+}
+
+/// Whether NumPy lets `a` be written (the `WRITEABLE` flag).
+fn writeable(a: &Bound<'_, PyAny>) -> bool {
+    // SAFETY: `a` is a NumPy array (the callers cast it) and the GIL is held; this reads
+    // its flags field.
+    unsafe {
+        (*numpy::npyffi::_PyArray_GET_ITEM_DATA(a.as_ptr().cast())).flags
+            & numpy::npyffi::NPY_ARRAY_WRITEABLE
+            != 0
+    }
 }
 
 /// Writes `values` into the 1-D `out` array (any stride) or returns a new array.
@@ -95,6 +173,14 @@ pub fn vec_out<'py>(
             let a = o
                 .cast::<PyArray1<f64>>()
                 .map_err(|_| PyValueError::new_err("out: expected a 1-D float64 numpy array"))?;
+            if a.len() == values.len() && writeable(o) {
+                // SAFETY: as `contiguous` (module docs); the callers hold no input slice any
+                // more, so this is the only reference to `out`'s data.
+                if let Ok(w) = unsafe { a.as_slice_mut() } {
+                    w.copy_from_slice(values);
+                    return Ok(o.clone());
+                }
+            }
             check_out("out", a.shape(), &[values.len()])?;
             let mut w = a
                 .try_readwrite()
@@ -130,6 +216,18 @@ pub fn mat_out<'py>(
             a.clone()
         }
     };
+    if writeable(target.as_any()) {
+        let c_order = target.is_c_contiguous();
+        // SAFETY: as in `vec_out` (a new array is referenced by nothing else at all).
+        if let Ok(w) = unsafe { target.as_slice_mut() } {
+            for r in 0..rows {
+                for c in 0..cols {
+                    w[if c_order { r * cols + c } else { c * rows + r }] = get(r, c);
+                }
+            }
+            return Ok(target.into_any());
+        }
+    }
     {
         let mut w = target
             .try_readwrite()
@@ -141,6 +239,5 @@ pub fn mat_out<'py>(
             }
         }
     }
-    debug_assert_eq!(target.shape(), [rows, cols]);
     Ok(target.into_any())
 }

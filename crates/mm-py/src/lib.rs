@@ -5,12 +5,19 @@
 //! overrides and sweeps ([`scenario`]). The pure-Python part (`python/mm/`) adds the
 //! result types and `mm.sweep` on any `concurrent.futures.Executor` or Dask client.
 //!
+//! The thesis models and the controller pipeline ([`thesis`], [`blocks`]): `mm.PlanarModel`,
+//! `mm.SpatialModel` (FK, Jacobian, ρ maps, dynamics) and `mm.Controller`, composed of the
+//! scenario blocks given by keyword arguments and of force laws and resolvers written in
+//! Python, stepped from Python or run in a scenario.
+//!
 //! Errors of the Rust library become `ValueError` with the same message (scenario errors:
 //! `mm.ScenarioError`, a `ValueError`).
 
 pub mod arrays;
+pub mod blocks;
 pub mod model;
 pub mod scenario;
+pub mod thesis;
 
 use pyo3::prelude::*;
 
@@ -20,6 +27,15 @@ fn _mm(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<model::Model>()?;
     m.add_class::<model::Data>()?;
     m.add_class::<scenario::Scenario>()?;
+    m.add_class::<thesis::ThesisModel>()?;
+    m.add_class::<thesis::PlanarModel>()?;
+    m.add_class::<thesis::SpatialModel>()?;
+    m.add_class::<blocks::Controller>()?;
+    m.add_class::<blocks::PySplit>()?;
+    m.add_class::<blocks::PyReference>()?;
+    m.add_class::<blocks::PyMeasurement>()?;
+    m.add_function(wrap_pyfunction!(blocks::block_kinds, m)?)?;
+    m.add_function(wrap_pyfunction!(blocks::block_fields, m)?)?;
     m.add(
         "ScenarioError",
         m.py().get_type::<scenario::ScenarioError>(),

@@ -257,8 +257,10 @@ pub fn fk<'py>(
 ) -> PyResult<Bound<'py, PyTuple>> {
     check_pair(model, data)?;
     let f = model.frame(frame)?;
-    let q = vec_in("q", q)?;
-    let x = tree::fk_frame(&model.inner, &mut data.kin, q.slice(), f).map_err(value_error)?;
+    let x = {
+        let q = vec_in("q", q)?;
+        tree::fk_frame(&model.inner, &mut data.kin, q.slice(), f).map_err(value_error)?
+    };
     let (po, ro) = match &out {
         Some((p, r)) => (Some(p), Some(r)),
         None => (None, None),
@@ -281,8 +283,10 @@ pub fn frame_jacobian<'py>(
 ) -> PyResult<Bound<'py, PyAny>> {
     check_pair(model, data)?;
     let f = model.frame(frame)?;
-    let q = vec_in("q", q)?;
-    let j = tree::frame_jacobian(&model.inner, &mut data.kin, q.slice(), f).map_err(value_error)?;
+    let j = {
+        let q = vec_in("q", q)?;
+        tree::frame_jacobian(&model.inner, &mut data.kin, q.slice(), f).map_err(value_error)?
+    };
     mat_out(py, 6, j.ncols(), |r, c| j[(r, c)], out)
 }
 
@@ -301,9 +305,11 @@ pub fn frame_jdot_v<'py>(
 ) -> PyResult<Bound<'py, PyAny>> {
     check_pair(model, data)?;
     let f = model.frame(frame)?;
-    let (q, v) = (vec_in("q", q)?, vec_in("v", v)?);
-    let a = tree::frame_jdot_v(&model.inner, &mut data.kin, q.slice(), v.slice(), f)
-        .map_err(value_error)?;
+    let a = {
+        let (q, v) = (vec_in("q", q)?, vec_in("v", v)?);
+        tree::frame_jdot_v(&model.inner, &mut data.kin, q.slice(), v.slice(), f)
+            .map_err(value_error)?
+    };
     vec_out(py, a.as_slice(), out)
 }
 
@@ -321,15 +327,18 @@ pub fn rnea<'py>(
     out: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyAny>> {
     check_pair(model, data)?;
-    let (q, v, a) = (vec_in("q", q)?, vec_in("v", v)?, vec_in("a", a)?);
-    let tau = mm_dynamics::rnea(
-        &model.inner,
-        &mut data.dynamics,
-        q.slice(),
-        v.slice(),
-        a.slice(),
-    )
-    .map_err(value_error)?;
+    // The input views end with this block, before the result is written into `out`.
+    let tau = {
+        let (q, v, a) = (vec_in("q", q)?, vec_in("v", v)?, vec_in("a", a)?);
+        mm_dynamics::rnea(
+            &model.inner,
+            &mut data.dynamics,
+            q.slice(),
+            v.slice(),
+            a.slice(),
+        )
+        .map_err(value_error)?
+    };
     dvec_out(py, tau, out)
 }
 
@@ -345,16 +354,18 @@ pub fn nonlinear_effects<'py>(
     out: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyAny>> {
     check_pair(model, data)?;
-    let (q, v) = (vec_in("q", q)?, vec_in("v", v)?);
     let d = &mut *data;
-    let tau = mm_dynamics::rnea(
-        &model.inner,
-        &mut d.dynamics,
-        q.slice(),
-        v.slice(),
-        &d.zeros,
-    )
-    .map_err(value_error)?;
+    let tau = {
+        let (q, v) = (vec_in("q", q)?, vec_in("v", v)?);
+        mm_dynamics::rnea(
+            &model.inner,
+            &mut d.dynamics,
+            q.slice(),
+            v.slice(),
+            &d.zeros,
+        )
+        .map_err(value_error)?
+    };
     dvec_out(py, tau, out)
 }
 
@@ -369,8 +380,10 @@ pub fn crba<'py>(
     out: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyAny>> {
     check_pair(model, data)?;
-    let q = vec_in("q", q)?;
-    let m = mm_dynamics::crba(&model.inner, &mut data.dynamics, q.slice()).map_err(value_error)?;
+    let m = {
+        let q = vec_in("q", q)?;
+        mm_dynamics::crba(&model.inner, &mut data.dynamics, q.slice()).map_err(value_error)?
+    };
     mat_out(py, m.nrows(), m.ncols(), |r, c| m[(r, c)], out)
 }
 
@@ -387,15 +400,17 @@ pub fn aba<'py>(
     out: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyAny>> {
     check_pair(model, data)?;
-    let (q, v, tau) = (vec_in("q", q)?, vec_in("v", v)?, vec_in("tau", tau)?);
-    let qdd = mm_dynamics::aba(
-        &model.inner,
-        &mut data.dynamics,
-        q.slice(),
-        v.slice(),
-        tau.slice(),
-    )
-    .map_err(value_error)?;
+    let qdd = {
+        let (q, v, tau) = (vec_in("q", q)?, vec_in("v", v)?, vec_in("tau", tau)?);
+        mm_dynamics::aba(
+            &model.inner,
+            &mut data.dynamics,
+            q.slice(),
+            v.slice(),
+            tau.slice(),
+        )
+        .map_err(value_error)?
+    };
     dvec_out(py, qdd, out)
 }
 
@@ -410,9 +425,10 @@ pub fn gravity<'py>(
     out: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyAny>> {
     check_pair(model, data)?;
-    let q = vec_in("q", q)?;
-    let g =
-        mm_dynamics::gravity(&model.inner, &mut data.dynamics, q.slice()).map_err(value_error)?;
+    let g = {
+        let q = vec_in("q", q)?;
+        mm_dynamics::gravity(&model.inner, &mut data.dynamics, q.slice()).map_err(value_error)?
+    };
     dvec_out(py, g, out)
 }
 
@@ -428,9 +444,11 @@ pub fn coriolis_vector<'py>(
     out: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyAny>> {
     check_pair(model, data)?;
-    let (q, v) = (vec_in("q", q)?, vec_in("v", v)?);
-    let c = mm_dynamics::coriolis_vector(&model.inner, &mut data.dynamics, q.slice(), v.slice())
-        .map_err(value_error)?;
+    let c = {
+        let (q, v) = (vec_in("q", q)?, vec_in("v", v)?);
+        mm_dynamics::coriolis_vector(&model.inner, &mut data.dynamics, q.slice(), v.slice())
+            .map_err(value_error)?
+    };
     dvec_out(py, c, out)
 }
 
@@ -447,8 +465,10 @@ pub fn coriolis_matrix<'py>(
     out: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyAny>> {
     check_pair(model, data)?;
-    let (q, v) = (vec_in("q", q)?, vec_in("v", v)?);
-    let c = mm_dynamics::coriolis_matrix(&model.inner, &mut data.dynamics, q.slice(), v.slice())
-        .map_err(value_error)?;
+    let c = {
+        let (q, v) = (vec_in("q", q)?, vec_in("v", v)?);
+        mm_dynamics::coriolis_matrix(&model.inner, &mut data.dynamics, q.slice(), v.slice())
+            .map_err(value_error)?
+    };
     mat_out(py, c.nrows(), c.ncols(), |r, col| c[(r, col)], out)
 }

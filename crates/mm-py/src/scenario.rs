@@ -18,7 +18,8 @@ create_exception!(
     "A scenario error, with the message `mm-sim` prints (file, line:column or dotted key)."
 );
 
-fn scenario_error(e: mm_sim::scenario::ScenarioError) -> PyErr {
+/// A scenario error as `mm.ScenarioError` with the message `mm-sim` prints.
+pub(crate) fn scenario_error(e: mm_sim::scenario::ScenarioError) -> PyErr {
     ScenarioError::new_err(e.to_string())
 }
 
@@ -111,11 +112,13 @@ pub struct Scenario {
     path: PathBuf,
     /// Text with the overrides applied.
     text: String,
-    loaded: mm_sim::scenario::LoadedScenario,
+    pub(crate) loaded: mm_sim::scenario::LoadedScenario,
 }
 
 impl Scenario {
-    fn make(path: PathBuf, base: &str, overrides: &[Override]) -> PyResult<Self> {
+    /// The scenario of `path` with text `base` and `overrides`, validated (parsed and every
+    /// block built).
+    pub(crate) fn make(path: PathBuf, base: &str, overrides: &[Override]) -> PyResult<Self> {
         let loaded = sweep::load_with_overrides(&path, base, overrides).map_err(scenario_error)?;
         // Build every block once, as `mm-sim check` does: parameter errors show here.
         mm_sim::run::Simulation::build(&loaded).map_err(scenario_error)?;
@@ -126,6 +129,11 @@ impl Scenario {
                 .map_err(scenario_error)?
         };
         Ok(Self { path, text, loaded })
+    }
+
+    /// A copy with `overrides` applied.
+    pub(crate) fn overridden(&self, overrides: &[Override]) -> PyResult<Self> {
+        Scenario::make(self.path.clone(), &self.text, overrides)
     }
 }
 
@@ -223,29 +231,58 @@ impl Scenario {
     /// column names, a (ncolumns, nsteps) float64 array (row i = column i) and the
     /// `summary.json` fields as a dict. `progress(step, steps)` is called every 1000
     /// control steps (an exception in it stops nothing and is raised at the end).
-    #[pyo3(signature = (progress = None))]
+    ///
+    /// The blocks may be replaced: an `mm.blocks` spec (or a dict with `kind`) replaces the
+    /// table (as an override), a Python object with `update` (force law) or `resolve`
+    /// (resolver) is called from the Rust loop at every control step, with the GIL held.
+    #[pyo3(signature = (progress = None, *, resolver = None, observer = None, force_law = None, composer = None, motion = None))]
+    #[allow(clippy::too_many_arguments)]
     fn run_raw<'py>(
         &self,
         py: Python<'py>,
         progress: Option<Py<PyAny>>,
+        resolver: Option<&Bound<'py, PyAny>>,
+        observer: Option<&Bound<'py, PyAny>>,
+        force_law: Option<&Bound<'py, PyAny>>,
+        composer: Option<&Bound<'py, PyAny>>,
+        motion: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyTuple>> {
-        let loaded = &self.loaded;
-        let steps = (loaded.scenario.duration / loaded.scenario.control_dt).round() as usize;
-        let mut cb_err: Option<PyErr> = None;
-        let result = py.detach(|| {
-            let mut cb = |k: usize| {
-                if let (Some(p), None) = (&progress, &cb_err) {
-                    if let Err(e) = Python::attach(|py| p.call1(py, (k, steps)).map(drop)) {
-                        cb_err = Some(e);
-                    }
-                }
-            };
-            sweep::run_trace(loaded, &mut cb)
-        });
-        if let Some(e) = cb_err {
-            return Err(e);
+        let (overrides, py_blocks) = crate::blocks::BlockArgs {
+            resolver,
+            observer,
+            force_law,
+            composer,
+            motion,
         }
-        let (summary, trace) = result.map_err(scenario_error)?;
+        .split()?;
+        let edited;
+        let sc = if overrides.is_empty() {
+            self
+        } else {
+            edited = self.overridden(&overrides)?;
+            &edited
+        };
+        let loaded = &sc.loaded;
+        let steps = (loaded.scenario.duration / loaded.scenario.control_dt).round() as usize;
+        let (summary, trace) = if py_blocks.is_empty() {
+            let mut cb_err: Option<PyErr> = None;
+            let result = py.detach(|| {
+                let mut cb = |k: usize| {
+                    if let (Some(p), None) = (&progress, &cb_err) {
+                        if let Err(e) = Python::attach(|py| p.call1(py, (k, steps)).map(drop)) {
+                            cb_err = Some(e);
+                        }
+                    }
+                };
+                sweep::run_trace(loaded, &mut cb)
+            });
+            if let Some(e) = cb_err {
+                return Err(e);
+            }
+            result.map_err(scenario_error)?
+        } else {
+            crate::blocks::run_with_python(py, sc, &py_blocks, progress.as_ref(), steps)?
+        };
         let columns = trace.columns(sweep::command_label(loaded));
         let (n, m) = (trace.len(), columns.len());
         let data = PyArray2::<f64>::zeros(py, [m, n], false);
@@ -272,14 +309,21 @@ impl Scenario {
 
     /// Runs the closed loop; returns an `mm.RunResult` (`trajectory`: column name →
     /// float64 array over the control steps, names as in `trajectory.csv`; `summary`: the
-    /// `summary.json` fields). `progress(step, steps)` is called every 1000 control steps.
-    #[pyo3(signature = (progress = None))]
+    /// `summary.json` fields). `progress(step, steps)` is called every 1000 control steps;
+    /// the blocks may be replaced as in `run_raw`.
+    #[pyo3(signature = (progress = None, *, resolver = None, observer = None, force_law = None, composer = None, motion = None))]
+    #[allow(clippy::too_many_arguments)]
     fn run<'py>(
         &self,
         py: Python<'py>,
         progress: Option<Py<PyAny>>,
+        resolver: Option<&Bound<'py, PyAny>>,
+        observer: Option<&Bound<'py, PyAny>>,
+        force_law: Option<&Bound<'py, PyAny>>,
+        composer: Option<&Bound<'py, PyAny>>,
+        motion: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let raw = self.run_raw(py, progress)?;
+        let raw = self.run_raw(py, progress, resolver, observer, force_law, composer, motion)?;
         py.import("mm")?.getattr("_run_result")?.call1(raw)
     }
 

@@ -409,6 +409,53 @@ impl Simulation {
         &self.env
     }
 
+    /// The controller built from the scenario's blocks (Fig. 4.6).
+    pub fn controller(&self) -> &BoxedController {
+        &self.controller
+    }
+
+    /// The controller, mutably: its five blocks are public fields, so a caller may replace
+    /// one with an implementation of its own before [`Simulation::run`], e.g.
+    /// `sim.controller_mut().force_law = Box::new(my_law)` (the Python bindings plug in
+    /// force laws and resolvers written in Python this way). The loop resets every block
+    /// before its first step and calls them exactly as it calls the built ones.
+    pub fn controller_mut(&mut self) -> &mut BoxedController {
+        &mut self.controller
+    }
+
+    /// Consumes the simulation and returns its controller, for stepping it outside the
+    /// closed loop (the measurement and reference then come from the caller).
+    pub fn into_controller(self) -> BoxedController {
+        self.controller
+    }
+
+    /// What the motion controller commands (the plant's input).
+    pub fn command_kind(&self) -> CommandKind {
+        self.command_kind
+    }
+
+    /// Where the base coordinates are in `q`; the loop measures the base pose
+    /// `(x_b, y_b, θ)` as `q` at these indices (0 where the model has none).
+    pub fn base_coordinates(&self) -> BaseCoordinates {
+        self.base
+    }
+
+    /// Whether the observer takes Eq. (4.11)'s position error: the loop then calls
+    /// [`ContactObserver::set_position_error`] with `p_ref − p_WE` before each update.
+    pub fn observer_uses_position_error(&self) -> bool {
+        self.observer_uses_position_error
+    }
+
+    /// Number of position coordinates of the model.
+    pub fn nq(&self) -> usize {
+        self.plant.nq()
+    }
+
+    /// Number of velocity coordinates of the model.
+    pub fn nv(&self) -> usize {
+        self.plant.nv()
+    }
+
     /// Runs the scenario keeping every step in memory; `progress(k)` is called every 1000
     /// steps.
     ///
