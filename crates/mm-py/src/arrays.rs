@@ -107,9 +107,9 @@ pub fn fixed<const N: usize>(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<[f6
     match seq {
         Some((n, items)) if n == N => {
             for (o, x) in out.iter_mut().zip(items) {
-                *o = x.extract().map_err(|_| {
-                    PyValueError::new_err(format!("{name}: expected {N} numbers"))
-                })?;
+                *o = x
+                    .extract()
+                    .map_err(|_| PyValueError::new_err(format!("{name}: expected {N} numbers")))?;
             }
         }
         Some((n, _)) => {

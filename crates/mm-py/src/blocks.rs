@@ -55,11 +55,12 @@ fn keep(pending: &Pending, e: PyErr) -> MmError {
     RAISED
 }
 
-fn method(obj: &Bound<'_, PyAny>, name: &str, what: &str, needs: &str) -> PyResult<Py<PyAny>> {
+/// The bound method `name` of the Python block `obj` for the argument `key`.
+fn method(obj: &Bound<'_, PyAny>, name: &str, key: &str, needs: &str) -> PyResult<Py<PyAny>> {
     match obj.getattr(name) {
         Ok(m) if m.is_callable() => Ok(m.unbind()),
         _ => Err(PyTypeError::new_err(format!(
-            "{what}: a Python {what} needs the methods {needs}; {} has no callable `{name}`",
+            "{key}: a block written in Python needs the methods {needs}; {} has no callable `{name}`",
             obj.get_type().name()?
         ))),
     }
@@ -364,7 +365,10 @@ impl PyReference {
     /// [`MmError::Unsupported`] for a kind of reference the bindings do not know.
     fn of(r: &Reference) -> Result<Self, MmError> {
         match r {
-            Reference::EndEffector(ee) => Ok(Self { ee: *ee, base: None }),
+            Reference::EndEffector(ee) => Ok(Self {
+                ee: *ee,
+                base: None,
+            }),
             Reference::Separate { arm, base } => Ok(Self {
                 ee: *arm,
                 base: Some(*base),
@@ -597,7 +601,11 @@ impl PythonBlocks<'_> {
 
 /// One block argument: its table key, the argument and the method of a Python
 /// implementation of the block (`None`: only tables).
-type Slot<'a, 'py> = (&'static str, Option<&'a Bound<'py, PyAny>>, Option<&'static str>);
+type Slot<'a, 'py> = (
+    &'static str,
+    Option<&'a Bound<'py, PyAny>>,
+    Option<&'static str>,
+);
 
 /// The five block arguments of a controller.
 pub(crate) struct BlockArgs<'a, 'py> {
@@ -721,8 +729,25 @@ fn kind_of(o: &Override) -> Option<&str> {
 }
 
 /// The whole-body controller of the thesis' Fig. 4.6 (observer → force law → composer →
-/// resolver → composer → motion controller), built from the scenario tables of its blocks
-/// and stepped from Python. See `mm.Controller` in the package for the arguments.
+/// resolver → composer → motion controller), stepped from Python.
+///
+/// `Controller(model, *, resolver, motion, observer=None, force_law=None, composer=None,
+/// plant=None, planar=None, spatial=None, robot=None, control_dt=0.01, q0=None, path=None)`:
+/// `model` is a scenario's `model` (`"planar3"`, `"spatial6"`, `"ridgeback_ur10"`,
+/// `"urdf"`); each block is an `mm.blocks` spec (or a dict with `kind`): its table in a
+/// scenario file. `force_law` and `resolver` may also be Python objects (see
+/// `mm.blocks.UserForceLaw`, `UserResolver`). `plant`, `planar`, `spatial`, `robot` are
+/// those tables (`plant` sets the gravity of the dynamics and the inverse-kinematics
+/// defaults; with `Motion("inverse_kinematics")` it defaults to the servo plant).
+/// `control_dt` (s) is the `dt` passed to the blocks, `q0` the initial configuration (the
+/// heading of `heading = "initial"`; default zeros, required for `"urdf"`), `path` names
+/// the scenario in messages and resolves relative files (default `scenario.toml`).
+///
+/// The arguments are the scenario they stand for (`Controller.scenario.text`), parsed,
+/// validated and built by `mm-sim`: a bad key or value raises `mm.ScenarioError` with the
+/// message of `mm-sim` for that override (`FILE: controller.force_law.k_i: …`).
+/// `Controller.from_scenario(scenario, ...)` builds the controller of a scenario, blocks
+/// optionally replaced.
 #[pyclass(module = "mm", unsendable)]
 pub struct Controller {
     scenario: Scenario,
@@ -1117,7 +1142,7 @@ pub(crate) fn run_with_python(
 }
 
 /// The kinds of a block table accepted by the scenario parser (from its error message for
-/// an unknown kind), for the `mm.blocks` stubs test.
+/// an unknown kind); `mm.blocks.kinds`.
 #[pyfunction]
 pub fn block_kinds(key: &str) -> PyResult<Vec<String>> {
     let mut t = Table::new();
@@ -1133,11 +1158,11 @@ pub fn block_kinds(key: &str) -> PyResult<Vec<String>> {
         Ok(_) => return Err(PyValueError::new_err(format!("{key}: no kind table"))),
         Err(e) => e.to_string(),
     };
-    Ok(backticked(msg.split("expected one of").nth(1).unwrap_or("")))
+    Ok(expected_names(&msg))
 }
 
 /// The fields of a block table of kind `kind` accepted by the scenario parser (from its
-/// error message for an unknown field).
+/// error message for an unknown field); `mm.blocks.fields`.
 #[pyfunction]
 pub fn block_fields(key: &str, kind: &str) -> PyResult<Vec<String>> {
     let mut t = Table::new();
@@ -1151,19 +1176,24 @@ pub fn block_fields(key: &str, kind: &str) -> PyResult<Vec<String>> {
         vec![Override::new(key, Value::Table(t))],
     );
     let msg = match sc {
-        Ok(_) => return Err(PyValueError::new_err(format!("{key}: no unknown-field error"))),
+        Ok(_) => {
+            return Err(PyValueError::new_err(format!(
+                "{key}: no unknown-field error"
+            )))
+        }
         Err(e) => e.to_string(),
     };
-    if msg.contains("there are no fields") {
-        return Ok(Vec::new());
-    }
-    let mut f = backticked(msg.split("expected one of").nth(1).unwrap_or(""));
-    if f.is_empty() {
-        // A single field: "expected `name`".
-        f = backticked(msg.split("expected").nth(1).unwrap_or(""));
-    }
+    let mut f = expected_names(&msg);
     f.retain(|x| x != "kind");
     Ok(f)
+}
+
+/// The names a serde message lists after `, expected` (`one of `a`, `b`` / ``a` or `b``
+/// / ``a``; none for "there are no fields"), without the `(key …)` the scenario errors add.
+fn expected_names(msg: &str) -> Vec<String> {
+    let rest = msg.split_once(", expected").map_or("", |(_, r)| r);
+    let rest = rest.split(" (key `").next().unwrap_or(rest);
+    backticked(rest)
 }
 
 fn backticked(s: &str) -> Vec<String> {

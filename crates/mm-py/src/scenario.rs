@@ -323,7 +323,9 @@ impl Scenario {
         composer: Option<&Bound<'py, PyAny>>,
         motion: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let raw = self.run_raw(py, progress, resolver, observer, force_law, composer, motion)?;
+        let raw = self.run_raw(
+            py, progress, resolver, observer, force_law, composer, motion,
+        )?;
         py.import("mm")?.getattr("_run_result")?.call1(raw)
     }
 

@@ -264,9 +264,9 @@ impl ThesisModel {
         {
             let q = vec_in("q", q)?;
             let mut m = std::mem::take(&mut self.m);
-            let r = self.dynamics().and_then(|d| {
-                d.mass_matrix(q.slice(), &mut m).map_err(value_error)
-            });
+            let r = self
+                .dynamics()
+                .and_then(|d| d.mass_matrix(q.slice(), &mut m).map_err(value_error));
             self.m = m;
             r?;
         }
@@ -327,7 +327,10 @@ impl ThesisModel {
     ) -> PyResult<Bound<'py, PyAny>> {
         {
             let (q, v) = (vec_in("q", q)?, vec_in("v", v)?);
-            let (mut c, mut s) = (std::mem::take(&mut self.c), std::mem::take(&mut self.scratch));
+            let (mut c, mut s) = (
+                std::mem::take(&mut self.c),
+                std::mem::take(&mut self.scratch),
+            );
             let r = self.dynamics().and_then(|d| {
                 d.nonlinear_effects(q.slice(), v.slice(), &mut c, &mut s)
                     .map_err(value_error)
@@ -527,11 +530,10 @@ impl SpatialModel {
                         "spatial6 has rigid-body dynamics only with the default geometry (models/spatial6.urdf)",
                     )),
                 };
-                Ok(PyClassInitializer::from(ThesisModel::new(
-                    Kin::Spatial(model, dynamics),
-                    sc,
-                ))
-                .add_subclass(SpatialModel { map }))
+                Ok(
+                    PyClassInitializer::from(ThesisModel::new(Kin::Spatial(model, dynamics), sc))
+                        .add_subclass(SpatialModel { map }),
+                )
             }
             _ => Err(PyTypeError::new_err("not a spatial model")),
         }
@@ -607,10 +609,7 @@ impl SpatialModel {
     /// The arm target `p_AE = (ρ1 cos ρ2, ρ1 sin ρ2, z_WE)` (m, arm frame).
     fn arm_target(&self, p_we: &Bound<'_, PyAny>, rho1: f64, rho2: f64) -> PyResult<[f64; 3]> {
         let p = Vector3::from(fixed::<3>("p_WE", p_we)?);
-        let a = self
-            .map
-            .arm_target(&p, rho1, rho2)
-            .map_err(value_error)?;
+        let a = self.map.arm_target(&p, rho1, rho2).map_err(value_error)?;
         Ok([a.x, a.y, a.z])
     }
 

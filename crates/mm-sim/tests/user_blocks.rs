@@ -4,9 +4,7 @@
 //! scenario's period, records what it returns, and stops with its error.
 
 use mm_sim::mm_core::na::Vector3;
-use mm_sim::mm_core::{
-    ForceLaw, Measurement, MmError, RedundancyResolver, Reference, Split,
-};
+use mm_sim::mm_core::{ForceLaw, Measurement, MmError, RedundancyResolver, Reference, Split};
 use mm_sim::mm_force::{PiDecay, PiDecayParams};
 use mm_sim::run::Simulation;
 use mm_sim::scenario::{self, LoadedScenario};
@@ -61,7 +59,10 @@ impl<F: ForceLaw> ForceLaw for Recording<F> {
 #[test]
 fn a_user_force_law_equal_to_the_configured_one_gives_the_identical_trace() {
     let loaded = fig5_14();
-    let reference = Simulation::build(&loaded).unwrap().run(&mut |_| {}).unwrap();
+    let reference = Simulation::build(&loaded)
+        .unwrap()
+        .run(&mut |_| {})
+        .unwrap();
     let mut sim = Simulation::build(&loaded).unwrap();
     let log = Rc::new(RefCell::new(Log::default()));
     // The scenario's law: k_p = 0, k_i = 0.01, k_d = 0.01, no limit.
@@ -76,7 +77,10 @@ fn a_user_force_law_equal_to_the_configured_one_gives_the_identical_trace() {
         assert_eq!(trace.row(k), reference.row(k), "row {k}");
     }
     let log = log.borrow();
-    assert_eq!(log.resets, 1, "the loop resets the block once before the first step");
+    assert_eq!(
+        log.resets, 1,
+        "the loop resets the block once before the first step"
+    );
     assert_eq!(log.calls.len(), sim.steps(), "one call per control step");
     assert!(log.calls.iter().all(|c| c.0 == sim.control_dt()));
     // The law saw the measured force of each row.
@@ -107,7 +111,10 @@ impl ForceLaw for Constant {
 #[test]
 fn a_user_force_law_changes_the_run_and_its_offset_is_recorded() {
     let loaded = fig5_14();
-    let reference = Simulation::build(&loaded).unwrap().run(&mut |_| {}).unwrap();
+    let reference = Simulation::build(&loaded)
+        .unwrap()
+        .run(&mut |_| {})
+        .unwrap();
     let mut sim = Simulation::build(&loaded).unwrap();
     sim.controller_mut().force_law = Box::new(Constant(Vector3::new(0.0, -0.05, 0.0)));
     let trace = sim.run(&mut |_| {}).unwrap();
@@ -118,7 +125,12 @@ fn a_user_force_law_changes_the_run_and_its_offset_is_recorded() {
             .into_iter()
             .fold(f64::NEG_INFINITY, f64::max)
     };
-    assert!(max(&trace) < max(&reference) - 1.0, "{} vs {}", max(&trace), max(&reference));
+    assert!(
+        max(&trace) < max(&reference) - 1.0,
+        "{} vs {}",
+        max(&trace),
+        max(&reference)
+    );
 }
 
 /// A law that fails at its `n`-th call.
@@ -177,9 +189,15 @@ impl RedundancyResolver for Counting {
 #[test]
 fn a_user_resolver_replaces_the_configured_one() {
     let loaded = fig5_14();
-    let reference = Simulation::build(&loaded).unwrap().run(&mut |_| {}).unwrap();
+    let reference = Simulation::build(&loaded)
+        .unwrap()
+        .run(&mut |_| {})
+        .unwrap();
     let mut sim = Simulation::build(&loaded).unwrap();
-    let inner = Simulation::build(&loaded).unwrap().into_controller().resolver;
+    let inner = Simulation::build(&loaded)
+        .unwrap()
+        .into_controller()
+        .resolver;
     let calls = Rc::new(RefCell::new(0));
     sim.controller_mut().resolver = Box::new(Counting {
         inner,

@@ -18,6 +18,21 @@ Scenarios and sweeps::
     res = sc.run()                             # res.trajectory["ee_x"], res.summary["steps"]
     table = mm.sweep(sc, {"controller.force_law.k_d": [0.0, 0.01, 0.1]}, seeds=range(3))
 
+The thesis models and the controller pipeline (Fig. 4.6), blocks by keyword arguments
+(the scenario tables, ``mm.blocks``), stepped from Python::
+
+    from mm.blocks import Resolver, Observer, ForceLaw, Motion
+    planar = mm.PlanarModel(l1=3.5, l2=3.5)    # FK, Jacobian, ρ maps, dynamics
+    ctrl = mm.Controller("planar3", resolver=Resolver("analytic"),
+                         observer=Observer("threshold", f_desired=[0, 10, 0]),
+                         force_law=ForceLaw("pi_decay", k_p=0.0, k_i=0.01, k_d=0.01),
+                         motion=Motion("inverse_dynamics"), control_dt=0.01)
+    tau = ctrl.step(t, q, v, f_meas, p_ref, v_ref, a_ref)
+
+A force law or resolver written in Python (an object with ``update``/``resolve`` and
+``reset``, see ``mm.blocks.UserForceLaw``) plugs in wherever a spec does:
+``mm.Controller(..., force_law=MyLaw())``, ``mm.run(scenario, force_law=MyLaw())``.
+
 Errors of the Rust library are ``ValueError`` with the same message; scenario errors are
 ``mm.ScenarioError`` (a ``ValueError``) with the message ``mm-sim`` prints.
 """
@@ -32,10 +47,14 @@ from typing import Any, Callable, Iterable, Mapping
 
 import numpy as _np
 
-from . import _mm
+from . import _mm, blocks
 from ._mm import (
+    Controller,
     Data,
+    Measurement,
     Model,
+    PlanarModel,
+    Reference,
     Scenario,
     ScenarioError,
     aba,
@@ -51,17 +70,28 @@ from ._mm import (
     rnea,
     scenario_from_dict,
     scenario_from_toml,
+    SpatialModel,
+    Split,
+    ThesisModel,
 )
 
 __all__ = [
+    "Controller",
     "Data",
+    "Measurement",
     "Model",
+    "PlanarModel",
+    "Reference",
     "RunResult",
     "Scenario",
     "ScenarioError",
+    "SpatialModel",
+    "Split",
     "SweepResult",
+    "ThesisModel",
     "aba",
     "apply_overrides",
+    "blocks",
     "coriolis_matrix",
     "coriolis_vector",
     "crba",
@@ -100,12 +130,31 @@ class RunResult:
     summary: dict[str, Any]
 
 
-def run(scenario: Scenario | str | _os.PathLike[str], progress: Callable[[int, int], Any] | None = None) -> RunResult:
+def run(
+    scenario: Scenario | str | _os.PathLike[str],
+    progress: Callable[[int, int], Any] | None = None,
+    *,
+    resolver: Any = None,
+    observer: Any = None,
+    force_law: Any = None,
+    composer: Any = None,
+    motion: Any = None,
+) -> RunResult:
     """Runs a scenario (a ``Scenario`` or a file path); ``progress(step, steps)`` is called
-    every 1000 control steps."""
+    every 1000 control steps.
+
+    A block argument replaces that block of the scenario: an ``mm.blocks`` spec (or a dict
+    with ``kind``) replaces its table, exactly as the override ``{"controller.force_law":
+    {...}}``; a Python object with ``update``/``reset`` (force law) or ``resolve``/``reset``
+    (resolver) is called from the Rust loop at every control step. An exception raised in
+    it propagates unchanged (with a note naming the step)."""
     if not isinstance(scenario, Scenario):
         scenario = load_scenario(scenario)
-    return _run_result(*scenario.run_raw(progress))
+    return _run_result(
+        *scenario.run_raw(
+            progress, resolver=resolver, observer=observer, force_law=force_law, composer=composer, motion=motion
+        )
+    )
 
 
 def _run_result(columns: list[str], data: _np.ndarray, summary: dict[str, Any]) -> RunResult:
