@@ -111,26 +111,22 @@ impl ForceLaw for Constant {
 #[test]
 fn a_user_force_law_changes_the_run_and_its_offset_is_recorded() {
     let loaded = fig5_14();
-    let reference = Simulation::build(&loaded)
-        .unwrap()
-        .run(&mut |_| {})
-        .unwrap();
-    let mut sim = Simulation::build(&loaded).unwrap();
-    sim.controller_mut().force_law = Box::new(Constant(Vector3::new(0.0, -0.05, 0.0)));
-    let trace = sim.run(&mut |_| {}).unwrap();
-    assert!(trace.series("p_f_y").iter().all(|p| *p == -0.05));
-    // Pulled back 5 cm from the wall, the EE never presses as hard as with the PI law.
-    let max = |t: &mm_sim::output::Trace| {
-        t.series("f_true_y")
+    let max_force = |law: Box<dyn ForceLaw>| {
+        let mut sim = Simulation::build(&loaded).unwrap();
+        sim.controller_mut().force_law = law;
+        let t = sim.run(&mut |_| {}).unwrap();
+        let max = t
+            .series("f_true_y")
             .into_iter()
-            .fold(f64::NEG_INFINITY, f64::max)
+            .fold(f64::NEG_INFINITY, f64::max);
+        (max, t.series("p_f_y"))
     };
-    assert!(
-        max(&trace) < max(&reference) - 1.0,
-        "{} vs {}",
-        max(&trace),
-        max(&reference)
-    );
+    let (free, _) = max_force(Box::new(mm_sim::mm_core::NoForceControl));
+    let (held, p_f) = max_force(Box::new(Constant(Vector3::new(0.0, -0.05, 0.0))));
+    assert!(p_f.iter().all(|p| *p == -0.05));
+    // The reference goes into the wall (k_s = 1000 N/m); held 5 cm back, the EE presses
+    // k_s · 5 cm = 50 N less (quasi-static, up to the tracking error).
+    assert!((free - held - 50.0).abs() < 2.5, "{free} vs {held}");
 }
 
 /// A law that fails at its `n`-th call.
