@@ -17,8 +17,8 @@ re-implementations below (same numbers: `crates/mm-py/tests/test_blocks.py` chec
 The Python block's cost per step is its row minus the all-Rust row (the Rust block's own
 cost, 25 ns for the PI law and 0.13 µs for the resolver, is in the Rust row; see
 `crates/mm-force/benches/README.md`, `crates/mm-redundancy/benches/README.md`). A
-trivial Python law (returns a constant) separates the call overhead from the law's own
-Python arithmetic.
+trivial Python law (returns a constant) and a trivial resolver (returns a fixed split)
+separate the call overhead from the block's own Python code.
 """
 
 import argparse
@@ -65,6 +65,18 @@ class PiDecay:
         return p
 
 
+class PiDecayNumPy(PiDecay):
+    """The same law with NumPy vector operations (elementwise, so the same numbers)."""
+
+    def reset(self):
+        self.integral = np.zeros(3)
+
+    def update(self, dt, f_desired, f_measured):
+        df = f_desired - f_measured
+        self.integral = (self.integral - self.k_d * self.integral) + df * dt
+        return self.k_p * df + self.k_i * self.integral
+
+
 class Constant:
     """The cheapest force law: the cost of the callback itself."""
 
@@ -75,6 +87,21 @@ class Constant:
 
     def update(self, dt, f_desired, f_measured):
         return self.P
+
+
+class ConstantSplit:
+    """The cheapest resolver: the cost of the callback and of building an `mm.Split`."""
+
+    def __init__(self, model, q):
+        (x, y), rho = model.rho_of_q(q)
+        self.split = mm.Split(arm_p=(rho, y - model.offset[1], 0.0), base_p=(q[2], 0.0, 0.0), rho=(rho, 0.0, 0.0),
+                              rho_limits=model.rho_bounds(y), rho_band=model.manipulability_band(y))
+
+    def reset(self):
+        pass
+
+    def resolve(self, t, dt, reference, measurement):
+        return self.split
 
 
 class PlanarAnalytic:
@@ -116,12 +143,14 @@ class PlanarAnalytic:
 
 def variants():
     planar = mm.PlanarModel(rho_min=1.0, delta=1.5)
+    law = (0.0, 0.01, 0.01)
     return {
         "all Rust blocks": {},
         "Python force law: constant (call only)": {"force_law": Constant()},
-        "Python force law: PI with decay": {"force_law": PiDecay(0.0, 0.01, 0.01)},
+        "Python force law: PI with decay, NumPy ops": {"force_law": PiDecayNumPy(*law)},
+        "Python force law: PI with decay, scalar loop": {"force_law": PiDecay(*law)},
+        "Python resolver: constant split (call only)": {"resolver": ConstantSplit(planar, Q0)},
         "Python resolver: analytic (Eq. 4.7)": {"resolver": PlanarAnalytic(planar)},
-        "Python PI law + Python resolver": {"force_law": PiDecay(0.0, 0.01, 0.01), "resolver": PlanarAnalytic(planar)},
     }
 
 

@@ -339,6 +339,18 @@ class PiDecay:
         return p
 
 
+class PiDecayNumPy(PiDecay):
+    """The same law in NumPy vector operations (elementwise: the same numbers)."""
+
+    def reset(self):
+        self.integral = np.zeros(3)
+
+    def update(self, dt, f_desired, f_measured):
+        df = f_desired - f_measured
+        self.integral = (self.integral - self.k_d * self.integral) + df * dt
+        return self.k_p * df + self.k_i * self.integral
+
+
 class PlanarAnalytic:
     """The thesis' planar resolver (Eq. 4.7, errata; minimal base motion from the last
     planned base) on the ρ map of the bindings, as `mm_redundancy::PlanarAnalyticResolver`."""
@@ -385,10 +397,11 @@ def _assert_same_run(a, b, tol):
     assert {k: v for k, v in a.summary.items() if k not in timing}.keys() == {k for k in b.summary if k not in timing}
 
 
-def test_a_python_pi_decay_law_reproduces_the_rust_laws_run_to_1e_12(tmp_path):
+@pytest.mark.parametrize("law", [PiDecay, PiDecayNumPy])
+def test_a_python_pi_decay_law_reproduces_the_rust_laws_run_to_1e_12(tmp_path, law):
     sc = mm.load_scenario(short_scenario(tmp_path, duration=8.0))
     rust = mm.run(sc)
-    python = mm.run(sc, force_law=PiDecay(0.0, 0.01, 0.01))
+    python = mm.run(sc, force_law=law(0.0, 0.01, 0.01))
     _assert_same_run(python, rust, 1e-12)
     assert rust.trajectory["f_true_y"].max() > 5.0, "the run presses on the wall"
     assert np.abs(python.trajectory["p_f_y"]).max() > 1e-3
