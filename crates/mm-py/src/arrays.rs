@@ -97,22 +97,23 @@ pub fn vec_in<'a>(name: &str, obj: &'a Bound<'_, PyAny>) -> PyResult<VecIn<'a>> 
 /// `ValueError` for another length, a NaN/inf entry or an unconvertible value.
 pub fn fixed<const N: usize>(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<[f64; N]> {
     let mut out = [0.0; N];
-    let seq = if let Ok(t) = obj.cast::<PyTuple>() {
-        Some((t.len(), t.iter().collect::<Vec<_>>()))
+    let len = if let Ok(t) = obj.cast::<PyTuple>() {
+        Some(t.len())
     } else if let Ok(l) = obj.cast::<PyList>() {
-        Some((l.len(), l.iter().collect::<Vec<_>>()))
+        Some(l.len())
     } else {
         None
     };
-    match seq {
-        Some((n, items)) if n == N => {
-            for (o, x) in out.iter_mut().zip(items) {
-                *o = x
+    match len {
+        Some(n) if n == N => {
+            for (i, o) in out.iter_mut().enumerate() {
+                *o = obj
+                    .get_item(i)?
                     .extract()
                     .map_err(|_| PyValueError::new_err(format!("{name}: expected {N} numbers")))?;
             }
         }
-        Some((n, _)) => {
+        Some(n) => {
             return Err(PyValueError::new_err(format!(
                 "{name}: expected length {N}, got {n}"
             )))
