@@ -10,6 +10,8 @@
 #[cfg(doctest)]
 pub struct ReadmeDoctests;
 
+pub mod linearise;
+
 use mm_core::na::Vector3;
 use mm_core::{
     CommandKind, Composer, ContactObserver, Controller, ControllerInput, ControllerOutput,
