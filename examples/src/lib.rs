@@ -3,7 +3,8 @@
 //! from the reference blocks.
 //!
 //! Run the examples with `cargo run --example NAME` (`thesis_planar`, `custom_resolver`,
-//! `custom_force_law`, `qp_9dof`).
+//! `custom_force_law`, `custom_rho_objective`, `qp_9dof`, `linearise_planar`).
+//! [`linearise`] holds the closed-loop linearisation behind `linearise_planar`.
 
 /// The README's Rust snippets, compiled and run as doctests.
 #[doc = include_str!("../../README.md")]

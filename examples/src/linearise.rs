@@ -414,12 +414,18 @@ impl ClosedLoop {
         })
     }
 
+    /// The loop with another end-effector reference (e.g. [`Hold`] for an equilibrium).
+    pub fn with_trajectory(mut self, trajectory: Box<dyn Trajectory>) -> Self {
+        self.trajectory = trajectory;
+        self
+    }
+
     /// The scenario's parameters.
     pub fn config(&self) -> &LoopConfig {
         &self.cfg
     }
 
-    /// The scenario's end-effector reference at `t` (s).
+    /// The end-effector reference at `t` (s).
     ///
     /// # Errors
     /// NaN/inf `t`.
@@ -495,6 +501,21 @@ impl ClosedLoop {
             xs.push(x);
         }
         Ok(xs)
+    }
+}
+
+/// A reference that rests at one end-effector position (m, in W) for all time.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Hold(pub Vector3<f64>);
+
+impl Trajectory for Hold {
+    fn sample(&self, t: f64) -> Result<TaskReference, MmError> {
+        mm_core::validate::check_finite("t", &[t])?;
+        Ok(TaskReference::at_rest(self.0))
+    }
+
+    fn duration(&self) -> Option<f64> {
+        Some(0.0)
     }
 }
 
@@ -1099,24 +1120,78 @@ impl Linearisation {
     }
 }
 
-/// Eigenvalues of a square matrix (real Schur form).
+/// Eigenvalues of a square matrix, sorted by modulus (largest first), then by real and
+/// imaginary part.
+///
+/// By nalgebra's real Schur decomposition; its shifted QR iteration has no exceptional
+/// shifts and can stall on exactly structured matrices (such as the closed form's
+/// `A_d ⊗ I₃`), so on a stall the decomposition is retried on `Q A Qᵀ` for a fixed
+/// pseudo-random orthogonal `Q` (a similarity: the same eigenvalues, backward stable).
 ///
 /// # Errors
-/// [`MmError::NonFinite`] for NaN/inf entries, [`MmError::Solver`] if the QR iteration
-/// does not converge.
+/// [`MmError::DimensionMismatch`] for a non-square matrix, [`MmError::NonFinite`] for
+/// NaN/inf entries, [`MmError::Solver`] if no attempt converges.
 pub fn eigenvalues(a: &DMatrix<f64>) -> Result<Vec<Complex<f64>>, MmError> {
+    let n = a.nrows();
+    mm_core::validate::check_len("A.ncols (square)", a.ncols(), n)?;
     mm_core::validate::check_finite("A", a.as_slice())?;
-    let schur = Schur::try_new(a.clone(), f64::EPSILON, 100_000)
-        .ok_or(MmError::Solver("Schur decomposition did not converge"))?;
-    let mut e: Vec<Complex<f64>> = schur.complex_eigenvalues().iter().copied().collect();
-    // By modulus, largest first, then by real and imaginary part.
+    let mut seed = 0x9E37_79B9_7F4A_7C15_u64;
+    let mut next = || {
+        seed = seed
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1_442_695_040_888_963_407);
+        (seed >> 11) as f64 / (1_u64 << 53) as f64 - 0.5
+    };
+    for attempt in 0..5 {
+        let m = if attempt == 0 {
+            a.clone()
+        } else {
+            let q = DMatrix::from_fn(n, n, |_, _| next()).qr().q();
+            &q * a * q.transpose()
+        };
+        if let Some(schur) = Schur::try_new(m, f64::EPSILON, 10_000) {
+            let (_, t) = schur.unpack();
+            let mut e = quasi_triangular_eigenvalues(&t);
+            if e.iter().all(|z| z.re.is_finite() && z.im.is_finite()) {
+                sort_spectrum(&mut e);
+                return Ok(e);
+            }
+        }
+    }
+    Err(MmError::Solver("Schur decomposition did not converge"))
+}
+
+/// Eigenvalues of a real quasi-triangular (Schur) matrix: its 1 × 1 diagonal entries and
+/// the roots of its 2 × 2 diagonal blocks (with a complex square root, so a block with real
+/// roots gives them too).
+fn quasi_triangular_eigenvalues(t: &DMatrix<f64>) -> Vec<Complex<f64>> {
+    let n = t.nrows();
+    let mut e = Vec::with_capacity(n);
+    let mut m = 0;
+    while m < n {
+        if m + 1 < n && t[(m + 1, m)] != 0.0 {
+            let (a, b, c, d) = (t[(m, m)], t[(m, m + 1)], t[(m + 1, m)], t[(m + 1, m + 1)]);
+            let half = 0.5 * (a + d);
+            let disc = Complex::new(0.25 * (a - d) * (a - d) + b * c, 0.0).sqrt();
+            e.push(Complex::new(half, 0.0) + disc);
+            e.push(Complex::new(half, 0.0) - disc);
+            m += 2;
+        } else {
+            e.push(Complex::new(t[(m, m)], 0.0));
+            m += 1;
+        }
+    }
+    e
+}
+
+/// Sorts by modulus (largest first), then by real and imaginary part.
+fn sort_spectrum(e: &mut [Complex<f64>]) {
     e.sort_by(|x, y| {
         y.norm()
             .total_cmp(&x.norm())
             .then(y.re.total_cmp(&x.re))
             .then(y.im.total_cmp(&x.im))
     });
-    Ok(e)
 }
 
 /// Spectral radius `max |λ_i|` of a square matrix.
