@@ -32,13 +32,13 @@
 //! finite difference:
 //!
 //! * **plant** — `∂q̈/∂q`, `∂q̈/∂q̇`, `∂q̈/∂τ = M⁻¹` by the analytical ABA derivatives
-//!   ([`mm_dynamics::aba_derivatives`]) on the URDF tree of the same robot (written from the
+//!   ([`mm_dynamics::aba_derivatives()`]) on the URDF tree of the same robot (written from the
 //!   scenario's `[planar]` parameters), at every integrator stage;
 //! * **integrator** — the exact chain rule through the stages of RK4 (or of semi-implicit
 //!   Euler) and the substeps: a tangent matrix is propagated with the state;
 //! * **controller** — `∂τ/∂q = ∂RNEA/∂q + M ∂α/∂q`, `∂τ/∂q̇ = ∂RNEA/∂q̇ + M ∂α/∂q̇`,
 //!   `∂τ/∂(split) = M ∂α/∂(split)` with the analytical RNEA derivatives
-//!   ([`mm_dynamics::rnea_derivatives`]); `∂α/∂x` by the exact chain rule of the closed-form
+//!   ([`mm_dynamics::rnea_derivatives()`]); `∂α/∂x` by the exact chain rule of the closed-form
 //!   task kinematics of the two-link arm (`p_AE`, `J_A`, `J̇_A q̇` are sums of the rotating
 //!   link vectors `l_i (cos φ_i, sin φ_i)`, `φ_1 = q1`, `φ_2 = q1 + q2`, whose derivatives
 //!   are the perpendicular vectors) and of the linear solve `J_A α = b`
@@ -48,8 +48,9 @@
 //!   `x̄_b`, so `x̄_b` is kept: `∂x̄_b'/∂x̄_b = 1`); on a band edge `ρ = b(y)` it no longer
 //!   depends on `x̄_b`, and `B` would need the edge's third height derivative (for
 //!   `∂ρ̈/∂y`), which the band jets do not provide, so there only `A` is computed;
-//! * **composer** — the parallel composition with `p_f = 0` is the identity while ρ is
-//!   inside the workspace limits (the band lies inside them).
+//! * **composer** — with `p_f = 0` (no force law) the parallel composition is the identity
+//!   while ρ is inside the workspace limits (the band lies inside them), and the
+//!   pre-resolution composition is the identity.
 //!
 //! The linearisation covers free-space motion (no walls, an ideal force sensor, no force
 //! law), no joint limits, and an arm away from singular configurations (where the
@@ -72,7 +73,7 @@
 //!
 //! Real-time safety: [`Linearisation::jacobians`] allocates nothing after
 //! [`Linearisation::new`] (fixed-size matrices and the buffers of a
-//! [`DerivativesData`]); the analysis helpers ([`eigenvalues`], [`margin`]) allocate.
+//! [`mm_dynamics::DerivativesData`]); the analysis helpers ([`eigenvalues`], [`margin`]) allocate.
 #![allow(non_snake_case)]
 
 use mm_core::na::{DMatrix, Vector3};
