@@ -2,8 +2,10 @@
 # Every test of the project: the workspace (unit, integration and doc tests), the two
 # downstream crates that depend on single crates of the workspace (tests/downstream/*) and
 # the Python package's pytest suite (scripts/test_python.sh: creates ./.venv, installs what
-# it needs from PyPI) and the browser tests of the replay page (scripts/test_browser.sh:
-# installs Debian's chromium if missing and playwright-core from npm into tests/browser).
+# it needs from PyPI), the browser tests of the replay page (scripts/test_browser.sh:
+# installs Debian's chromium if missing and playwright-core from npm into tests/browser)
+# and the Rerun recordings (scripts/test_rerun.sh: the `rerun` feature, the Rerun Python
+# SDK and the web viewer in Chromium; MM_TEST_RERUN=0 skips it).
 # Needs Rust, Python 3.11 and Node.js with npm.
 # They share the workspace's target folder, so their dependencies are built once.
 set -euo pipefail
@@ -19,3 +21,5 @@ done
 bash scripts/test_python.sh
 # The replay pages in a real browser (Chromium from file://).
 bash scripts/test_browser.sh
+# Rerun recordings (`mm-sim run --rerun`, feature `rerun`): docs/rerun.md.
+bash scripts/test_rerun.sh

@@ -681,13 +681,24 @@ pub struct RunFailure {
 pub struct OutputOptions {
     /// Write `replay.html` ([`crate::output::replay`]; default on).
     pub replay: bool,
+    /// Write `recording.rrd`, a Rerun recording of the run (default off; needs the cargo
+    /// feature `rerun`: without it [`run_to_dir_with`] fails before running, with
+    /// [`RERUN_FEATURE_MISSING`]).
+    pub rerun: bool,
 }
 
 impl Default for OutputOptions {
     fn default() -> Self {
-        Self { replay: true }
+        Self {
+            replay: true,
+            rerun: false,
+        }
     }
 }
+
+/// The message of a `--rerun` / [`OutputOptions::rerun`] request to a build without the
+/// cargo feature `rerun`.
+pub const RERUN_FEATURE_MISSING: &str = "recording.rrd needs the cargo feature `rerun`, which this mm-sim was built without: rebuild with `cargo build --release -p mm-sim --features rerun` (see docs/rerun.md)";
 
 /// [`run_to_dir_with`] with the default [`OutputOptions`] (the replay page included).
 ///
@@ -704,15 +715,16 @@ pub fn run_to_dir(
 /// Runs a loaded scenario and writes `OUT/NAME/`: `trajectory.csv`, `summary.json`, the
 /// SVG plots, `scenario.toml` (the source the run was built from, when it is known and
 /// parses to `loaded.scenario`; with `robot.urdf`, a copy of the URDF, for
-/// `model = "urdf"`) and, with `opts.replay`, `replay.html`. The trajectory is streamed to
+/// `model = "urdf"`), with `opts.replay` `replay.html` and with `opts.rerun`
+/// `recording.rrd` ([`crate::output::rrd`], feature `rerun`). The trajectory is streamed to
 /// disk (constant memory) into a staging folder that is renamed into place when complete
 /// ([`crate::output::result_dir`]). A run that fails midway keeps what it simulated: the
 /// CSV up to the failure, `summary.json` with `"status": "failed"`, the error and the
-/// failure time, and the page of the steps simulated.
+/// failure time, and the page (and recording) of the steps simulated.
 ///
 /// # Errors
 /// Build or run errors of the scenario (after the partial result is written); output
-/// errors as [`ScenarioError::Io`].
+/// errors as [`ScenarioError::Io`]; `opts.rerun` without the feature `rerun`.
 pub fn run_to_dir_with(
     loaded: &LoadedScenario,
     out: &std::path::Path,
@@ -722,12 +734,15 @@ pub fn run_to_dir_with(
     use crate::output::replay::{self, ReplayMeta, ReplayRecorder};
     use crate::output::result_dir::ResultDir;
     use crate::output::stream::StreamOutput;
-    let mut sim = Simulation::build(loaded)?;
     let target = loaded.file();
     let io = |message: String| ScenarioError::Io {
         file: target.clone(),
         message,
     };
+    if opts.rerun && !cfg!(feature = "rerun") {
+        return Err(io(RERUN_FEATURE_MISSING.to_string()));
+    }
+    let mut sim = Simulation::build(loaded)?;
     let label = sim.command_label();
     let staging = ResultDir::begin(out, &sim.name).map_err(io)?;
     let dir = staging.path().to_path_buf();
@@ -755,11 +770,21 @@ pub fn run_to_dir_with(
         sink.replay =
             Some(ReplayRecorder::new(sim.model(), &columns, sim.dt, sim.steps()).map_err(io)?);
     }
+    #[cfg(feature = "rerun")]
+    if opts.rerun {
+        let scene = crate::output::rrd::RrdScene::of(loaded, &sim).map_err(io)?;
+        let path = dir.join(crate::output::rrd::FILE_NAME);
+        sink.rrd = Some(crate::output::rrd::RrdWriter::create(&path, &layout, scene).map_err(io)?);
+    }
     let res = {
         let mut rec = Recorder::streaming(&layout, &mut sink);
         sim.run_with(&mut rec, progress)
     };
     sink.finish_csv().map_err(io)?;
+    #[cfg(feature = "rerun")]
+    if let Some(rrd) = sink.rrd.take() {
+        rrd.finish().map_err(io)?;
+    }
     let (summary, failure) = match res {
         Ok(stats) => (
             sink.summary.finish(stats.wall_time_s, stats.saturation),

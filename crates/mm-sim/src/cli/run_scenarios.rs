@@ -1,6 +1,7 @@
-//! `mm-sim run FILE|DIR [--out DIR] [--no-replay]`: runs one scenario, or every `*.toml` of
-//! a folder in parallel (rayon, one scenario per core), writing `OUT/NAME/` for each
-//! (trajectory.csv, summary.json, scenario.toml, SVG plots, replay.html) and printing one summary line per scenario on stdout. A
+//! `mm-sim run FILE|DIR [--out DIR] [--no-replay] [--rerun]`: runs one scenario, or every
+//! `*.toml` of a folder in parallel (rayon, one scenario per core), writing `OUT/NAME/` for
+//! each (trajectory.csv, summary.json, scenario.toml, SVG plots, replay.html; with `--rerun`
+//! also recording.rrd) and printing one summary line per scenario on stdout. A
 //! progress bar (indicatif) on stderr follows the control steps of all runs.
 
 use super::CliError;
@@ -20,6 +21,10 @@ pub struct RunArgs {
     /// Do not write `replay.html` (the replay page) into the run folders.
     #[arg(long)]
     pub no_replay: bool,
+    /// Also write OUT/NAME/recording.rrd, a Rerun recording (needs a build with
+    /// `--features rerun`; open it with `rerun recording.rrd`, see docs/rerun.md).
+    #[arg(long)]
+    pub rerun: bool,
 }
 
 impl RunArgs {
@@ -27,6 +32,7 @@ impl RunArgs {
     pub fn output_options(&self) -> mm_sim::run::OutputOptions {
         mm_sim::run::OutputOptions {
             replay: !self.no_replay,
+            rerun: self.rerun,
         }
     }
 }
@@ -75,6 +81,13 @@ pub fn load_all(files: &[PathBuf]) -> Result<Vec<LoadedScenario>, CliError> {
 /// # Errors
 /// Bad input (exit code 2): the failures, one line each.
 pub fn run(args: &RunArgs) -> Result<(), CliError> {
+    if args.rerun && !cfg!(feature = "rerun") {
+        return Err(CliError::new(format!(
+            "--rerun: {}",
+            mm_sim::run::RERUN_FEATURE_MISSING
+        )));
+    }
+    let options = args.output_options();
     let files = scenario_files(&args.path)?;
     let mut failures: Vec<String> = Vec::new();
     let mut loaded = Vec::with_capacity(files.len());
@@ -110,8 +123,7 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
         .par_iter()
         .map(|l| {
             let mut last = 0usize;
-            let opts = args.output_options();
-            let summary = mm_sim::run::run_to_dir_with(l, &args.out, &opts, &mut |k| {
+            let summary = mm_sim::run::run_to_dir_with(l, &args.out, &options, &mut |k| {
                 bar.inc((k - last) as u64);
                 last = k;
             })

@@ -149,6 +149,9 @@ pub struct StreamOutput {
     pub plot: Decimated,
     /// The displayed frames of `replay.html` (none: no page).
     pub replay: Option<ReplayRecorder>,
+    /// The writer of `recording.rrd` (feature `rerun`; none: no recording).
+    #[cfg(feature = "rerun")]
+    pub rrd: Option<super::rrd::RrdWriter>,
 }
 
 impl StreamOutput {
@@ -171,6 +174,8 @@ impl StreamOutput {
             summary: SummaryAccumulator::new(name, layout, layout.dt),
             plot: Decimated::new(layout),
             replay: None,
+            #[cfg(feature = "rerun")]
+            rrd: None,
         })
     }
 
@@ -198,6 +203,10 @@ impl RowSink for StreamOutput {
             if let Some(rep) = self.replay.as_mut() {
                 rep.add(r)?;
             }
+        }
+        #[cfg(feature = "rerun")]
+        if let Some(rrd) = self.rrd.as_mut() {
+            rrd.rows(block)?;
         }
         Ok(())
     }
