@@ -25,14 +25,24 @@
 //!   in) and the rotational inertia `I_c` about the COM (kg·m², same axes). Applied to a
 //!   motion it gives the momentum `h = I m`: `h_lin = m (v − c × ω)`,
 //!   `h_ang = I_c ω + c × h_lin`.
+//!
+//! # Scalar
+//! [`Transform`], [`Motion`], [`Force`] and [`Inertia`] are generic over the scalar
+//! `T:` [`Real`] (`f64`, `f32`, forward-mode dual numbers; see [`crate::scalar`]), with
+//! `T = f64` by default, so `Transform` alone is `Transform<f64>`. Model parameters are
+//! `f64`; `cast::<T>()` converts one into the scalar of an algorithm (free for `f64`).
+//! The trigonometric helpers [`sin_cos`], [`sin_cos2`], [`rpy_to_matrix`] and [`log3`]
+//! are `f64` only.
 
+use crate::scalar::Real;
 use nalgebra::{Matrix3, Matrix6, Rotation3, UnitQuaternion, Vector3, Vector6};
 use std::ops::{Add, AddAssign, Mul, Neg, Sub, SubAssign};
 
 /// The skew-symmetric matrix `[a]×` with `[a]× b = a × b`.
 #[inline]
-pub fn skew(a: &Vector3<f64>) -> Matrix3<f64> {
-    Matrix3::new(0.0, -a.z, a.y, a.z, 0.0, -a.x, -a.y, a.x, 0.0)
+pub fn skew<T: Real>(a: &Vector3<T>) -> Matrix3<T> {
+    let z = T::zero();
+    Matrix3::new(z, -a.z, a.y, a.z, z, -a.x, -a.y, a.x, z)
 }
 
 /// [`sin_cos`] of two angles at once: `[(sin x0, cos x0), (sin x1, cos x1)]`, bit for bit
@@ -173,17 +183,18 @@ pub fn rpy_to_matrix(roll: f64, pitch: f64, yaw: f64) -> Matrix3<f64> {
     )
 }
 
-/// Rotation by `angle` (rad) about the unit vector `axis` (Rodrigues' formula).
+/// Rotation by `angle` (rad) about the unit vector `axis` (Rodrigues' formula), for any
+/// scalar `T` ([`Real`]; for `f64` with the [`sin_cos`] kernel).
 #[inline]
-pub fn axis_angle_to_matrix(axis: &Vector3<f64>, angle: f64) -> Matrix3<f64> {
-    let (s, c) = sin_cos(angle);
+pub fn axis_angle_to_matrix<T: Real>(axis: &Vector3<T>, angle: T) -> Matrix3<T> {
+    let (s, c) = angle.fast_sin_cos();
     rotation_from_sin_cos(axis, s, c)
 }
 
 /// Rodrigues' formula with precomputed `s = sin θ`, `c = cos θ` about the unit `axis`.
 #[inline]
-pub(crate) fn rotation_from_sin_cos(a: &Vector3<f64>, s: f64, c: f64) -> Matrix3<f64> {
-    let t = 1.0 - c;
+pub(crate) fn rotation_from_sin_cos<T: Real>(a: &Vector3<T>, s: T, c: T) -> Matrix3<T> {
+    let t = T::one() - c;
     let (x, y, z) = (a.x, a.y, a.z);
     Matrix3::new(
         c + t * x * x,
@@ -248,20 +259,20 @@ pub fn log3(r: &Matrix3<f64>) -> Vector3<f64> {
 ///
 /// See the [module docs](self) for the conventions.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Transform {
+pub struct Transform<T = f64> {
     /// Rotation `R_AB` (columns: B's axes in A).
-    pub rotation: Matrix3<f64>,
+    pub rotation: Matrix3<T>,
     /// Translation `p_AB`: B's origin in A, m.
-    pub translation: Vector3<f64>,
+    pub translation: Vector3<T>,
 }
 
-impl Default for Transform {
+impl<T: Real> Default for Transform<T> {
     fn default() -> Self {
         Self::identity()
     }
 }
 
-impl Transform {
+impl<T: Real> Transform<T> {
     /// The identity transform.
     #[inline]
     pub fn identity() -> Self {
@@ -274,7 +285,7 @@ impl Transform {
     /// A transform from a rotation matrix and a translation (m). `rotation` must be a
     /// rotation matrix; it is not re-orthonormalised.
     #[inline]
-    pub fn new(rotation: Matrix3<f64>, translation: Vector3<f64>) -> Self {
+    pub fn new(rotation: Matrix3<T>, translation: Vector3<T>) -> Self {
         Self {
             rotation,
             translation,
@@ -283,24 +294,14 @@ impl Transform {
 
     /// A pure translation (m).
     #[inline]
-    pub fn from_translation(translation: Vector3<f64>) -> Self {
+    pub fn from_translation(translation: Vector3<T>) -> Self {
         Self::new(Matrix3::identity(), translation)
     }
 
     /// A pure rotation.
     #[inline]
-    pub fn from_rotation(rotation: Matrix3<f64>) -> Self {
+    pub fn from_rotation(rotation: Matrix3<T>) -> Self {
         Self::new(rotation, Vector3::zeros())
-    }
-
-    /// The transform of a URDF `<origin xyz="…" rpy="…">` (m, rad; rpy as in
-    /// [`rpy_to_matrix`]).
-    #[inline]
-    pub fn from_xyz_rpy(xyz: [f64; 3], rpy: [f64; 3]) -> Self {
-        Self::new(
-            rpy_to_matrix(rpy[0], rpy[1], rpy[2]),
-            Vector3::new(xyz[0], xyz[1], xyz[2]),
-        )
     }
 
     /// The inverse `X_BA = X_AB⁻¹ = (Rᵀ, −Rᵀ p)`.
@@ -312,7 +313,7 @@ impl Transform {
 
     /// Composition `X_AC = X_AB * X_BC` (`self` = X_AB).
     #[inline]
-    pub fn compose(&self, x_bc: &Transform) -> Self {
+    pub fn compose(&self, x_bc: &Transform<T>) -> Self {
         Self::new(
             self.rotation * x_bc.rotation,
             self.rotation * x_bc.translation + self.translation,
@@ -321,7 +322,7 @@ impl Transform {
 
     /// `X_AB⁻¹ * X_AC = X_BC` without forming the inverse (`self` = X_AB).
     #[inline]
-    pub fn inv_compose(&self, x_ac: &Transform) -> Self {
+    pub fn inv_compose(&self, x_ac: &Transform<T>) -> Self {
         let rt = self.rotation.transpose();
         Self::new(
             rt * x_ac.rotation,
@@ -331,31 +332,31 @@ impl Transform {
 
     /// A point given in B, in A: `R p_B + p`.
     #[inline]
-    pub fn act_point(&self, p_b: &Vector3<f64>) -> Vector3<f64> {
+    pub fn act_point(&self, p_b: &Vector3<T>) -> Vector3<T> {
         self.rotation * p_b + self.translation
     }
 
     /// A point given in A, in B: `Rᵀ (p_A − p)`.
     #[inline]
-    pub fn inv_act_point(&self, p_a: &Vector3<f64>) -> Vector3<f64> {
+    pub fn inv_act_point(&self, p_a: &Vector3<T>) -> Vector3<T> {
         self.rotation.tr_mul(&(p_a - self.translation))
     }
 
     /// A free vector (direction) given in B, in A: `R v_B`.
     #[inline]
-    pub fn act_vector(&self, v_b: &Vector3<f64>) -> Vector3<f64> {
+    pub fn act_vector(&self, v_b: &Vector3<T>) -> Vector3<T> {
         self.rotation * v_b
     }
 
     /// A free vector given in A, in B: `Rᵀ v_A`.
     #[inline]
-    pub fn inv_act_vector(&self, v_a: &Vector3<f64>) -> Vector3<f64> {
+    pub fn inv_act_vector(&self, v_a: &Vector3<T>) -> Vector3<T> {
         self.rotation.tr_mul(v_a)
     }
 
     /// `X · m`: a motion expressed in B, expressed in A.
     #[inline]
-    pub fn act_motion(&self, m: &Motion) -> Motion {
+    pub fn act_motion(&self, m: &Motion<T>) -> Motion<T> {
         let w = self.rotation * m.angular;
         let v = self.rotation * m.linear + self.translation.cross(&w);
         Motion::new(w, v)
@@ -363,7 +364,7 @@ impl Transform {
 
     /// `X⁻¹ · m`: a motion expressed in A, expressed in B.
     #[inline]
-    pub fn inv_act_motion(&self, m: &Motion) -> Motion {
+    pub fn inv_act_motion(&self, m: &Motion<T>) -> Motion<T> {
         let w = self.rotation.tr_mul(&m.angular);
         let v = self
             .rotation
@@ -373,7 +374,7 @@ impl Transform {
 
     /// `X* · f`: a force expressed in B, expressed in A.
     #[inline]
-    pub fn act_force(&self, f: &Force) -> Force {
+    pub fn act_force(&self, f: &Force<T>) -> Force<T> {
         let lin = self.rotation * f.linear;
         let ang = self.rotation * f.angular + self.translation.cross(&lin);
         Force::new(ang, lin)
@@ -381,7 +382,7 @@ impl Transform {
 
     /// `X*⁻¹ · f = Xᵀ · f`: a force expressed in A, expressed in B.
     #[inline]
-    pub fn inv_act_force(&self, f: &Force) -> Force {
+    pub fn inv_act_force(&self, f: &Force<T>) -> Force<T> {
         let lin = self.rotation.tr_mul(&f.linear);
         let ang = self
             .rotation
@@ -392,7 +393,7 @@ impl Transform {
     /// An inertia expressed in B, expressed in A (`X* I X⁻¹`): mass unchanged,
     /// `c_A = R c_B + p`, `I_c,A = R I_c,B Rᵀ`.
     #[inline]
-    pub fn act_inertia(&self, inertia: &Inertia) -> Inertia {
+    pub fn act_inertia(&self, inertia: &Inertia<T>) -> Inertia<T> {
         Inertia {
             mass: inertia.mass,
             com: self.act_point(&inertia.com),
@@ -402,7 +403,7 @@ impl Transform {
 
     /// An inertia expressed in A, expressed in B.
     #[inline]
-    pub fn inv_act_inertia(&self, inertia: &Inertia) -> Inertia {
+    pub fn inv_act_inertia(&self, inertia: &Inertia<T>) -> Inertia<T> {
         Inertia {
             mass: inertia.mass,
             com: self.inv_act_point(&inertia.com),
@@ -412,7 +413,7 @@ impl Transform {
 
     /// The 6×6 matrix of `X ·` on [angular; linear] motion vectors:
     /// `[[R, 0], [[p]× R, R]]`.
-    pub fn motion_matrix(&self) -> Matrix6<f64> {
+    pub fn motion_matrix(&self) -> Matrix6<T> {
         let mut m = Matrix6::zeros();
         let px_r = skew(&self.translation) * self.rotation;
         m.fixed_view_mut::<3, 3>(0, 0).copy_from(&self.rotation);
@@ -423,7 +424,7 @@ impl Transform {
 
     /// The 6×6 matrix of `X* ·` on [angular; linear] force vectors:
     /// `[[R, [p]× R], [0, R]]` (the inverse transpose of [`motion_matrix`](Self::motion_matrix)).
-    pub fn force_matrix(&self) -> Matrix6<f64> {
+    pub fn force_matrix(&self) -> Matrix6<T> {
         let mut m = Matrix6::zeros();
         let px_r = skew(&self.translation) * self.rotation;
         m.fixed_view_mut::<3, 3>(0, 0).copy_from(&self.rotation);
@@ -434,7 +435,7 @@ impl Transform {
 
     /// The same transform as an nalgebra `Isometry3` (rotation converted to a unit
     /// quaternion; allocation-free).
-    pub fn to_isometry(&self) -> nalgebra::Isometry3<f64> {
+    pub fn to_isometry(&self) -> nalgebra::Isometry3<T> {
         let rot = Rotation3::from_matrix_unchecked(self.rotation);
         nalgebra::Isometry3::from_parts(
             self.translation.into(),
@@ -443,7 +444,7 @@ impl Transform {
     }
 
     /// The transform of an nalgebra `Isometry3`.
-    pub fn from_isometry(iso: &nalgebra::Isometry3<f64>) -> Self {
+    pub fn from_isometry(iso: &nalgebra::Isometry3<T>) -> Self {
         Self::new(
             iso.rotation.to_rotation_matrix().into_inner(),
             iso.translation.vector,
@@ -451,20 +452,42 @@ impl Transform {
     }
 }
 
-impl Mul for Transform {
-    type Output = Transform;
+impl Transform<f64> {
+    /// The transform of a URDF `<origin xyz="…" rpy="…">` (m, rad; rpy as in
+    /// [`rpy_to_matrix`]).
+    #[inline]
+    pub fn from_xyz_rpy(xyz: [f64; 3], rpy: [f64; 3]) -> Self {
+        Self::new(
+            rpy_to_matrix(rpy[0], rpy[1], rpy[2]),
+            Vector3::new(xyz[0], xyz[1], xyz[2]),
+        )
+    }
+
+    /// The transform in the scalar `T` ([`Real::of_f64`] entrywise; the identity for
+    /// `f64`, a constant for dual numbers).
+    #[inline(always)]
+    pub fn cast<T: Real>(&self) -> Transform<T> {
+        Transform::new(
+            self.rotation.map(T::of_f64),
+            self.translation.map(T::of_f64),
+        )
+    }
+}
+
+impl<T: Real> Mul for Transform<T> {
+    type Output = Transform<T>;
     /// [`Transform::compose`].
     #[inline]
-    fn mul(self, rhs: Transform) -> Transform {
+    fn mul(self, rhs: Transform<T>) -> Transform<T> {
         self.compose(&rhs)
     }
 }
 
-impl Mul<&Transform> for &Transform {
-    type Output = Transform;
+impl<T: Real> Mul<&Transform<T>> for &Transform<T> {
+    type Output = Transform<T>;
     /// [`Transform::compose`].
     #[inline]
-    fn mul(self, rhs: &Transform) -> Transform {
+    fn mul(self, rhs: &Transform<T>) -> Transform<T> {
         self.compose(rhs)
     }
 }
@@ -472,18 +495,25 @@ impl Mul<&Transform> for &Transform {
 /// A spatial motion vector `(ω, v)`, ordered [angular; linear]: angular velocity (rad/s)
 /// and the linear velocity (m/s) of the body point at the origin of the frame it is
 /// expressed in (or the corresponding accelerations, rad/s², m/s²).
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct Motion {
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Motion<T = f64> {
     /// Angular part ω.
-    pub angular: Vector3<f64>,
+    pub angular: Vector3<T>,
     /// Linear part v.
-    pub linear: Vector3<f64>,
+    pub linear: Vector3<T>,
 }
 
-impl Motion {
+impl<T: Real> Default for Motion<T> {
+    /// The zero vector.
+    fn default() -> Self {
+        Self::zero()
+    }
+}
+
+impl<T: Real> Motion<T> {
     /// A motion from its angular and linear parts.
     #[inline]
-    pub fn new(angular: Vector3<f64>, linear: Vector3<f64>) -> Self {
+    pub fn new(angular: Vector3<T>, linear: Vector3<T>) -> Self {
         Self { angular, linear }
     }
 
@@ -495,7 +525,7 @@ impl Motion {
 
     /// From a 6-vector `[ω; v]`.
     #[inline]
-    pub fn from_vector6(x: &Vector6<f64>) -> Self {
+    pub fn from_vector6(x: &Vector6<T>) -> Self {
         Self::new(
             Vector3::new(x[0], x[1], x[2]),
             Vector3::new(x[3], x[4], x[5]),
@@ -504,14 +534,14 @@ impl Motion {
 
     /// As a 6-vector `[ω; v]`.
     #[inline]
-    pub fn to_vector6(&self) -> Vector6<f64> {
+    pub fn to_vector6(&self) -> Vector6<T> {
         let (w, v) = (&self.angular, &self.linear);
         Vector6::new(w.x, w.y, w.z, v.x, v.y, v.z)
     }
 
     /// The motion cross product `self × m = (ω × ω_m, ω × v_m + v × ω_m)`.
     #[inline]
-    pub fn cross_motion(&self, m: &Motion) -> Motion {
+    pub fn cross_motion(&self, m: &Motion<T>) -> Motion<T> {
         Motion::new(
             self.angular.cross(&m.angular),
             self.angular.cross(&m.linear) + self.linear.cross(&m.angular),
@@ -520,7 +550,7 @@ impl Motion {
 
     /// The force cross product `self ×* f = (ω × n + v × f, ω × f)`.
     #[inline]
-    pub fn cross_force(&self, f: &Force) -> Force {
+    pub fn cross_force(&self, f: &Force<T>) -> Force<T> {
         Force::new(
             self.angular.cross(&f.angular) + self.linear.cross(&f.linear),
             self.angular.cross(&f.linear),
@@ -529,32 +559,39 @@ impl Motion {
 
     /// The power pairing `m · f = ω · n + v · f` (W when m is a velocity and f a force).
     #[inline]
-    pub fn dot(&self, f: &Force) -> f64 {
+    pub fn dot(&self, f: &Force<T>) -> T {
         self.angular.dot(&f.angular) + self.linear.dot(&f.linear)
     }
 
     /// Linear velocity of the body point at `r` (m, same coordinates as the motion's
     /// origin): `v + ω × r`.
     #[inline]
-    pub fn linear_at(&self, r: &Vector3<f64>) -> Vector3<f64> {
+    pub fn linear_at(&self, r: &Vector3<T>) -> Vector3<T> {
         self.linear + self.angular.cross(r)
     }
 }
 
 /// A spatial force vector `(n, f)`, ordered [angular; linear]: the moment about the origin
 /// of the frame it is expressed in (N·m) and the force (N) (or a momentum).
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct Force {
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Force<T = f64> {
     /// Moment n about the frame origin.
-    pub angular: Vector3<f64>,
+    pub angular: Vector3<T>,
     /// Force f.
-    pub linear: Vector3<f64>,
+    pub linear: Vector3<T>,
 }
 
-impl Force {
+impl<T: Real> Default for Force<T> {
+    /// The zero vector.
+    fn default() -> Self {
+        Self::zero()
+    }
+}
+
+impl<T: Real> Force<T> {
     /// A force from its moment and linear parts.
     #[inline]
-    pub fn new(angular: Vector3<f64>, linear: Vector3<f64>) -> Self {
+    pub fn new(angular: Vector3<T>, linear: Vector3<T>) -> Self {
         Self { angular, linear }
     }
 
@@ -566,7 +603,7 @@ impl Force {
 
     /// From a 6-vector `[n; f]`.
     #[inline]
-    pub fn from_vector6(x: &Vector6<f64>) -> Self {
+    pub fn from_vector6(x: &Vector6<T>) -> Self {
         Self::new(
             Vector3::new(x[0], x[1], x[2]),
             Vector3::new(x[3], x[4], x[5]),
@@ -575,7 +612,7 @@ impl Force {
 
     /// As a 6-vector `[n; f]`.
     #[inline]
-    pub fn to_vector6(&self) -> Vector6<f64> {
+    pub fn to_vector6(&self) -> Vector6<T> {
         let (n, f) = (&self.angular, &self.linear);
         Vector6::new(n.x, n.y, n.z, f.x, f.y, f.z)
     }
@@ -583,45 +620,45 @@ impl Force {
 
 macro_rules! spatial_ops {
     ($t:ident) => {
-        impl Add for $t {
-            type Output = $t;
+        impl<T: Real> Add for $t<T> {
+            type Output = $t<T>;
             #[inline]
-            fn add(self, rhs: $t) -> $t {
+            fn add(self, rhs: $t<T>) -> $t<T> {
                 $t::new(self.angular + rhs.angular, self.linear + rhs.linear)
             }
         }
-        impl Sub for $t {
-            type Output = $t;
+        impl<T: Real> Sub for $t<T> {
+            type Output = $t<T>;
             #[inline]
-            fn sub(self, rhs: $t) -> $t {
+            fn sub(self, rhs: $t<T>) -> $t<T> {
                 $t::new(self.angular - rhs.angular, self.linear - rhs.linear)
             }
         }
-        impl Neg for $t {
-            type Output = $t;
+        impl<T: Real> Neg for $t<T> {
+            type Output = $t<T>;
             #[inline]
-            fn neg(self) -> $t {
+            fn neg(self) -> $t<T> {
                 $t::new(-self.angular, -self.linear)
             }
         }
-        impl AddAssign for $t {
+        impl<T: Real> AddAssign for $t<T> {
             #[inline]
-            fn add_assign(&mut self, rhs: $t) {
+            fn add_assign(&mut self, rhs: $t<T>) {
                 self.angular += rhs.angular;
                 self.linear += rhs.linear;
             }
         }
-        impl SubAssign for $t {
+        impl<T: Real> SubAssign for $t<T> {
             #[inline]
-            fn sub_assign(&mut self, rhs: $t) {
+            fn sub_assign(&mut self, rhs: $t<T>) {
                 self.angular -= rhs.angular;
                 self.linear -= rhs.linear;
             }
         }
-        impl Mul<f64> for $t {
-            type Output = $t;
+        impl<T: Real> Mul<T> for $t<T> {
+            type Output = $t<T>;
             #[inline]
-            fn mul(self, s: f64) -> $t {
+            fn mul(self, s: T) -> $t<T> {
                 $t::new(self.angular * s, self.linear * s)
             }
         }
@@ -633,27 +670,27 @@ spatial_ops!(Force);
 /// A spatial (rigid-body) inertia: mass, centre of mass and rotational inertia about the
 /// centre of mass, all expressed in one frame F.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Inertia {
+pub struct Inertia<T = f64> {
     /// Mass m, kg (≥ 0).
-    pub mass: f64,
+    pub mass: T,
     /// Centre of mass c in F, m.
-    pub com: Vector3<f64>,
+    pub com: Vector3<T>,
     /// Rotational inertia about the COM, axes of F, kg·m² (symmetric).
-    pub rot_inertia_com: Matrix3<f64>,
+    pub rot_inertia_com: Matrix3<T>,
 }
 
-impl Default for Inertia {
+impl<T: Real> Default for Inertia<T> {
     fn default() -> Self {
         Self::zero()
     }
 }
 
-impl Inertia {
+impl<T: Real> Inertia<T> {
     /// The inertia of nothing (mass 0).
     #[inline]
     pub fn zero() -> Self {
         Self {
-            mass: 0.0,
+            mass: T::zero(),
             com: Vector3::zeros(),
             rot_inertia_com: Matrix3::zeros(),
         }
@@ -662,7 +699,7 @@ impl Inertia {
     /// An inertia from mass (kg), COM (m) and rotational inertia about the COM (kg·m²).
     /// No validation (the URDF loader validates).
     #[inline]
-    pub fn new(mass: f64, com: Vector3<f64>, rot_inertia_com: Matrix3<f64>) -> Self {
+    pub fn new(mass: T, com: Vector3<T>, rot_inertia_com: Matrix3<T>) -> Self {
         Self {
             mass,
             com,
@@ -673,7 +710,7 @@ impl Inertia {
     /// The momentum `h = I m` of a body moving with `m`:
     /// `h_lin = mass (v − c × ω)`, `h_ang = I_c ω + c × h_lin`.
     #[inline]
-    pub fn act_motion(&self, m: &Motion) -> Force {
+    pub fn act_motion(&self, m: &Motion<T>) -> Force<T> {
         let lin = (m.linear - self.com.cross(&m.angular)) * self.mass;
         let ang = self.rot_inertia_com * m.angular + self.com.cross(&lin);
         Force::new(ang, lin)
@@ -681,7 +718,7 @@ impl Inertia {
 
     /// Rotational inertia about the frame origin, `I_c + m ([c]×)ᵀ [c]×` (parallel axes).
     #[inline]
-    pub fn rot_inertia_origin(&self) -> Matrix3<f64> {
+    pub fn rot_inertia_origin(&self) -> Matrix3<T> {
         let c = &self.com;
         let cc = c.dot(c);
         self.rot_inertia_com + (Matrix3::identity() * cc - c * c.transpose()) * self.mass
@@ -689,13 +726,13 @@ impl Inertia {
 
     /// Kinetic energy `½ mᵀ I m` (J) of a body moving with `m`.
     #[inline]
-    pub fn kinetic_energy(&self, m: &Motion) -> f64 {
-        0.5 * m.dot(&self.act_motion(m))
+    pub fn kinetic_energy(&self, m: &Motion<T>) -> T {
+        T::of_f64(0.5) * m.dot(&self.act_motion(m))
     }
 
     /// The 6×6 matrix on [angular; linear] motion vectors:
     /// `[[I_c + m [c]× [c]×ᵀ, m [c]×], [m [c]×ᵀ, m 1]]`.
-    pub fn to_matrix(&self) -> Matrix6<f64> {
+    pub fn to_matrix(&self) -> Matrix6<T> {
         let cx = skew(&self.com);
         let mcx = cx * self.mass;
         let mut out = Matrix6::zeros();
@@ -709,22 +746,42 @@ impl Inertia {
     }
 }
 
-impl Add for Inertia {
-    type Output = Inertia;
+impl Inertia<f64> {
+    /// The inertia in the scalar `T` ([`Real::of_f64`] entrywise; the identity for `f64`).
+    #[inline(always)]
+    pub fn cast<T: Real>(&self) -> Inertia<T> {
+        Inertia::new(
+            T::of_f64(self.mass),
+            self.com.map(T::of_f64),
+            self.rot_inertia_com.map(T::of_f64),
+        )
+    }
+}
+
+impl Motion<f64> {
+    /// The motion in the scalar `T` ([`Real::of_f64`] entrywise; the identity for `f64`).
+    #[inline(always)]
+    pub fn cast<T: Real>(&self) -> Motion<T> {
+        Motion::new(self.angular.map(T::of_f64), self.linear.map(T::of_f64))
+    }
+}
+
+impl<T: Real> Add for Inertia<T> {
+    type Output = Inertia<T>;
     /// The inertia of two bodies rigidly joined (both expressed in the same frame): masses
     /// add, COMs average by mass, rotational inertias move to the joint COM (parallel axes).
-    fn add(self, rhs: Inertia) -> Inertia {
+    fn add(self, rhs: Inertia<T>) -> Inertia<T> {
         let mass = self.mass + rhs.mass;
-        if mass <= 0.0 {
+        if mass <= T::zero() {
             // Two massless bodies: keep any rotational inertia they carry, COM at the mean.
             return Inertia::new(
-                0.0,
-                (self.com + rhs.com) * 0.5,
+                T::zero(),
+                (self.com + rhs.com) * T::of_f64(0.5),
                 self.rot_inertia_com + rhs.rot_inertia_com,
             );
         }
         let com = (self.com * self.mass + rhs.com * rhs.mass) / mass;
-        let shift = |i: &Inertia| {
+        let shift = |i: &Inertia<T>| {
             let d = i.com - com;
             (Matrix3::identity() * d.dot(&d) - d * d.transpose()) * i.mass
         };
@@ -733,17 +790,17 @@ impl Add for Inertia {
     }
 }
 
-impl AddAssign for Inertia {
-    fn add_assign(&mut self, rhs: Inertia) {
+impl<T: Real> AddAssign for Inertia<T> {
+    fn add_assign(&mut self, rhs: Inertia<T>) {
         *self = *self + rhs;
     }
 }
 
-impl Mul<&Motion> for &Inertia {
-    type Output = Force;
+impl<T: Real> Mul<&Motion<T>> for &Inertia<T> {
+    type Output = Force<T>;
     /// [`Inertia::act_motion`].
     #[inline]
-    fn mul(self, m: &Motion) -> Force {
+    fn mul(self, m: &Motion<T>) -> Force<T> {
         self.act_motion(m)
     }
 }

@@ -5,6 +5,9 @@
 //! mobile base written as URDF joints. Conventions: SI units, `J_WE` 6 × nv with the linear
 //! rows first, both halves in world coordinates (see `mm_core::notation`).
 //!
+//! * [`scalar`]: the scalar trait [`Real`] of the generic algorithms (`f64`, `f32`,
+//!   forward-mode dual numbers of [`num_dual`] with the default feature `dual`); model
+//!   parameters stay `f64`.
 //! * [`algebra`]: spatial algebra (transforms, [angular; linear] motion/force vectors,
 //!   spatial inertia) on static nalgebra types.
 //! * [`tree`]: kinematic trees from URDF (`Model`, `Data`, FK, frame Jacobian, J̇v, IK).
@@ -25,6 +28,7 @@ pub mod planar;
 pub mod prelude;
 pub mod rho;
 pub mod robots;
+pub mod scalar;
 pub mod spatial;
 pub mod tree;
 
@@ -33,6 +37,11 @@ pub mod tree;
 pub use mm_core;
 /// The linear-algebra crate of every public signature (the same version as `mm_core`'s).
 pub use nalgebra;
+/// The dual-number crate of the generic algorithms' forward-mode instantiations
+/// (feature `dual`, on by default): `num_dual::Dual64` is a [`scalar::Real`].
+#[cfg(feature = "dual")]
+pub use num_dual;
+pub use scalar::Real;
 
 pub use analytic_ik::Elbow;
 pub use mobile_tree::MobileTree;

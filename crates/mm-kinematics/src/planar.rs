@@ -30,10 +30,18 @@
 //!
 //! Real-time safe: yes — every method works on fixed-size vectors and matrices and
 //! allocates nothing.
+//!
+//! **Scalar.** The inherent formulas ([`PlanarModel::fk`], [`PlanarModel::jacobian_xy`],
+//! [`PlanarModel::jdot_v_xy`], [`PlanarModel::arm_fk`], [`PlanarModel::arm_jacobian`],
+//! [`PlanarModel::arm_base_W`], [`PlanarModel::manipulability`]) are generic over the
+//! scalar `T:` [`Real`] of the state (`f64`, `f32`, forward-mode dual numbers; see
+//! [`crate::scalar`]); the lengths `l1`, `l2`, `d`, `h` are `f64` parameters. The
+//! [`Kinematics`] and [`SplitKinematics`] implementations are `f64`.
 #![allow(non_snake_case)]
 
-use crate::algebra::{rot_z_quaternion, sin_cos2};
-use mm_core::validate::{check_finite, check_len, check_positive, check_vec};
+use crate::algebra::rot_z_quaternion;
+use crate::scalar::Real;
+use mm_core::validate::{check_len, check_positive, check_vec};
 use mm_core::{ArmTask, ArmTaskKind, BaseCoordinates, Kinematics, MmError, SplitKinematics};
 use nalgebra::{
     DMatrix, Isometry3, Matrix2, Matrix2x3, Matrix3, Translation3, Vector2, Vector3, Vector6,
@@ -254,8 +262,8 @@ impl PlanarModel {
     ///
     /// # Errors
     /// [`MmError::NonFinite`] if `q1` or `q2` is NaN/inf.
-    pub fn arm_fk(&self, q1: f64, q2: f64) -> Result<Vector2<f64>, MmError> {
-        check_finite("q_arm", &[q1, q2])?;
+    pub fn arm_fk<T: Real>(&self, q1: T, q2: T) -> Result<Vector2<T>, MmError> {
+        T::check_finite("q_arm", &[q1, q2])?;
         Ok(self.arm_fk_unchecked(q1, q2))
     }
 
@@ -263,8 +271,8 @@ impl PlanarModel {
     ///
     /// # Errors
     /// [`MmError::NonFinite`] if `q1` or `q2` is NaN/inf.
-    pub fn arm_jacobian(&self, q1: f64, q2: f64) -> Result<Matrix2<f64>, MmError> {
-        check_finite("q_arm", &[q1, q2])?;
+    pub fn arm_jacobian<T: Real>(&self, q1: T, q2: T) -> Result<Matrix2<T>, MmError> {
+        T::check_finite("q_arm", &[q1, q2])?;
         Ok(self.arm_jacobian_unchecked(q1, q2))
     }
 
@@ -272,9 +280,9 @@ impl PlanarModel {
     ///
     /// # Errors
     /// [`MmError::NonFinite`] if `x_b` is NaN/inf.
-    pub fn arm_base_W(&self, x_b: f64) -> Result<Vector2<f64>, MmError> {
-        check_finite("x_b", &[x_b])?;
-        Ok(Vector2::new(x_b + self.d, self.h))
+    pub fn arm_base_W<T: Real>(&self, x_b: T) -> Result<Vector2<T>, MmError> {
+        T::check_finite("x_b", &[x_b])?;
+        Ok(Vector2::new(x_b + T::of_f64(self.d), T::of_f64(self.h)))
     }
 
     /// Eq. (4.5): manipulability `w = |det J_arm| = l1 l2 |sin q2|` (m²); maximal
@@ -282,17 +290,17 @@ impl PlanarModel {
     ///
     /// # Errors
     /// [`MmError::NonFinite`] if `q2` is NaN/inf.
-    pub fn manipulability(&self, q2: f64) -> Result<f64, MmError> {
-        check_finite("q2", &[q2])?;
-        Ok(self.l1 * self.l2 * q2.sin().abs())
+    pub fn manipulability<T: Real>(&self, q2: T) -> Result<T, MmError> {
+        T::check_finite("q2", &[q2])?;
+        Ok(T::of_f64(self.l1 * self.l2) * q2.sin().abs())
     }
 
     /// Eq. (3.3): EE position in the vertical plane of W, `(x_WE, y_WE)` (m).
     ///
     /// # Errors
     /// [`MmError::NonFinite`] if any entry of `q` is NaN/inf.
-    pub fn fk(&self, q: &[f64; 3]) -> Result<Vector2<f64>, MmError> {
-        check_finite("q", q)?;
+    pub fn fk<T: Real>(&self, q: &[T; 3]) -> Result<Vector2<T>, MmError> {
+        T::check_finite("q", q)?;
         Ok(self.fk_unchecked(q))
     }
 
@@ -301,16 +309,16 @@ impl PlanarModel {
     ///
     /// # Errors
     /// [`MmError::NonFinite`] if any entry of `q` is NaN/inf.
-    pub fn jacobian_xy(&self, q: &[f64; 3]) -> Result<Matrix2x3<f64>, MmError> {
-        check_finite("q", q)?;
+    pub fn jacobian_xy<T: Real>(&self, q: &[T; 3]) -> Result<Matrix2x3<T>, MmError> {
+        T::check_finite("q", q)?;
         let ja = self.arm_jacobian_unchecked(q[0], q[1]);
         Ok(Matrix2x3::new(
             ja[(0, 0)],
             ja[(0, 1)],
-            1.0,
+            T::one(),
             ja[(1, 0)],
             ja[(1, 1)],
-            0.0,
+            T::zero(),
         ))
     }
 
@@ -319,33 +327,30 @@ impl PlanarModel {
     ///
     /// # Errors
     /// [`MmError::NonFinite`] if any entry of `q` or `v` is NaN/inf.
-    pub fn jdot_v_xy(&self, q: &[f64; 3], v: &[f64; 3]) -> Result<Vector2<f64>, MmError> {
-        check_finite("q", q)?;
-        check_finite("v", v)?;
+    pub fn jdot_v_xy<T: Real>(&self, q: &[T; 3], v: &[T; 3]) -> Result<Vector2<T>, MmError> {
+        T::check_finite("q", q)?;
+        T::check_finite("v", v)?;
         Ok(self.jdot_v_unchecked(q, v))
     }
 
-    pub(crate) fn arm_fk_unchecked(&self, q1: f64, q2: f64) -> Vector2<f64> {
+    pub(crate) fn arm_fk_unchecked<T: Real>(&self, q1: T, q2: T) -> Vector2<T> {
         self.arm_fk_at(&ArmTrig::of(q1, q2))
     }
 
-    fn arm_fk_at(&self, t: &ArmTrig) -> Vector2<f64> {
+    fn arm_fk_at<T: Real>(&self, t: &ArmTrig<T>) -> Vector2<T> {
         let ArmTrig { s1, c1, s12, c12 } = *t;
-        Vector2::new(self.l1 * c1 + self.l2 * c12, self.l1 * s1 + self.l2 * s12)
+        let (l1, l2) = (T::of_f64(self.l1), T::of_f64(self.l2));
+        Vector2::new(l1 * c1 + l2 * c12, l1 * s1 + l2 * s12)
     }
 
-    pub(crate) fn arm_jacobian_unchecked(&self, q1: f64, q2: f64) -> Matrix2<f64> {
+    pub(crate) fn arm_jacobian_unchecked<T: Real>(&self, q1: T, q2: T) -> Matrix2<T> {
         self.arm_jacobian_at(&ArmTrig::of(q1, q2))
     }
 
-    fn arm_jacobian_at(&self, t: &ArmTrig) -> Matrix2<f64> {
+    fn arm_jacobian_at<T: Real>(&self, t: &ArmTrig<T>) -> Matrix2<T> {
         let ArmTrig { s1, c1, s12, c12 } = *t;
-        Matrix2::new(
-            -self.l1 * s1 - self.l2 * s12,
-            -self.l2 * s12,
-            self.l1 * c1 + self.l2 * c12,
-            self.l2 * c12,
-        )
+        let (l1, l2) = (T::of_f64(self.l1), T::of_f64(self.l2));
+        Matrix2::new(-l1 * s1 - l2 * s12, -l2 * s12, l1 * c1 + l2 * c12, l2 * c12)
     }
 
     /// The trigonometric terms at `(q1, q2)`, from the cache when both are bit for bit
@@ -362,26 +367,27 @@ impl PlanarModel {
         }
     }
 
-    pub(crate) fn fk_unchecked(&self, q: &[f64; 3]) -> Vector2<f64> {
+    pub(crate) fn fk_unchecked<T: Real>(&self, q: &[T; 3]) -> Vector2<T> {
         self.fk_at(&ArmTrig::of(q[0], q[1]), q[2])
     }
 
-    fn fk_at(&self, t: &ArmTrig, x_b: f64) -> Vector2<f64> {
+    fn fk_at<T: Real>(&self, t: &ArmTrig<T>, x_b: T) -> Vector2<T> {
         let p = self.arm_fk_at(t);
-        Vector2::new(x_b + self.d + p.x, self.h + p.y)
+        Vector2::new(x_b + T::of_f64(self.d) + p.x, T::of_f64(self.h) + p.y)
     }
 
-    fn jdot_v_unchecked(&self, q: &[f64; 3], v: &[f64; 3]) -> Vector2<f64> {
+    fn jdot_v_unchecked<T: Real>(&self, q: &[T; 3], v: &[T; 3]) -> Vector2<T> {
         self.jdot_v_at(&ArmTrig::of(q[0], q[1]), v)
     }
 
-    fn jdot_v_at(&self, t: &ArmTrig, v: &[f64; 3]) -> Vector2<f64> {
+    fn jdot_v_at<T: Real>(&self, t: &ArmTrig<T>, v: &[T; 3]) -> Vector2<T> {
         let ArmTrig { s1, c1, s12, c12 } = *t;
+        let (l1, l2) = (T::of_f64(self.l1), T::of_f64(self.l2));
         let w1 = v[0] * v[0];
         let w12 = (v[0] + v[1]) * (v[0] + v[1]);
         Vector2::new(
-            -self.l1 * c1 * w1 - self.l2 * c12 * w12,
-            -self.l1 * s1 * w1 - self.l2 * s12 * w12,
+            -l1 * c1 * w1 - l2 * c12 * w12,
+            -l1 * s1 * w1 - l2 * s12 * w12,
         )
     }
 }
@@ -389,16 +395,16 @@ impl PlanarModel {
 /// `sin`/`cos` of `q1` and `q1 + q2` (rad): every trigonometric term of Eq. (3.1)-(3.3),
 /// computed once per evaluation and shared by FK, Jacobian and `J̇ v`.
 #[derive(Debug, Clone, Copy)]
-struct ArmTrig {
-    s1: f64,
-    c1: f64,
-    s12: f64,
-    c12: f64,
+struct ArmTrig<T = f64> {
+    s1: T,
+    c1: T,
+    s12: T,
+    c12: T,
 }
 
-impl ArmTrig {
-    fn of(q1: f64, q2: f64) -> Self {
-        let [(s1, c1), (s12, c12)] = sin_cos2([q1, q1 + q2]);
+impl<T: Real> ArmTrig<T> {
+    fn of(q1: T, q2: T) -> Self {
+        let [(s1, c1), (s12, c12)] = T::fast_sin_cos2([q1, q1 + q2]);
         Self { s1, c1, s12, c12 }
     }
 }

@@ -7,12 +7,16 @@
 //! ancestor body k with world axis `a = R_WB[k] · axis`:
 //! revolute `[a × (p_WF − p_WB[k]); a]`, prismatic `[a; 0]`; other columns are zero.
 //! Real-time safe: yes (no allocation after [`Data::new`]).
+//!
+//! Generic over the scalar `T:` [`Real`] of `q` and the [`Data`] (`f64` by default, `f32`,
+//! dual numbers: a dual `q` seeded along `δ` gives `∂J/∂q · δ` in the `eps` parts); the
+//! model's placements and axes are `f64` parameters.
 #![allow(non_snake_case)]
 
+use crate::scalar::{check_vec, Real};
 use crate::tree::data::Data;
 use crate::tree::fk::{check_data, check_frame, fk_unchecked, frame_pose};
 use crate::tree::model::{AxisKind, FrameId, Joint, Model, NO_PARENT};
-use mm_core::validate::check_vec;
 use mm_core::MmError;
 use nalgebra::{DMatrix, Vector3};
 
@@ -22,12 +26,12 @@ use nalgebra::{DMatrix, Vector3};
 /// # Errors
 /// `MmError::DimensionMismatch`/`NonFinite` for a bad `q`; `InvalidParameter` for a frame
 /// of another model.
-pub fn frame_jacobian<'d>(
+pub fn frame_jacobian<'d, T: Real>(
     model: &Model,
-    data: &'d mut Data,
-    q: &[f64],
+    data: &'d mut Data<T>,
+    q: &[T],
     frame: FrameId,
-) -> Result<&'d DMatrix<f64>, MmError> {
+) -> Result<&'d DMatrix<T>, MmError> {
     check_vec("q", q, model.nq)?;
     check_data(model, data)?;
     check_frame(model, frame)?;
@@ -41,39 +45,39 @@ pub fn frame_jacobian<'d>(
 /// # Errors
 /// `InvalidParameter` for a frame of another model; `DimensionMismatch` for a `data` of
 /// another model.
-pub fn frame_jacobian_at_last_fk<'d>(
+pub fn frame_jacobian_at_last_fk<'d, T: Real>(
     model: &Model,
-    data: &'d mut Data,
+    data: &'d mut Data<T>,
     frame: FrameId,
-) -> Result<&'d DMatrix<f64>, MmError> {
+) -> Result<&'d DMatrix<T>, MmError> {
     check_data(model, data)?;
     check_frame(model, frame)?;
     jacobian_from_placements(model, data, frame);
     Ok(&data.J)
 }
 
-/// World axis of body `i`'s joint, from its placement.
+/// World axis of body `i`'s joint, from its placement (`axis`: the `f64` body-frame axis).
 #[inline(always)]
-pub(crate) fn world_axis(
-    r: &nalgebra::Matrix3<f64>,
+pub(crate) fn world_axis<T: Real>(
+    r: &nalgebra::Matrix3<T>,
     kind: AxisKind,
     axis: &Vector3<f64>,
-) -> Vector3<f64> {
+) -> Vector3<T> {
     match kind {
-        AxisKind::X(s) => r.column(0) * s as f64,
-        AxisKind::Y(s) => r.column(1) * s as f64,
-        AxisKind::Z(s) => r.column(2) * s as f64,
-        AxisKind::General => r * axis,
+        AxisKind::X(s) => r.column(0) * T::of_f64(s as f64),
+        AxisKind::Y(s) => r.column(1) * T::of_f64(s as f64),
+        AxisKind::Z(s) => r.column(2) * T::of_f64(s as f64),
+        AxisKind::General => r * axis.map(T::of_f64),
     }
 }
 
-pub(crate) fn jacobian_from_placements(model: &Model, data: &mut Data, frame: FrameId) {
+pub(crate) fn jacobian_from_placements<T: Real>(model: &Model, data: &mut Data<T>, frame: FrameId) {
     let p_WF = frame_pose(model, data, frame)
         .expect("frame checked by the caller")
         .translation;
     // Column-major 6 × nv: column k is J[6k .. 6k + 6].
     let J = data.J.as_mut_slice();
-    J.fill(0.0);
+    J.fill(T::zero());
     let X_WB = &data.X_WB[..];
     let mut k = model.frames[frame.0].body.map_or(NO_PARENT, |b| b as u32);
     while k != NO_PARENT {
@@ -82,7 +86,7 @@ pub(crate) fn jacobian_from_placements(model: &Model, data: &mut Data, frame: Fr
         let X = &X_WB[i];
         let a = world_axis(&X.rotation, body.axis_kind, body.joint.axis());
         let c = body.idx_v as usize * 6;
-        let col: &mut [f64; 6] = (&mut J[c..c + 6]).try_into().expect("6 rows");
+        let col: &mut [T; 6] = (&mut J[c..c + 6]).try_into().expect("6 rows");
         match body.joint {
             Joint::Revolute { .. } => {
                 let lin = a.cross(&(p_WF - X.translation));

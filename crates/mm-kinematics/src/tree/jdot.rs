@@ -10,14 +10,17 @@
 //! `p̈ = a_O + α × p + ω × ṗ` (the spatial linear acceleration at p plus `ω × ṗ`).
 //! Output `[p̈; α]` (rows as in `J_WF`: [linear; angular], in W).
 //! Real-time safe: yes (no allocation after [`Data::new`]).
+//!
+//! Generic over the scalar `T:` [`Real`] of `q`, `v` and the [`Data`] (`f64` by default,
+//! `f32`, dual numbers); the model's placements and axes are `f64` parameters.
 #![allow(non_snake_case)]
 
 use crate::algebra::Motion;
 use crate::tree::data::Data;
 use crate::tree::fk::{check_data, check_frame, fk_unchecked, frame_pose};
 use crate::tree::jacobian::world_axis;
+use crate::scalar::{check_vec, Real};
 use crate::tree::model::{FrameId, Joint, Model, NO_PARENT};
-use mm_core::validate::check_vec;
 use mm_core::MmError;
 use nalgebra::{Vector3, Vector6};
 
@@ -27,13 +30,13 @@ use nalgebra::{Vector3, Vector6};
 /// # Errors
 /// `MmError::DimensionMismatch`/`NonFinite` for bad `q` or `v`; `InvalidParameter` for a
 /// frame of another model.
-pub fn frame_jdot_v<'d>(
+pub fn frame_jdot_v<'d, T: Real>(
     model: &Model,
-    data: &'d mut Data,
-    q: &[f64],
-    v: &[f64],
+    data: &'d mut Data<T>,
+    q: &[T],
+    v: &[T],
     frame: FrameId,
-) -> Result<&'d Vector6<f64>, MmError> {
+) -> Result<&'d Vector6<T>, MmError> {
     check_vec("q", q, model.nq)?;
     check_vec("v", v, model.nv)?;
     check_data(model, data)?;
@@ -49,24 +52,24 @@ pub fn frame_jdot_v<'d>(
 /// # Errors
 /// `MmError::DimensionMismatch`/`NonFinite` for a bad `v`; `InvalidParameter` for a frame of
 /// another model.
-pub fn frame_jdot_v_at_last_fk<'d>(
+pub fn frame_jdot_v_at_last_fk<'d, T: Real>(
     model: &Model,
-    data: &'d mut Data,
-    v: &[f64],
+    data: &'d mut Data<T>,
+    v: &[T],
     frame: FrameId,
-) -> Result<&'d Vector6<f64>, MmError> {
+) -> Result<&'d Vector6<T>, MmError> {
     check_vec("v", v, model.nv)?;
     check_data(model, data)?;
     check_frame(model, frame)?;
     jdot_v_from_placements(model, data, v, frame)
 }
 
-fn jdot_v_from_placements<'d>(
+fn jdot_v_from_placements<'d, T: Real>(
     model: &Model,
-    data: &'d mut Data,
-    v: &[f64],
+    data: &'d mut Data<T>,
+    v: &[T],
     frame: FrameId,
-) -> Result<&'d Vector6<f64>, MmError> {
+) -> Result<&'d Vector6<T>, MmError> {
     let Some(b) = model.frames[frame.0].body else {
         data.dJ_v = Vector6::zeros();
         return Ok(&data.dJ_v);

@@ -20,7 +20,8 @@
 //! * Gravity is not part of the kinematic model.
 #![allow(non_snake_case)]
 
-use crate::algebra::{rotation_from_sin_cos, sin_cos, Inertia, Motion, Transform};
+use crate::algebra::{rotation_from_sin_cos, Inertia, Motion, Transform};
+use crate::scalar::Real;
 use crate::tree::error::{close_names, ModelError};
 use nalgebra::{Matrix3, Vector3};
 
@@ -89,15 +90,18 @@ impl Joint {
         1
     }
 
-    /// The joint transform `X_J(q)` = placement of the body frame in the joint frame.
+    /// The joint transform `X_J(q)` = placement of the body frame in the joint frame, for
+    /// a joint position `q` (rad or m) of any scalar `T` ([`Real`]; the axis is an `f64`
+    /// parameter).
     #[inline]
-    pub fn transform(&self, q: f64) -> Transform {
+    pub fn transform<T: Real>(&self, q: T) -> Transform<T> {
+        let axis = self.axis().map(T::of_f64);
         match self {
-            Joint::Revolute { axis } => {
-                let (s, c) = sin_cos(q);
-                Transform::from_rotation(rotation_from_sin_cos(axis, s, c))
+            Joint::Revolute { .. } => {
+                let (s, c) = q.fast_sin_cos();
+                Transform::from_rotation(rotation_from_sin_cos(&axis, s, c))
             }
-            Joint::Prismatic { axis } => Transform::from_translation(axis * q),
+            Joint::Prismatic { .. } => Transform::from_translation(axis * q),
         }
     }
 
@@ -180,9 +184,10 @@ impl Body {
         &self.limits
     }
     /// `X_PB(q) = X_PJ · X_J(q)`: placement of this body in its parent for joint
-    /// position `q` (rad or m).
+    /// position `q` (rad or m) of any scalar `T` ([`Real`]; `X_PJ` and the axis are `f64`
+    /// parameters).
     #[inline]
-    pub fn parent_placement(&self, q: f64) -> Transform {
+    pub fn parent_placement<T: Real>(&self, q: T) -> Transform<T> {
         joint_placement(&self.X_PJ, &self.joint, self.axis_kind, q)
     }
 }
@@ -219,21 +224,34 @@ impl KinJoint {
     }
 }
 
-/// `X_PJ · X_J(q)` with fast paths for axis-aligned joints.
+/// `X_PJ · X_J(q)` with fast paths for axis-aligned joints, for the parameter `X_PJ`
+/// (f64) and a joint position of any scalar `T`.
 #[inline(always)]
-pub(crate) fn joint_placement(
+pub(crate) fn joint_placement<T: Real>(
     X_PJ: &Transform,
     joint: &Joint,
     kind: AxisKind,
-    q: f64,
-) -> Transform {
+    q: T,
+) -> Transform<T> {
+    joint_placement_from(&X_PJ.cast::<T>(), joint, kind, q)
+}
+
+/// `X_WJ · X_J(q)` with fast paths for axis-aligned joints (`X_WJ` already in the scalar
+/// `T`; the joint axis is an `f64` parameter).
+#[inline(always)]
+pub(crate) fn joint_placement_from<T: Real>(
+    X_PJ: &Transform<T>,
+    joint: &Joint,
+    kind: AxisKind,
+    q: T,
+) -> Transform<T> {
     match joint {
         Joint::Revolute { axis } => {
-            let (s, c) = sin_cos(q);
+            let (s, c) = q.fast_sin_cos();
             let r = &X_PJ.rotation;
             let rot = match kind {
                 AxisKind::Z(sign) => {
-                    let s = s * sign as f64;
+                    let s = s * T::of_f64(sign as f64);
                     let c0 = r.column(0);
                     let c1 = r.column(1);
                     let n0 = c0 * c + c1 * s;
@@ -242,7 +260,7 @@ pub(crate) fn joint_placement(
                 }
                 AxisKind::Y(sign) => {
                     // Ry: x' = c x − s z, z' = s x + c z (columns)
-                    let s = s * sign as f64;
+                    let s = s * T::of_f64(sign as f64);
                     let c0 = r.column(0);
                     let c2 = r.column(2);
                     let n0 = c0 * c - c2 * s;
@@ -250,20 +268,21 @@ pub(crate) fn joint_placement(
                     Matrix3::from_columns(&[n0, r.column(1).into_owned(), n2])
                 }
                 AxisKind::X(sign) => {
-                    let s = s * sign as f64;
+                    let s = s * T::of_f64(sign as f64);
                     let c1 = r.column(1);
                     let c2 = r.column(2);
                     let n1 = c1 * c + c2 * s;
                     let n2 = c2 * c - c1 * s;
                     Matrix3::from_columns(&[r.column(0).into_owned(), n1, n2])
                 }
-                AxisKind::General => r * rotation_from_sin_cos(axis, s, c),
+                AxisKind::General => r * rotation_from_sin_cos(&axis.map(T::of_f64), s, c),
             };
             Transform::new(rot, X_PJ.translation)
         }
-        Joint::Prismatic { axis } => {
-            Transform::new(X_PJ.rotation, X_PJ.translation + X_PJ.rotation * (axis * q))
-        }
+        Joint::Prismatic { axis } => Transform::new(
+            X_PJ.rotation,
+            X_PJ.translation + X_PJ.rotation * (axis.map(T::of_f64) * q),
+        ),
     }
 }
 
