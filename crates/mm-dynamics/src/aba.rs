@@ -5,15 +5,21 @@
 //! parent frame uses 3×3 blocks instead of two 6×6 products.
 //!
 //! Real-time safe: yes.
+//!
+//! Generic over the scalar `T:` [`Real`] of `q`, `v`, `τ` and of the [`DynamicsData`]
+//! (`f64` by default, `f32`, dual numbers: a dual state seeded along `δ` gives the
+//! directional derivative of q̈; the singularity test uses the real part); the model's
+//! parameters, gravity and the wrenches are `f64`.
 #![allow(non_snake_case)]
 
 use crate::data::{check_out_vec, DynamicsData, Sweeps};
 use crate::rnea::{check_qva, load_wrenches, FrameWrench};
-use mm_core::validate::check_vec;
 use mm_core::MmError;
 use mm_kinematics::algebra::{skew, Force, Motion, Transform};
+use mm_kinematics::scalar::{check_vec, Real};
 use mm_kinematics::tree::Model;
 use nalgebra::{DVector, Matrix3, Matrix6, Vector3, Vector6};
+use std::cmp::Ordering;
 
 /// Forward dynamics `q̈` of the plant `M q̈ + C v + G = τ` (thesis Eq. 2.17 without
 /// contact) with gravity `data.gravity_w()`. Returns `data.qdd()` (len nv; rad/s², m/s²);
@@ -24,13 +30,13 @@ use nalgebra::{DVector, Matrix3, Matrix6, Vector3, Vector6};
 /// [`MmError::Singular`] if a joint has (numerically) no articulated inertia
 /// (e.g. a massless, inertia-free leaf; [`crate::check_model()`] names such joints), never a
 /// NaN.
-pub fn aba<'d>(
+pub fn aba<'d, T: Real>(
     model: &Model,
-    data: &'d mut DynamicsData,
-    q: &[f64],
-    v: &[f64],
-    tau: &[f64],
-) -> Result<&'d DVector<f64>, MmError> {
+    data: &'d mut DynamicsData<T>,
+    q: &[T],
+    v: &[T],
+    tau: &[T],
+) -> Result<&'d DVector<T>, MmError> {
     check_qva(model, data, q, v, None)?;
     check_vec("tau", tau, data.nv)?;
     let g = data.gravity_W;
@@ -52,13 +58,13 @@ pub fn aba<'d>(
 ///
 /// # Errors
 /// As [`aba()`]; [`MmError::DimensionMismatch`] (`what = "out"`) if `out.len() ≠ nv`.
-pub fn aba_into(
+pub fn aba_into<T: Real>(
     model: &Model,
-    data: &mut DynamicsData,
-    q: &[f64],
-    v: &[f64],
-    tau: &[f64],
-    out: &mut DVector<f64>,
+    data: &mut DynamicsData<T>,
+    q: &[T],
+    v: &[T],
+    tau: &[T],
+    out: &mut DVector<T>,
 ) -> Result<(), MmError> {
     check_qva(model, data, q, v, None)?;
     check_vec("tau", tau, data.nv)?;
@@ -73,14 +79,14 @@ pub fn aba_into(
 ///
 /// # Errors
 /// As [`aba()`], plus bad wrenches as in [`crate::rnea_with_wrenches()`].
-pub fn aba_with_wrenches<'d>(
+pub fn aba_with_wrenches<'d, T: Real>(
     model: &Model,
-    data: &'d mut DynamicsData,
-    q: &[f64],
-    v: &[f64],
-    tau: &[f64],
+    data: &'d mut DynamicsData<T>,
+    q: &[T],
+    v: &[T],
+    tau: &[T],
     wrenches: &[FrameWrench],
-) -> Result<&'d DVector<f64>, MmError> {
+) -> Result<&'d DVector<T>, MmError> {
     check_qva(model, data, q, v, None)?;
     check_vec("tau", tau, data.nv)?;
     load_wrenches(model, &mut data.w, q, wrenches)?;
@@ -104,14 +110,14 @@ pub fn aba_with_wrenches<'d>(
 /// # Errors
 /// As [`aba_with_wrenches()`]; [`MmError::DimensionMismatch`] (`what = "out"`) if
 /// `out.len() ≠ nv`.
-pub fn aba_with_wrenches_into(
+pub fn aba_with_wrenches_into<T: Real>(
     model: &Model,
-    data: &mut DynamicsData,
-    q: &[f64],
-    v: &[f64],
-    tau: &[f64],
+    data: &mut DynamicsData<T>,
+    q: &[T],
+    v: &[T],
+    tau: &[T],
     wrenches: &[FrameWrench],
-    out: &mut DVector<f64>,
+    out: &mut DVector<T>,
 ) -> Result<(), MmError> {
     check_qva(model, data, q, v, None)?;
     check_vec("tau", tau, data.nv)?;
@@ -128,11 +134,15 @@ pub fn aba_with_wrenches_into(
 /// (`A' = R A Rᵀ`, …), then shift: `A'' = A' + P B'ᵀ − B' P − P C' P`, `B'' = B' + P C'`,
 /// `C'' = C'` — ten 3×3 products instead of two 6×6 ones.
 #[inline]
-pub(crate) fn add_act_articulated(X: &Transform, ia: &Matrix6<f64>, target: &mut Matrix6<f64>) {
+pub(crate) fn add_act_articulated<T: Real>(
+    X: &Transform<T>,
+    ia: &Matrix6<T>,
+    target: &mut Matrix6<T>,
+) {
     let R = &X.rotation;
-    let A: Matrix3<f64> = ia.fixed_view::<3, 3>(0, 0).into_owned();
-    let B: Matrix3<f64> = ia.fixed_view::<3, 3>(0, 3).into_owned();
-    let C: Matrix3<f64> = ia.fixed_view::<3, 3>(3, 3).into_owned();
+    let A: Matrix3<T> = ia.fixed_view::<3, 3>(0, 0).into_owned();
+    let B: Matrix3<T> = ia.fixed_view::<3, 3>(0, 3).into_owned();
+    let C: Matrix3<T> = ia.fixed_view::<3, 3>(3, 3).into_owned();
     let Rt = R.transpose();
     let A1 = R * A * Rt;
     let B1 = R * B * Rt;
@@ -161,22 +171,22 @@ pub(crate) fn act_articulated(X: &Transform, ia: &Matrix6<f64>) -> Matrix6<f64> 
 }
 
 #[inline(always)]
-fn motion6(m: &Motion) -> Vector6<f64> {
+fn motion6<T: Real>(m: &Motion<T>) -> Vector6<T> {
     m.to_vector6()
 }
 
 /// The three ABA sweeps, q̈ into `qdd_out` (inputs and its length checked; `gravity` the
 /// free-fall acceleration; `external`: include `data.f_ext`).
 #[allow(clippy::too_many_arguments)]
-pub(crate) fn sweeps(
+pub(crate) fn sweeps<T: Real>(
     model: &Model,
-    data: &mut Sweeps,
-    q: &[f64],
-    v: &[f64],
-    tau: &[f64],
+    data: &mut Sweeps<T>,
+    q: &[T],
+    v: &[T],
+    tau: &[T],
     gravity: &Vector3<f64>,
     external: bool,
-    qdd_out: &mut [f64],
+    qdd_out: &mut [T],
 ) -> Result<(), MmError> {
     let bodies = model.bodies();
     let n = bodies.len();
@@ -195,7 +205,7 @@ pub(crate) fn sweeps(
         S.add_to(&mut vi, qd);
         data.vel[i] = vi;
         data.c[i] = S.cross_from(&vi, qd);
-        let inertia = b.inertia();
+        let inertia = &b.inertia().cast::<T>();
         data.inertia6[i] = data.I6_body[i];
         let h = inertia.act_motion(&vi);
         let mut pa = vi.cross_force(&h);
@@ -210,13 +220,14 @@ pub(crate) fn sweeps(
         let (U, D, scale) = {
             let ia = &data.inertia6[i];
             let U = S.mat_mul(ia);
-            let scale: f64 = (0..6).map(|k| ia[(k, k)].abs()).sum();
+            let scale: T = (0..6).fold(T::zero(), |acc, k| acc + ia[(k, k)].abs());
             (U, S.dot6(&U), scale)
         };
-        if D.is_nan() || D <= 1e-12 * scale {
+        // Not greater (or incomparable: a NaN D) is singular.
+        if D.partial_cmp(&(T::of_f64(1e-12) * scale)) != Some(Ordering::Greater) {
             return Err(MmError::Singular {
                 what: "aba: joint without articulated inertia",
-                measure: D,
+                measure: D.value_f64(),
             });
         }
         let u = tau[bodies[i].idx_v()] - S.dot_force(&data.force[i]);
@@ -225,10 +236,10 @@ pub(crate) fn sweeps(
         data.u[i] = u;
         let p = data.parent[i];
         if p != usize::MAX {
-            let Dinv = 1.0 / D;
+            let Dinv = T::one() / D;
             let (lo, hi) = data.inertia6.split_at_mut(i);
             let ia = &mut hi[0];
-            ia.ger(-Dinv, &U, &U, 1.0);
+            ia.ger(-Dinv, &U, &U, T::one());
             let pa6 = data.force[i].to_vector6() + *ia * motion6(&data.c[i]) + U * (u * Dinv);
             let X = &data.X_PB[i];
             add_act_articulated(X, ia, &mut lo[p]);
@@ -237,7 +248,7 @@ pub(crate) fn sweeps(
         }
     }
     // 3: accelerations (root → leaves), starting from −g at the root.
-    let a0 = Motion::new(Vector3::zeros(), -gravity);
+    let a0 = Motion::new(Vector3::zeros(), -gravity.map(T::of_f64));
     for (i, b) in bodies.iter().enumerate() {
         let p = data.parent[i];
         let a_p = if p == usize::MAX { a0 } else { data.acc[p] };

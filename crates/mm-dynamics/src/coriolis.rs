@@ -14,12 +14,16 @@
 //! other entries are 0.
 //!
 //! Real-time safe: yes.
+//!
+//! Generic over the scalar `T:` [`Real`] of `q`, `v` and of the [`DynamicsData`] (`f64` by
+//! default, `f32`, dual numbers); the model's parameters are `f64`.
 #![allow(non_snake_case)]
 
 use crate::data::{check_out_mat, check_out_vec, DynamicsData, Sweeps};
 use crate::rnea::{check_qva, pass};
 use mm_core::MmError;
 use mm_kinematics::algebra::{skew, Force, Motion};
+use mm_kinematics::scalar::Real;
 use mm_kinematics::tree::Model;
 use nalgebra::{DMatrix, DVector, Matrix3, Matrix6, Vector3, Vector6};
 
@@ -29,12 +33,12 @@ use nalgebra::{DMatrix, DVector, Matrix3, Matrix6, Vector3, Vector6};
 ///
 /// # Errors
 /// [`MmError::DimensionMismatch`] / [`MmError::NonFinite`] on bad `q` or `v`.
-pub fn coriolis_vector<'d>(
+pub fn coriolis_vector<'d, T: Real>(
     model: &Model,
-    data: &'d mut DynamicsData,
-    q: &[f64],
-    v: &[f64],
-) -> Result<&'d DVector<f64>, MmError> {
+    data: &'d mut DynamicsData<T>,
+    q: &[T],
+    v: &[T],
+) -> Result<&'d DVector<T>, MmError> {
     check_qva(model, data, q, v, None)?;
     let cv = data.cv.as_mut_slice();
     pass(
@@ -56,12 +60,12 @@ pub fn coriolis_vector<'d>(
 /// # Errors
 /// As [`coriolis_vector()`]; [`MmError::DimensionMismatch`] (`what = "out"`) if
 /// `out.len() ≠ nv`.
-pub fn coriolis_vector_into(
+pub fn coriolis_vector_into<T: Real>(
     model: &Model,
-    data: &mut DynamicsData,
-    q: &[f64],
-    v: &[f64],
-    out: &mut DVector<f64>,
+    data: &mut DynamicsData<T>,
+    q: &[T],
+    v: &[T],
+    out: &mut DVector<T>,
 ) -> Result<(), MmError> {
     check_qva(model, data, q, v, None)?;
     check_out_vec(out, data.nv)?;
@@ -81,7 +85,7 @@ pub fn coriolis_vector_into(
 
 /// The 6×6 matrix of `w ↦ w × m` (motion cross product) for `m = (ω, u)`.
 #[inline]
-fn crm(m: &Motion) -> Matrix6<f64> {
+fn crm<T: Real>(m: &Motion<T>) -> Matrix6<T> {
     let w = skew(&m.angular);
     let u = skew(&m.linear);
     let mut x = Matrix6::zeros();
@@ -93,14 +97,14 @@ fn crm(m: &Motion) -> Matrix6<f64> {
 
 /// The 6×6 matrix of `f ↦ m ×* f` for `m = (ω, u)`: `−crm(m)ᵀ`.
 #[inline]
-fn crf(m: &Motion) -> Matrix6<f64> {
+fn crf<T: Real>(m: &Motion<T>) -> Matrix6<T> {
     -crm(m).transpose()
 }
 
 /// The skew 6×6 matrix `h×̄` with `h×̄ w = w ×* h` for `h = (n, f)`:
 /// `[[−[n]×, −[f]×], [−[f]×, 0]]`.
 #[inline]
-fn crf_bar(h: &Force) -> Matrix6<f64> {
+fn crf_bar<T: Real>(h: &Force<T>) -> Matrix6<T> {
     let n = skew(&h.angular);
     let f = skew(&h.linear);
     let mut x = Matrix6::zeros();
@@ -119,12 +123,12 @@ fn crf_bar(h: &Force) -> Matrix6<f64> {
 ///
 /// # Errors
 /// [`MmError::DimensionMismatch`] / [`MmError::NonFinite`] on bad `q` or `v`.
-pub fn coriolis_matrix<'d>(
+pub fn coriolis_matrix<'d, T: Real>(
     model: &Model,
-    data: &'d mut DynamicsData,
-    q: &[f64],
-    v: &[f64],
-) -> Result<&'d DMatrix<f64>, MmError> {
+    data: &'d mut DynamicsData<T>,
+    q: &[T],
+    v: &[T],
+) -> Result<&'d DMatrix<T>, MmError> {
     check_qva(model, data, q, v, None)?;
     matrix(model, &mut data.w, q, v, &mut data.C);
     Ok(&data.C)
@@ -136,12 +140,12 @@ pub fn coriolis_matrix<'d>(
 /// # Errors
 /// As [`coriolis_matrix()`]; [`MmError::DimensionMismatch`] (`what = "out.rows"` /
 /// `"out.cols"`) unless `out` is nv × nv.
-pub fn coriolis_matrix_into(
+pub fn coriolis_matrix_into<T: Real>(
     model: &Model,
-    data: &mut DynamicsData,
-    q: &[f64],
-    v: &[f64],
-    out: &mut DMatrix<f64>,
+    data: &mut DynamicsData<T>,
+    q: &[T],
+    v: &[T],
+    out: &mut DMatrix<T>,
 ) -> Result<(), MmError> {
     check_qva(model, data, q, v, None)?;
     check_out_mat(out, data.nv)?;
@@ -150,7 +154,7 @@ pub fn coriolis_matrix_into(
 }
 
 /// The Coriolis-matrix sweeps into `C` (nv × nv; inputs checked).
-fn matrix(model: &Model, data: &mut Sweeps, q: &[f64], v: &[f64], C: &mut DMatrix<f64>) {
+fn matrix<T: Real>(model: &Model, data: &mut Sweeps<T>, q: &[T], v: &[T], C: &mut DMatrix<T>) {
     data.placements(model, q);
     data.world_placements();
     let bodies = model.bodies();
@@ -158,7 +162,7 @@ fn matrix(model: &Model, data: &mut Sweeps, q: &[f64], v: &[f64], C: &mut DMatri
     // World-frame S, body velocities, Ṡ, inertias and B (root → leaves).
     for (i, b) in bodies.iter().enumerate() {
         let X = data.X_WB[i];
-        let S_W = X.act_motion(&data.S[i].motion(1.0));
+        let S_W = X.act_motion(&data.S[i].motion(T::one()));
         let p = data.parent[i];
         let v_p = if p == usize::MAX {
             Motion::zero()
@@ -169,21 +173,21 @@ fn matrix(model: &Model, data: &mut Sweeps, q: &[f64], v: &[f64], C: &mut DMatri
         data.vel[i] = v_i;
         data.U[i] = S_W.to_vector6();
         data.dS[i] = v_i.cross_motion(&S_W).to_vector6();
-        let I_W = X.act_inertia(b.inertia());
+        let I_W = X.act_inertia(&b.inertia().cast::<T>());
         let I6 = I_W.to_matrix();
         let h = I_W.act_motion(&v_i);
-        data.B[i] = (crf(&v_i) * I6 - I6 * crm(&v_i) + crf_bar(&h)) * 0.5;
+        data.B[i] = (crf(&v_i) * I6 - I6 * crm(&v_i) + crf_bar(&h)) * T::of_f64(0.5);
         data.inertia6[i] = I6;
     }
-    C.fill(0.0);
+    C.fill(T::zero());
     for j in (0..n).rev() {
         let jv = bodies[j].idx_v();
         let Ic = data.inertia6[j];
         let Bc = data.B[j];
         let Sj = data.U[j];
-        let col: Vector6<f64> = Ic * data.dS[j] + Bc * Sj;
-        let IcSj: Vector6<f64> = Ic * Sj;
-        let BtSj: Vector6<f64> = Bc.tr_mul(&Sj);
+        let col: Vector6<T> = Ic * data.dS[j] + Bc * Sj;
+        let IcSj: Vector6<T> = Ic * Sj;
+        let BtSj: Vector6<T> = Bc.tr_mul(&Sj);
         C[(jv, jv)] = Sj.dot(&col);
         let mut k = data.parent[j];
         while k != usize::MAX {

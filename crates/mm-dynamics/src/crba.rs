@@ -23,38 +23,47 @@
 //!    ancestor j of i: a 6-vector dot product per entry, no transform.
 //!
 //! Real-time safe: yes.
+//!
+//! Generic over the scalar `T:` [`Real`] of `q` and of the [`DynamicsData`] (`f64` by
+//! default, `f32`, dual numbers: a dual `q` seeded along `δ` gives `∂M/∂q · δ`, with `δ = v`
+//! the `Ṁ(q, v)` of the Coriolis matrix); the model's inertias are `f64` parameters.
 #![allow(non_snake_case)]
 
 use crate::data::{check_out_mat, DynamicsData, Subspace, Sweeps};
 use mm_core::MmError;
 use mm_kinematics::algebra::{Force, Inertia, Motion, Transform};
+use mm_kinematics::scalar::Real;
 use mm_kinematics::tree::{fk, Model};
 use nalgebra::{DMatrix, Matrix3, Vector3};
 
 /// A symmetric 3×3 matrix by its six independent entries.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct Sym3 {
-    pub(crate) xx: f64,
-    pub(crate) yy: f64,
-    pub(crate) zz: f64,
-    pub(crate) xy: f64,
-    pub(crate) xz: f64,
-    pub(crate) yz: f64,
+pub(crate) struct Sym3<T = f64> {
+    pub(crate) xx: T,
+    pub(crate) yy: T,
+    pub(crate) zz: T,
+    pub(crate) xy: T,
+    pub(crate) xz: T,
+    pub(crate) yz: T,
 }
 
-impl Sym3 {
-    const ZERO: Self = Self {
-        xx: 0.0,
-        yy: 0.0,
-        zz: 0.0,
-        xy: 0.0,
-        xz: 0.0,
-        yz: 0.0,
-    };
+impl<T: Real> Sym3<T> {
+    #[inline(always)]
+    fn zero() -> Self {
+        let z = T::zero();
+        Self {
+            xx: z,
+            yy: z,
+            zz: z,
+            xy: z,
+            xz: z,
+            yz: z,
+        }
+    }
 
     /// `A w`.
     #[inline(always)]
-    pub(crate) fn mul(&self, w: &Vector3<f64>) -> Vector3<f64> {
+    pub(crate) fn mul(&self, w: &Vector3<T>) -> Vector3<T> {
         Vector3::new(
             self.xx * w.x + self.xy * w.y + self.xz * w.z,
             self.xy * w.x + self.yy * w.y + self.yz * w.z,
@@ -66,7 +75,7 @@ impl Sym3 {
     /// entries of the result are formed); `diagonal`: `A` is diagonal (9 instead of 27
     /// products for `R A`).
     #[inline(always)]
-    fn rotated(R: &Matrix3<f64>, A: &Matrix3<f64>, diagonal: bool) -> Self {
+    fn rotated(R: &Matrix3<T>, A: &Matrix3<T>, diagonal: bool) -> Self {
         let B = if diagonal {
             Matrix3::from_columns(&[
                 R.column(0) * A[(0, 0)],
@@ -125,28 +134,32 @@ impl InertiaKind {
 /// `h = m (c − o)` and rotational inertia `I_o` about `o` — so that composite inertias add
 /// entrywise (no division by the mass, massless bodies need no special case).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct PointInertia {
-    pub(crate) m: f64,
-    pub(crate) h: Vector3<f64>,
-    pub(crate) I_o: Sym3,
+pub(crate) struct PointInertia<T = f64> {
+    pub(crate) m: T,
+    pub(crate) h: Vector3<T>,
+    pub(crate) I_o: Sym3<T>,
 }
 
-impl PointInertia {
-    pub(crate) const ZERO: Self = Self {
-        m: 0.0,
-        h: Vector3::new(0.0, 0.0, 0.0),
-        I_o: Sym3::ZERO,
-    };
+impl<T: Real> PointInertia<T> {
+    /// The inertia of nothing.
+    #[inline(always)]
+    pub(crate) fn zero() -> Self {
+        Self {
+            m: T::zero(),
+            h: Vector3::zeros(),
+            I_o: Sym3::zero(),
+        }
+    }
 
     /// The inertia `body` (given in frame B) of a body placed at `R_WB`, with B's origin at
     /// `r` from the reference point: `c = R c_B + r`, `h = m c`,
     /// `I_o = R I_c Rᵀ + m (|c|² 1 − c cᵀ)`.
     #[inline(always)]
     pub(crate) fn placed(
-        body: &Inertia,
+        body: &Inertia<T>,
         diagonal: bool,
-        R: &Matrix3<f64>,
-        r: &Vector3<f64>,
+        R: &Matrix3<T>,
+        r: &Vector3<T>,
     ) -> Self {
         let m = body.mass;
         let c = R * body.com + r;
@@ -167,7 +180,7 @@ impl PointInertia {
 
     /// `self += other` (both about the same point, same axes).
     #[inline(always)]
-    pub(crate) fn add(&mut self, o: &PointInertia) {
+    pub(crate) fn add(&mut self, o: &PointInertia<T>) {
         self.m += o.m;
         self.h += o.h;
         self.I_o.xx += o.I_o.xx;
@@ -180,7 +193,7 @@ impl PointInertia {
 
     /// The momentum `[I_o ω + h × v; m v − h × ω]` of a motion `(ω, v)`.
     #[inline(always)]
-    pub(crate) fn act_motion(&self, x: &Motion) -> Force {
+    pub(crate) fn act_motion(&self, x: &Motion<T>) -> Force<T> {
         Force::new(
             self.I_o.mul(&x.angular) + self.h.cross(&x.linear),
             x.linear * self.m - self.h.cross(&x.angular),
@@ -191,7 +204,11 @@ impl PointInertia {
 /// The motion subspace of a joint with body-frame subspace `S` at the world placement
 /// `X_WB`, in W axes about the point `o` with `r = p_WB − o`: `[R ω_S; R v_S + r × R ω_S]`.
 #[inline(always)]
-pub(crate) fn world_subspace(S: &Subspace, R: &Matrix3<f64>, r: &Vector3<f64>) -> Motion {
+pub(crate) fn world_subspace<T: Real>(
+    S: &Subspace<T>,
+    R: &Matrix3<T>,
+    r: &Vector3<T>,
+) -> Motion<T> {
     match *S {
         Subspace::RevoluteAxis(k, s) => {
             let a = R.column(k) * s;
@@ -214,11 +231,11 @@ pub(crate) fn world_subspace(S: &Subspace, R: &Matrix3<f64>, r: &Vector3<f64>) -
 ///
 /// # Errors
 /// [`MmError::DimensionMismatch`] / [`MmError::NonFinite`] on bad `q`.
-pub fn crba<'d>(
+pub fn crba<'d, T: Real>(
     model: &Model,
-    data: &'d mut DynamicsData,
-    q: &[f64],
-) -> Result<&'d DMatrix<f64>, MmError> {
+    data: &'d mut DynamicsData<T>,
+    q: &[T],
+) -> Result<&'d DMatrix<T>, MmError> {
     data.check_q(model, q)?;
     composite(model, &mut data.w, q, &mut data.M)?;
     Ok(&data.M)
@@ -230,11 +247,11 @@ pub fn crba<'d>(
 /// # Errors
 /// As [`crba()`]; [`MmError::DimensionMismatch`] (`what = "out.rows"` / `"out.cols"`) unless
 /// `out` is nv × nv.
-pub fn crba_into(
+pub fn crba_into<T: Real>(
     model: &Model,
-    data: &mut DynamicsData,
-    q: &[f64],
-    out: &mut DMatrix<f64>,
+    data: &mut DynamicsData<T>,
+    q: &[T],
+    out: &mut DMatrix<T>,
 ) -> Result<(), MmError> {
     data.check_q(model, q)?;
     check_out_mat(out, data.nv)?;
@@ -247,11 +264,11 @@ pub fn crba_into(
 /// # Errors
 /// As [`fk`] on a bad `q` (never after [`DynamicsData::check_q`]).
 #[inline]
-pub(crate) fn composite(
+pub(crate) fn composite<T: Real>(
     model: &Model,
-    data: &mut Sweeps,
-    q: &[f64],
-    M: &mut DMatrix<f64>,
+    data: &mut Sweeps<T>,
+    q: &[T],
+    M: &mut DMatrix<T>,
 ) -> Result<(), MmError> {
     let Sweeps {
         kin,
@@ -266,7 +283,7 @@ pub(crate) fn composite(
         chain,
         ..
     } = data;
-    let X_WB: &[Transform] = fk(model, kin, q)?;
+    let X_WB: &[Transform<T>] = fk(model, kin, q)?;
     let n = X_WB.len();
     let nv = M.nrows();
     let o = match X_WB.get(*crba_ref) {
@@ -282,7 +299,7 @@ pub(crate) fn composite(
         let r = X.translation - o;
         S_W[i] = world_subspace(&S[i], &X.rotation, &r);
         Ic[i] = match inertia_kind[i] {
-            InertiaKind::Empty => PointInertia::ZERO,
+            InertiaKind::Empty => PointInertia::zero(),
             InertiaKind::Diagonal => PointInertia::placed(&inertia_B[i], true, &X.rotation, &r),
             InertiaKind::Full => PointInertia::placed(&inertia_B[i], false, &X.rotation, &r),
         };
@@ -290,7 +307,7 @@ pub(crate) fn composite(
     // Leaves → root: composites by addition, one force per body, dot products with the
     // ancestors' subspaces.
     if !*chain {
-        M.fill(0.0); // entries of bodies on different branches
+        M.fill(T::zero()); // entries of bodies on different branches
     }
     let Ms = M.as_mut_slice();
     let idx_v = &idx_v[..n];

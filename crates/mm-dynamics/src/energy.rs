@@ -1,12 +1,14 @@
 //! Kinetic and potential energy of a kinematic tree.
 //!
-//! Real-time safe: yes.
+//! Real-time safe: yes. Generic over the scalar `T:` [`Real`] of the state and the
+//! [`DynamicsData`] (`f64` by default, `f32`, dual numbers); parameters and gravity `f64`.
 #![allow(non_snake_case)]
 
 use crate::data::DynamicsData;
 use crate::rnea::check_qva;
 use mm_core::MmError;
 use mm_kinematics::algebra::Motion;
+use mm_kinematics::scalar::Real;
 use mm_kinematics::tree::Model;
 
 /// Kinetic energy `T = ½ vᵀ M(q) v = Σ_i ½ v_iᵀ I_i v_i` (J), summed over the bodies'
@@ -14,14 +16,14 @@ use mm_kinematics::tree::Model;
 ///
 /// # Errors
 /// [`MmError::DimensionMismatch`] / [`MmError::NonFinite`] on bad `q` or `v`.
-pub fn kinetic_energy(
+pub fn kinetic_energy<T: Real>(
     model: &Model,
-    data: &mut DynamicsData,
-    q: &[f64],
-    v: &[f64],
-) -> Result<f64, MmError> {
+    data: &mut DynamicsData<T>,
+    q: &[T],
+    v: &[T],
+) -> Result<T, MmError> {
     check_qva(model, data, q, v, None)?;
-    let mut t = 0.0;
+    let mut t = T::zero();
     for (i, b) in model.bodies().iter().enumerate() {
         let X = b.parent_placement(q[b.idx_q()]);
         let w = &mut data.w;
@@ -34,7 +36,7 @@ pub fn kinetic_energy(
         let mut vi = X.inv_act_motion(&v_p);
         w.S[i].add_to(&mut vi, v[b.idx_v()]);
         w.vel[i] = vi;
-        t += b.inertia().kinetic_energy(&vi);
+        t += w.inertia_B[i].kinetic_energy(&vi);
     }
     Ok(t)
 }
@@ -45,15 +47,20 @@ pub fn kinetic_energy(
 ///
 /// # Errors
 /// [`MmError::DimensionMismatch`] / [`MmError::NonFinite`] on bad `q`.
-pub fn potential_energy(model: &Model, data: &mut DynamicsData, q: &[f64]) -> Result<f64, MmError> {
+pub fn potential_energy<T: Real>(
+    model: &Model,
+    data: &mut DynamicsData<T>,
+    q: &[T],
+) -> Result<T, MmError> {
     data.check_q(model, q)?;
     data.w.placements(model, q);
     data.w.world_placements();
-    let g = data.gravity_W;
-    let mut e = 0.0;
-    for (i, b) in model.bodies().iter().enumerate() {
-        let c_W = data.w.X_WB[i].act_point(&b.inertia().com);
-        e -= b.inertia().mass * g.dot(&c_W);
+    let g = data.gravity_W.map(T::of_f64);
+    let mut e = T::zero();
+    for i in 0..model.nbodies() {
+        let inertia = &data.w.inertia_B[i];
+        let c_W = data.w.X_WB[i].act_point(&inertia.com);
+        e -= inertia.mass * g.dot(&c_W);
     }
     Ok(e)
 }

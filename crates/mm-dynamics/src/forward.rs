@@ -7,13 +7,16 @@
 //! singular (or not positive definite) and is reported as [`MmError::Singular`].
 //!
 //! Real-time safe: yes.
+//!
+//! Generic over the scalar `T:` [`Real`] of the state and of the [`DynamicsData`] (`f64` by
+//! default, `f32`, dual numbers; the pivot test uses the real part).
 #![allow(non_snake_case)]
 
 use crate::crba::composite;
 use crate::data::{check_out_vec, DynamicsData, Sweeps};
 use crate::rnea::{check_qva, pass};
-use mm_core::validate::check_vec;
 use mm_core::MmError;
+use mm_kinematics::scalar::{check_vec, Real};
 use mm_kinematics::tree::Model;
 use nalgebra::{DMatrix, DVector};
 
@@ -26,13 +29,13 @@ use nalgebra::{DMatrix, DVector};
 /// [`MmError::DimensionMismatch`] / [`MmError::NonFinite`] on bad inputs;
 /// [`MmError::Singular`] if a pivot of M is ≤ 1e-12 × its diagonal entry (M singular;
 /// [`crate::check_model()`] names joints that move no mass).
-pub fn forward_dynamics_crba<'d>(
+pub fn forward_dynamics_crba<'d, T: Real>(
     model: &Model,
-    data: &'d mut DynamicsData,
-    q: &[f64],
-    v: &[f64],
-    tau: &[f64],
-) -> Result<&'d DVector<f64>, MmError> {
+    data: &'d mut DynamicsData<T>,
+    q: &[T],
+    v: &[T],
+    tau: &[T],
+) -> Result<&'d DVector<T>, MmError> {
     check_qva(model, data, q, v, None)?;
     check_vec("tau", tau, data.nv)?;
     let g = data.gravity_W;
@@ -55,13 +58,13 @@ pub fn forward_dynamics_crba<'d>(
 /// # Errors
 /// As [`forward_dynamics_crba()`]; [`MmError::DimensionMismatch`] (`what = "out"`) if
 /// `out.len() ≠ nv`.
-pub fn forward_dynamics_crba_into(
+pub fn forward_dynamics_crba_into<T: Real>(
     model: &Model,
-    data: &mut DynamicsData,
-    q: &[f64],
-    v: &[f64],
-    tau: &[f64],
-    out: &mut DVector<f64>,
+    data: &mut DynamicsData<T>,
+    q: &[T],
+    v: &[T],
+    tau: &[T],
+    out: &mut DVector<T>,
 ) -> Result<(), MmError> {
     check_qva(model, data, q, v, None)?;
     check_vec("tau", tau, data.nv)?;
@@ -82,19 +85,19 @@ pub fn forward_dynamics_crba_into(
 /// `x = M⁻¹ (τ − RNEA(q, v, 0))` with the factor of M in `L` (inputs checked).
 #[allow(clippy::too_many_arguments)]
 #[inline]
-fn solve(
+fn solve<T: Real>(
     model: &Model,
-    w: &mut Sweeps,
-    L: &mut DMatrix<f64>,
-    q: &[f64],
-    v: &[f64],
-    tau: &[f64],
+    w: &mut Sweeps<T>,
+    L: &mut DMatrix<T>,
+    q: &[T],
+    v: &[T],
+    tau: &[T],
     gravity: &nalgebra::Vector3<f64>,
-    x: &mut [f64],
+    x: &mut [T],
 ) -> Result<(), MmError> {
     pass(model, w, q, Some(v), None, gravity, false, x);
     for (x, t) in x.iter_mut().zip(tau) {
-        *x = t - *x;
+        *x = *t - *x;
     }
     composite(model, w, q, L)?;
     factor_ltdl(model, w, L)?;
@@ -104,10 +107,10 @@ fn solve(
 
 /// Factorises `M = Lᵀ D L` in place in `M` (Featherstone Table 6.3), bodies in reverse
 /// order; `w.D` keeps the diagonal of M for the pivot test.
-pub(crate) fn factor_ltdl(
+pub(crate) fn factor_ltdl<T: Real>(
     model: &Model,
-    w: &mut Sweeps,
-    M: &mut DMatrix<f64>,
+    w: &mut Sweeps<T>,
+    M: &mut DMatrix<T>,
 ) -> Result<(), MmError> {
     let bodies = model.bodies();
     for (k, b) in bodies.iter().enumerate() {
@@ -116,10 +119,10 @@ pub(crate) fn factor_ltdl(
     for k in (0..bodies.len()).rev() {
         let kv = bodies[k].idx_v();
         let d = M[(kv, kv)];
-        if !d.is_finite() || d <= 1e-12 * w.D[k] {
+        if !d.is_finite() || d <= T::of_f64(1e-12) * w.D[k] {
             return Err(MmError::Singular {
                 what: "forward dynamics: mass matrix pivot",
-                measure: d,
+                measure: d.value_f64(),
             });
         }
         let mut i = w.parent[k];
@@ -141,7 +144,7 @@ pub(crate) fn factor_ltdl(
 }
 
 /// Solves `Lᵀ D L x = b` in place in `x` (Featherstone Table 6.4), the factor in `L`.
-pub(crate) fn solve_ltdl(model: &Model, w: &Sweeps, L: &DMatrix<f64>, x: &mut [f64]) {
+pub(crate) fn solve_ltdl<T: Real>(model: &Model, w: &Sweeps<T>, L: &DMatrix<T>, x: &mut [T]) {
     let bodies = model.bodies();
     let n = bodies.len();
     // Lᵀ y = b: leaves first.

@@ -1,12 +1,14 @@
 //! Gravity vector `G(q) = RNEA(q, 0, 0)` (thesis Eq. 2.17, Eq. 3.11 for the planar model),
 //! with a sweep that skips every velocity term.
 //!
-//! Real-time safe: yes.
+//! Real-time safe: yes. Generic over the scalar `T:` [`Real`] of `q` and the
+//! [`DynamicsData`] (`f64` by default, `f32`, dual numbers); parameters and gravity `f64`.
 #![allow(non_snake_case)]
 
 use crate::data::{check_out_vec, DynamicsData};
 use crate::rnea::pass;
 use mm_core::MmError;
+use mm_kinematics::scalar::Real;
 use mm_kinematics::tree::Model;
 use nalgebra::DVector;
 
@@ -18,11 +20,11 @@ use nalgebra::DVector;
 ///
 /// # Errors
 /// [`MmError::DimensionMismatch`] / [`MmError::NonFinite`] on bad `q`.
-pub fn gravity<'d>(
+pub fn gravity<'d, T: Real>(
     model: &Model,
-    data: &'d mut DynamicsData,
-    q: &[f64],
-) -> Result<&'d DVector<f64>, MmError> {
+    data: &'d mut DynamicsData<T>,
+    q: &[T],
+) -> Result<&'d DVector<T>, MmError> {
     data.check_q(model, q)?;
     let g = data.gravity_W;
     pass(
@@ -43,11 +45,11 @@ pub fn gravity<'d>(
 ///
 /// # Errors
 /// As [`gravity()`]; [`MmError::DimensionMismatch`] (`what = "out"`) if `out.len() ≠ nv`.
-pub fn gravity_into(
+pub fn gravity_into<T: Real>(
     model: &Model,
-    data: &mut DynamicsData,
-    q: &[f64],
-    out: &mut DVector<f64>,
+    data: &mut DynamicsData<T>,
+    q: &[T],
+    out: &mut DVector<T>,
 ) -> Result<(), MmError> {
     data.check_q(model, q)?;
     check_out_vec(out, data.nv)?;

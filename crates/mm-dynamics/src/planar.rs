@@ -35,13 +35,22 @@
 //! The [`Dynamics`] methods remember the sines and cosines of the last `q` they saw, so
 //! `mass_matrix`, `coriolis` and `gravity` at the same `q` (one integrator stage, one control
 //! step) evaluate them once; the results are bit-for-bit those of a fresh evaluation.
+//!
+//! **Scalar.** The inherent closed forms ([`PlanarDynamics::mass_matrix3`],
+//! [`PlanarDynamics::coriolis3`], [`PlanarDynamics::coriolis_matrix3`],
+//! [`PlanarDynamics::gravity3`], [`PlanarDynamics::inverse_dynamics3`],
+//! [`PlanarDynamics::forward_dynamics3`] and the energies) are generic over the scalar
+//! `T:` [`Real`] of the state (`f64`, `f32`, forward-mode dual numbers; see
+//! [`mm_kinematics::scalar`]); the lengths, masses, inertias and `g` are `f64` parameters.
+//! The [`Dynamics`] implementation is `f64`.
 #![allow(non_snake_case)]
 
 use mm_core::validate::{check_len, check_non_negative, check_vec};
 use mm_core::{Dynamics, DynamicsWorkspace, MmError};
-use mm_kinematics::algebra::sin_cos2;
+use mm_kinematics::scalar::Real;
 use mm_kinematics::{PlanarInertials, PlanarModel};
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
+use std::cmp::Ordering;
 
 /// Standard gravity used by default, m/s².
 pub const STANDARD_GRAVITY: f64 = 9.81;
@@ -61,23 +70,37 @@ pub struct PlanarDynamics {
     k: Coeffs,
     /// Sines and cosines at the last `q` seen by a [`Dynamics`] method (a cache, not part of
     /// the model: ignored by `PartialEq`).
-    trig: Option<([u64; 2], Trig)>,
+    trig: Option<([u64; 2], Trig<f64>)>,
 }
 
 /// The configuration-independent coefficients of Eq. (3.11): with `a = m1 c1 + m2 l1`,
 /// `b = m2 c2` and `k = m2 l1 c2`, `M11 = m11 + 2 k cos q2`, `M12 = m22 + k cos q2`,
 /// `M22 = m22`, `M13 = −a sin q1 − b sin q12`, `M23 = −b sin q12`, `M33 = m33`.
 #[derive(Debug, Clone, Copy, PartialEq)]
-struct Coeffs {
-    a: f64,
-    b: f64,
-    k: f64,
-    m11: f64,
-    m22: f64,
-    m33: f64,
+struct Coeffs<T = f64> {
+    a: T,
+    b: T,
+    k: T,
+    m11: T,
+    m22: T,
+    m33: T,
 }
 
-impl Coeffs {
+impl Coeffs<f64> {
+    /// The coefficients in the scalar `T` (the identity for `f64`).
+    #[inline(always)]
+    fn cast<T: Real>(&self) -> Coeffs<T> {
+        let c = T::of_f64;
+        Coeffs {
+            a: c(self.a),
+            b: c(self.b),
+            k: c(self.k),
+            m11: c(self.m11),
+            m22: c(self.m22),
+            m33: c(self.m33),
+        }
+    }
+
     fn of(model: &PlanarModel, p: &PlanarInertials) -> Self {
         let l1 = model.l1();
         Self {
@@ -103,18 +126,18 @@ impl PartialEq for PlanarDynamics {
 /// those of `q1 + q2` by the angle-addition formulas (two `sin_cos` instead of three; they
 /// agree with `(q1 + q2).sin_cos()` to a few ulp).
 #[derive(Debug, Clone, Copy, PartialEq)]
-struct Trig {
-    s1: f64,
-    c1: f64,
-    s2: f64,
-    c2: f64,
-    s12: f64,
-    c12: f64,
+struct Trig<T> {
+    s1: T,
+    c1: T,
+    s2: T,
+    c2: T,
+    s12: T,
+    c12: T,
 }
 
-impl Trig {
-    fn of(q1: f64, q2: f64) -> Self {
-        let [(s1, c1), (s2, c2)] = sin_cos2([q1, q2]);
+impl<T: Real> Trig<T> {
+    fn of(q1: T, q2: T) -> Self {
+        let [(s1, c1), (s2, c2)] = T::fast_sin_cos2([q1, q2]);
         let s12 = s1 * c2 + c1 * s2;
         let c12 = c1 * c2 - s1 * s2;
         Self {
@@ -178,11 +201,11 @@ impl PlanarDynamics {
     }
 
     /// Mass matrix M(q), Eq. (3.11) (M23 as in the errata), kg·m² / kg·m / kg.
-    pub fn mass_matrix3(&self, q: &Vector3<f64>) -> Matrix3<f64> {
+    pub fn mass_matrix3<T: Real>(&self, q: &Vector3<T>) -> Matrix3<T> {
         self.mass_matrix_at(&Trig::of(q[0], q[1]))
     }
 
-    fn mass_matrix_at(&self, t: &Trig) -> Matrix3<f64> {
+    fn mass_matrix_at<T: Real>(&self, t: &Trig<T>) -> Matrix3<T> {
         let Coeffs {
             a,
             b,
@@ -190,8 +213,8 @@ impl PlanarDynamics {
             m11,
             m22,
             m33,
-        } = self.k;
-        let m11 = m11 + 2.0 * k * t.c2;
+        } = self.k.cast::<T>();
+        let m11 = m11 + T::of_f64(2.0) * k * t.c2;
         let m12 = m22 + k * t.c2;
         let m13 = -a * t.s1 - b * t.s12;
         let m23 = -b * t.s12;
@@ -199,28 +222,29 @@ impl PlanarDynamics {
     }
 
     /// Partial derivatives `∂M/∂q_k` for k = 0, 1 (∂M/∂x_b = 0).
-    fn mass_matrix_partials(&self, q: &Vector3<f64>) -> [Matrix3<f64>; 2] {
-        let Coeffs { a, b, k, .. } = self.k;
+    fn mass_matrix_partials<T: Real>(&self, q: &Vector3<T>) -> [Matrix3<T>; 2] {
+        let Coeffs { a, b, k, .. } = self.k.cast::<T>();
         let (c1q, c12, s2q) = (q[0].cos(), (q[0] + q[1]).cos(), q[1].sin());
         let k = k * s2q;
         let d13_1 = -a * c1q - b * c12;
         let d23 = -b * c12;
-        let dq1 = Matrix3::new(0.0, 0.0, d13_1, 0.0, 0.0, d23, d13_1, d23, 0.0);
-        let dq2 = Matrix3::new(-2.0 * k, -k, d23, -k, 0.0, d23, d23, d23, 0.0);
+        let z = T::zero();
+        let dq1 = Matrix3::new(z, z, d13_1, z, z, d23, d13_1, d23, z);
+        let dq2 = Matrix3::new(T::of_f64(-2.0) * k, -k, d23, -k, z, d23, d23, d23, z);
         [dq1, dq2]
     }
 
     /// Coriolis and centrifugal vector C(q, q̇) q̇, Eq. (3.11), N·m / N.
-    pub fn coriolis3(&self, q: &Vector3<f64>, qd: &Vector3<f64>) -> Vector3<f64> {
+    pub fn coriolis3<T: Real>(&self, q: &Vector3<T>, qd: &Vector3<T>) -> Vector3<T> {
         self.coriolis_at(&Trig::of(q[0], q[1]), qd)
     }
 
-    fn coriolis_at(&self, t: &Trig, qd: &Vector3<f64>) -> Vector3<f64> {
-        let Coeffs { a, b, k, .. } = self.k;
+    fn coriolis_at<T: Real>(&self, t: &Trig<T>, qd: &Vector3<T>) -> Vector3<T> {
+        let Coeffs { a, b, k, .. } = self.k.cast::<T>();
         let k = k * t.s2;
         let (w1, w2) = (qd[0], qd[1]);
         Vector3::new(
-            -k * (2.0 * w1 * w2 + w2 * w2),
+            -k * (T::of_f64(2.0) * w1 * w2 + w2 * w2),
             k * w1 * w1,
             -a * t.c1 * w1 * w1 - b * t.c12 * (w1 + w2) * (w1 + w2),
         )
@@ -229,49 +253,53 @@ impl PlanarDynamics {
     /// Coriolis matrix C(q, q̇) from the Christoffel symbols of M,
     /// `C_ij = Σ_k ½ (∂M_ij/∂q_k + ∂M_ik/∂q_j − ∂M_jk/∂q_i) q̇_k`;
     /// `C(q, q̇) q̇ =` [`coriolis3`](Self::coriolis3) and `Ṁ − 2C` is skew-symmetric.
-    pub fn coriolis_matrix3(&self, q: &Vector3<f64>, qd: &Vector3<f64>) -> Matrix3<f64> {
+    pub fn coriolis_matrix3<T: Real>(&self, q: &Vector3<T>, qd: &Vector3<T>) -> Matrix3<T> {
         let dm = self.mass_matrix_partials(q);
         // ∂M/∂q_k for k = 0..3 (the third is zero).
-        let d = |k: usize, i: usize, j: usize| if k < 2 { dm[k][(i, j)] } else { 0.0 };
+        let d = |k: usize, i: usize, j: usize| if k < 2 { dm[k][(i, j)] } else { T::zero() };
+        let half = T::of_f64(0.5);
         Matrix3::from_fn(|i, j| {
-            (0..3)
-                .map(|k| 0.5 * (d(k, i, j) + d(j, i, k) - d(i, j, k)) * qd[k])
-                .sum()
+            (0..3).fold(T::zero(), |acc, k| {
+                acc + half * (d(k, i, j) + d(j, i, k) - d(i, j, k)) * qd[k]
+            })
         })
     }
 
     /// Gravity vector G(q) = ∂E_pot/∂q, Eq. (3.11), N·m / N.
-    pub fn gravity3(&self, q: &Vector3<f64>) -> Vector3<f64> {
+    pub fn gravity3<T: Real>(&self, q: &Vector3<T>) -> Vector3<T> {
         self.gravity_at(&Trig::of(q[0], q[1]))
     }
 
-    fn gravity_at(&self, t: &Trig) -> Vector3<f64> {
-        let Coeffs { a, b, .. } = self.k;
-        Vector3::new(self.g * (a * t.c1 + b * t.c12), self.g * b * t.c12, 0.0)
+    fn gravity_at<T: Real>(&self, t: &Trig<T>) -> Vector3<T> {
+        let Coeffs { a, b, .. } = self.k.cast::<T>();
+        let g = T::of_f64(self.g);
+        Vector3::new(g * (a * t.c1 + b * t.c12), g * b * t.c12, T::zero())
     }
 
     /// Kinetic energy ½ q̇ᵀ M(q) q̇, Eq. (3.10), J.
-    pub fn kinetic_energy3(&self, q: &Vector3<f64>, qd: &Vector3<f64>) -> f64 {
-        0.5 * qd.dot(&(self.mass_matrix3(q) * qd))
+    pub fn kinetic_energy3<T: Real>(&self, q: &Vector3<T>, qd: &Vector3<T>) -> T {
+        T::of_f64(0.5) * qd.dot(&(self.mass_matrix3(q) * qd))
     }
 
     /// Potential energy `g (m1 y_m1 + m2 y_m2)`, Eq. (3.9), with the heights measured from
     /// the floor (`y_m1 = h + c1 sin q1`, `y_m2 = h + l1 sin q1 + c2 sin(q1 + q2)`); the
     /// base does not contribute (it moves horizontally), J.
-    pub fn potential_energy3(&self, q: &Vector3<f64>) -> f64 {
+    pub fn potential_energy3<T: Real>(&self, q: &Vector3<T>) -> T {
         let p = &self.p;
-        let y1 = self.model.h() + p.c1 * q[0].sin();
-        let y2 = self.model.h() + self.model.l1() * q[0].sin() + p.c2 * (q[0] + q[1]).sin();
-        self.g * (p.m1 * y1 + p.m2 * y2)
+        let c = T::of_f64;
+        let h = c(self.model.h());
+        let y1 = h + c(p.c1) * q[0].sin();
+        let y2 = h + c(self.model.l1()) * q[0].sin() + c(p.c2) * (q[0] + q[1]).sin();
+        c(self.g) * (c(p.m1) * y1 + c(p.m2) * y2)
     }
 
     /// Inverse dynamics `τ = M q̈ + C q̇ + G`, Eq. (3.11) without contact.
-    pub fn inverse_dynamics3(
+    pub fn inverse_dynamics3<T: Real>(
         &self,
-        q: &Vector3<f64>,
-        qd: &Vector3<f64>,
-        qdd: &Vector3<f64>,
-    ) -> Vector3<f64> {
+        q: &Vector3<T>,
+        qd: &Vector3<T>,
+        qdd: &Vector3<T>,
+    ) -> Vector3<T> {
         self.mass_matrix3(q) * qdd + self.coriolis3(q, qd) + self.gravity3(q)
     }
 
@@ -280,21 +308,21 @@ impl PlanarDynamics {
     /// # Errors
     /// [`MmError::Singular`] if M is not positive definite (only possible with zero
     /// inertias, e.g. `I_i = c_i = 0`).
-    pub fn forward_dynamics3(
+    pub fn forward_dynamics3<T: Real>(
         &self,
-        q: &Vector3<f64>,
-        qd: &Vector3<f64>,
-        tau: &Vector3<f64>,
-    ) -> Result<Vector3<f64>, MmError> {
+        q: &Vector3<T>,
+        qd: &Vector3<T>,
+        tau: &Vector3<T>,
+    ) -> Result<Vector3<T>, MmError> {
         self.forward_dynamics_at(&Trig::of(q[0], q[1]), qd, tau)
     }
 
-    fn forward_dynamics_at(
+    fn forward_dynamics_at<T: Real>(
         &self,
-        t: &Trig,
-        qd: &Vector3<f64>,
-        tau: &Vector3<f64>,
-    ) -> Result<Vector3<f64>, MmError> {
+        t: &Trig<T>,
+        qd: &Vector3<T>,
+        tau: &Vector3<T>,
+    ) -> Result<Vector3<T>, MmError> {
         let m = self.mass_matrix_at(t);
         let rhs = tau - self.coriolis_at(t, qd) - self.gravity_at(t);
         solve_spd3(&m, &rhs)
@@ -310,10 +338,10 @@ impl PlanarDynamics {
 /// [`MmError::Singular`] (measure: the failing pivot or determinant) unless `M33 > 0`,
 /// `S11 > 0` and `det S > 1e-12 · S11 · S22` (M singular or indefinite), or if the
 /// solution is not finite.
-fn solve_spd3(m: &Matrix3<f64>, b: &Vector3<f64>) -> Result<Vector3<f64>, MmError> {
-    let singular = |measure: f64| MmError::Singular {
+fn solve_spd3<T: Real>(m: &Matrix3<T>, b: &Vector3<T>) -> Result<Vector3<T>, MmError> {
+    let singular = |measure: T| MmError::Singular {
         what: "planar forward dynamics: mass matrix pivot",
-        measure,
+        measure: measure.value_f64(),
     };
     let (m11, m21, m31, m22, m32, m33) = (
         m[(0, 0)],
@@ -323,21 +351,24 @@ fn solve_spd3(m: &Matrix3<f64>, b: &Vector3<f64>) -> Result<Vector3<f64>, MmErro
         m[(2, 1)],
         m[(2, 2)],
     );
-    if m33.is_nan() || m33 <= 0.0 {
+    // A pivot that is not greater than its bound (or is NaN: incomparable) is singular.
+    let positive = |x: T, bound: T| x.partial_cmp(&bound) == Some(Ordering::Greater);
+    let zero = T::zero();
+    if !positive(m33, zero) {
         return Err(singular(m33));
     }
-    let i33 = 1.0 / m33;
+    let i33 = T::one() / m33;
     let (a, c) = (m31 * i33, m32 * i33);
     let (s11, s12, s22) = (m11 - m31 * a, m21 - m32 * a, m22 - m32 * c);
     let det = s11 * s22 - s12 * s12;
-    if s11.is_nan() || s11 <= 0.0 {
+    if !positive(s11, zero) {
         return Err(singular(s11));
     }
-    if det.is_nan() || det <= 1e-12 * s11 * s22 {
+    if !positive(det, T::of_f64(1e-12) * s11 * s22) {
         return Err(singular(det));
     }
     let (r1, r2) = (b[0] - a * b[2], b[1] - c * b[2]);
-    let inv_det = 1.0 / det;
+    let inv_det = T::one() / det;
     let x1 = (s22 * r1 - s12 * r2) * inv_det;
     let x2 = (s11 * r2 - s12 * r1) * inv_det;
     let x3 = b[2] * i33 - a * x1 - c * x2;
@@ -345,7 +376,7 @@ fn solve_spd3(m: &Matrix3<f64>, b: &Vector3<f64>) -> Result<Vector3<f64>, MmErro
     if x.iter().all(|v| v.is_finite()) {
         Ok(x)
     } else {
-        Err(singular(f64::NAN))
+        Err(singular(T::of_f64(f64::NAN)))
     }
 }
 
@@ -358,7 +389,7 @@ fn vec3(what: &'static str, x: &[f64]) -> Result<Vector3<f64>, MmError> {
 impl PlanarDynamics {
     /// The trigonometric terms at `q` (checked, length 3), from the cache when `q1`, `q2`
     /// are bit-for-bit those of the previous call.
-    fn trig_cached(&mut self, q: &Vector3<f64>) -> Trig {
+    fn trig_cached(&mut self, q: &Vector3<f64>) -> Trig<f64> {
         let key = [q[0].to_bits(), q[1].to_bits()];
         match self.trig {
             Some((k, t)) if k == key => t,

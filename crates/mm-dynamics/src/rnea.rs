@@ -12,12 +12,18 @@
 //! the fictitious root acceleration `a_0 = −g_W` (Featherstone §5.3).
 //!
 //! Real-time safe: yes (no allocation after [`DynamicsData::new`]).
+//!
+//! Generic over the scalar `T:` [`Real`] of `q`, `v`, `a` and of the [`DynamicsData`]
+//! (`f64` by default, `f32`, dual numbers: a dual state seeded along `δ` gives the
+//! directional derivative of τ); the model's parameters, gravity and the [`FrameWrench`]es
+//! are `f64`.
 #![allow(non_snake_case)]
 
 use crate::data::{check_out_vec, DynamicsData, Sweeps};
-use mm_core::validate::{check_finite, check_vec};
+use mm_core::validate::check_finite;
 use mm_core::MmError;
 use mm_kinematics::algebra::{Force, Motion};
+use mm_kinematics::scalar::{check_vec, Real};
 use mm_kinematics::tree::{FrameId, Model};
 use nalgebra::{DVector, Vector3};
 
@@ -48,12 +54,12 @@ impl FrameWrench {
 }
 
 /// Checks `q`, `v`, `a` against the model and the data.
-pub(crate) fn check_qva(
+pub(crate) fn check_qva<T: Real>(
     model: &Model,
-    data: &DynamicsData,
-    q: &[f64],
-    v: &[f64],
-    a: Option<&[f64]>,
+    data: &DynamicsData<T>,
+    q: &[T],
+    v: &[T],
+    a: Option<&[T]>,
 ) -> Result<(), MmError> {
     data.check_q(model, q)?;
     check_vec("v", v, data.nv)?;
@@ -75,13 +81,13 @@ pub(crate) fn check_qva(
 /// # Errors
 /// [`MmError::DimensionMismatch`] on a wrong length or a `data` made for another model;
 /// [`MmError::NonFinite`] if an input is NaN/inf.
-pub fn rnea<'d>(
+pub fn rnea<'d, T: Real>(
     model: &Model,
-    data: &'d mut DynamicsData,
-    q: &[f64],
-    v: &[f64],
-    a: &[f64],
-) -> Result<&'d DVector<f64>, MmError> {
+    data: &'d mut DynamicsData<T>,
+    q: &[T],
+    v: &[T],
+    a: &[T],
+) -> Result<&'d DVector<T>, MmError> {
     check_qva(model, data, q, v, Some(a))?;
     let g = data.gravity_W;
     pass(
@@ -102,13 +108,13 @@ pub fn rnea<'d>(
 ///
 /// # Errors
 /// As [`rnea()`]; [`MmError::DimensionMismatch`] (`what = "out"`) if `out.len() ≠ nv`.
-pub fn rnea_into(
+pub fn rnea_into<T: Real>(
     model: &Model,
-    data: &mut DynamicsData,
-    q: &[f64],
-    v: &[f64],
-    a: &[f64],
-    out: &mut DVector<f64>,
+    data: &mut DynamicsData<T>,
+    q: &[T],
+    v: &[T],
+    a: &[T],
+    out: &mut DVector<T>,
 ) -> Result<(), MmError> {
     check_qva(model, data, q, v, Some(a))?;
     check_out_vec(out, data.nv)?;
@@ -133,14 +139,14 @@ pub fn rnea_into(
 /// # Errors
 /// As [`rnea()`]; also [`MmError::DimensionMismatch`] (`what = "wrench.frame"`) for a frame
 /// id that is not in the model and [`MmError::NonFinite`] for a NaN/inf wrench.
-pub fn rnea_with_wrenches<'d>(
+pub fn rnea_with_wrenches<'d, T: Real>(
     model: &Model,
-    data: &'d mut DynamicsData,
-    q: &[f64],
-    v: &[f64],
-    a: &[f64],
+    data: &'d mut DynamicsData<T>,
+    q: &[T],
+    v: &[T],
+    a: &[T],
     wrenches: &[FrameWrench],
-) -> Result<&'d DVector<f64>, MmError> {
+) -> Result<&'d DVector<T>, MmError> {
     check_qva(model, data, q, v, Some(a))?;
     load_wrenches(model, &mut data.w, q, wrenches)?;
     let g = data.gravity_W;
@@ -163,14 +169,14 @@ pub fn rnea_with_wrenches<'d>(
 /// # Errors
 /// As [`rnea_with_wrenches()`]; [`MmError::DimensionMismatch`] (`what = "out"`) if
 /// `out.len() ≠ nv`.
-pub fn rnea_with_wrenches_into(
+pub fn rnea_with_wrenches_into<T: Real>(
     model: &Model,
-    data: &mut DynamicsData,
-    q: &[f64],
-    v: &[f64],
-    a: &[f64],
+    data: &mut DynamicsData<T>,
+    q: &[T],
+    v: &[T],
+    a: &[T],
     wrenches: &[FrameWrench],
-    out: &mut DVector<f64>,
+    out: &mut DVector<T>,
 ) -> Result<(), MmError> {
     check_qva(model, data, q, v, Some(a))?;
     check_out_vec(out, data.nv)?;
@@ -192,10 +198,10 @@ pub fn rnea_with_wrenches_into(
 /// Validates `wrenches` and stores, per body, the wrench the environment exerts on the
 /// robot (`−` what the robot exerts) in the body frame in `f_ext`. Fills `X_PB` and `X_WB`
 /// for `q` (already checked).
-pub(crate) fn load_wrenches(
+pub(crate) fn load_wrenches<T: Real>(
     model: &Model,
-    data: &mut Sweeps,
-    q: &[f64],
+    data: &mut Sweeps<T>,
+    q: &[T],
     wrenches: &[FrameWrench],
 ) -> Result<(), MmError> {
     for w in wrenches {
@@ -220,8 +226,9 @@ pub(crate) fn load_wrenches(
             continue; // a world-fixed frame: no joint feels it
         };
         let R_WB = &data.X_WB[b].rotation;
-        let f_B = R_WB.tr_mul(&w.force_W);
-        let n_B = R_WB.tr_mul(&w.torque_W) + frame.placement().translation.cross(&f_B);
+        let f_B = R_WB.tr_mul(&w.force_W.map(T::of_f64));
+        let n_B = R_WB.tr_mul(&w.torque_W.map(T::of_f64))
+            + frame.placement().translation.map(T::of_f64).cross(&f_B);
         data.f_ext[b] -= Force::new(n_B, f_B);
     }
     Ok(())
@@ -232,17 +239,17 @@ pub(crate) fn load_wrenches(
 /// acceleration to use; `external` includes `data.f_ext`.
 #[inline]
 #[allow(clippy::too_many_arguments)]
-pub(crate) fn pass(
+pub(crate) fn pass<T: Real>(
     model: &Model,
-    data: &mut Sweeps,
-    q: &[f64],
-    v: Option<&[f64]>,
-    a: Option<&[f64]>,
+    data: &mut Sweeps<T>,
+    q: &[T],
+    v: Option<&[T]>,
+    a: Option<&[T]>,
     gravity: &Vector3<f64>,
     external: bool,
-    out: &mut [f64],
+    out: &mut [T],
 ) {
-    let a0 = Motion::new(Vector3::zeros(), -gravity);
+    let a0 = Motion::new(Vector3::zeros(), -gravity.map(T::of_f64));
     let bodies = model.bodies();
     for (i, b) in bodies.iter().enumerate() {
         let X = b.parent_placement(q[b.idx_q()]);
@@ -255,7 +262,7 @@ pub(crate) fn pass(
         } else {
             (data.vel[p], data.acc[p])
         };
-        let inertia = b.inertia();
+        let inertia = &b.inertia().cast::<T>();
         match v {
             Some(v) => {
                 let qd = v[iv];

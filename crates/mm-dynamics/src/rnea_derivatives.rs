@@ -116,7 +116,7 @@ impl DerivativesData {
             phi: vec![Motion::zero(); n],
             vel: vec![Motion::zero(); n],
             acc: vec![Motion::zero(); n],
-            Ic: vec![PointInertia::ZERO; n],
+            Ic: vec![PointInertia::zero(); n],
             F: vec![Force::zero(); n],
             B11: vec![Matrix3::zeros(); n],
             L: vec![Vector3::zeros(); n],
@@ -299,7 +299,7 @@ pub(crate) fn derivative_pass(
         };
         match inertia {
             None => {
-                Ic[i] = PointInertia::ZERO;
+                Ic[i] = PointInertia::zero();
                 F[i] = Force::zero();
                 B11[i] = Matrix3::zeros();
                 L[i] = Vector3::zeros();

@@ -142,3 +142,59 @@ fn tree_dynamics_and_planar_model_allocate_nothing() {
         std::hint::black_box(a);
     });
 }
+
+/// Every generic algorithm in the scalar `T` on UR10 and Ridgeback + UR10, after one
+/// warm-up call: no allocation.
+fn generic_algorithms_allocate_nothing<T: mm_kinematics::Real>(label: &str, of: impl Fn(f64) -> T) {
+    for model in [
+        mm_kinematics::robots::ur10(),
+        mm_kinematics::robots::ridgeback_ur10(),
+    ] {
+        let n = model.nv();
+        let mut d = DynamicsData::<T>::for_model(&model);
+        let q: Vec<T> = (0..n).map(|i| of(0.3 * i as f64 - 0.5)).collect();
+        let v: Vec<T> = (0..n).map(|i| of(0.1 * i as f64 + 0.2)).collect();
+        let a: Vec<T> = (0..n).map(|i| of(-0.2 * i as f64)).collect();
+        let w = [FrameWrench::force(
+            FrameId(model.frames().len() - 1),
+            Vector3::new(1.0, 2.0, 3.0),
+        )];
+        let (mut out_v, mut out_m) = (DVector::<T>::zeros(n), DMatrix::<T>::zeros(n, n));
+        let mut kin = mm_kinematics::tree::Data::<T>::for_model(&model);
+        let ee = model.default_ee().unwrap();
+        check(label, || {
+            rnea(&model, &mut d, &q, &v, &a).unwrap();
+            rnea_with_wrenches(&model, &mut d, &q, &v, &a, &w).unwrap();
+            gravity(&model, &mut d, &q).unwrap();
+            coriolis_vector(&model, &mut d, &q, &v).unwrap();
+            coriolis_matrix(&model, &mut d, &q, &v).unwrap();
+            crba(&model, &mut d, &q).unwrap();
+            aba(&model, &mut d, &q, &v, &a).unwrap();
+            aba_with_wrenches(&model, &mut d, &q, &v, &a, &w).unwrap();
+            forward_dynamics_crba(&model, &mut d, &q, &v, &a).unwrap();
+            rnea_into(&model, &mut d, &q, &v, &a, &mut out_v).unwrap();
+            crba_into(&model, &mut d, &q, &mut out_m).unwrap();
+            kinetic_energy(&model, &mut d, &q, &v).unwrap();
+            potential_energy(&model, &mut d, &q).unwrap();
+            mm_kinematics::tree::fk(&model, &mut kin, &q).unwrap();
+            mm_kinematics::tree::frame_jacobian(&model, &mut kin, &q, ee).unwrap();
+            mm_kinematics::tree::frame_jdot_v(&model, &mut kin, &q, &v, ee).unwrap();
+            assert!(rnea(&model, &mut d, &q[1..], &v, &a).is_err());
+        });
+    }
+    let p = PlanarDynamics::default();
+    let x = Vector3::new(of(0.1), of(0.2), of(0.3));
+    check(label, || {
+        std::hint::black_box(p.inverse_dynamics3(&x, &x, &x));
+        std::hint::black_box(p.coriolis_matrix3(&x, &x));
+        std::hint::black_box(p.forward_dynamics3(&x, &x, &x).unwrap());
+    });
+}
+
+#[test]
+fn f32_and_dual_instantiations_allocate_nothing() {
+    generic_algorithms_allocate_nothing::<f32>("f32", |x| x as f32);
+    generic_algorithms_allocate_nothing::<mm_kinematics::num_dual::Dual64>("Dual64", |x| {
+        mm_kinematics::num_dual::Dual64::new(x, 1.0)
+    });
+}

@@ -234,6 +234,7 @@ fn singular_mass_matrix_is_reported() {
         ..Default::default()
     };
     let m = PlanarDynamics::new(PlanarModel::default(), p, 9.81).unwrap();
-    let r = m.forward_dynamics3(&Vector3::zeros(), &Vector3::zeros(), &Vector3::zeros());
+    let z = Vector3::<f64>::zeros();
+    let r = m.forward_dynamics3(&z, &z, &z);
     assert!(matches!(r, Err(MmError::Singular { .. })), "{r:?}");
 }

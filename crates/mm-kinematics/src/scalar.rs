@@ -60,7 +60,6 @@ pub trait Real: RealField + Copy {
             Some(index) => Err(MmError::NonFinite { what, index }),
         }
     }
-
 }
 
 impl Real for f64 {
@@ -113,7 +112,10 @@ macro_rules! real_for_dual {
             /// (`ComplexField::is_finite` of `num_dual` looks at the real part only).
             #[inline]
             fn check_finite(what: &'static str, x: &[Self]) -> Result<(), MmError> {
-                match x.iter().position(|v| !(v.re.is_finite() && v.eps.is_finite())) {
+                match x
+                    .iter()
+                    .position(|v| !(v.re.is_finite() && v.eps.is_finite()))
+                {
                     None => Ok(()),
                     Some(index) => Err(MmError::NonFinite { what, index }),
                 }

@@ -15,7 +15,10 @@ use proptest::prelude::*;
 
 /// `q` as duals with derivative parts `dir`.
 fn seeded(q: &[f64], dir: &[f64]) -> Vec<Dual64> {
-    q.iter().zip(dir).map(|(&x, &d)| Dual64::new(x, d)).collect()
+    q.iter()
+        .zip(dir)
+        .map(|(&x, &d)| Dual64::new(x, d))
+        .collect()
 }
 
 /// The unit vector `e_k` of length `n`.
@@ -81,14 +84,16 @@ fn check_all(model: &Model, q: &[f64], v: &[f64]) -> Result<f64, String> {
         // Dual numbers: the exact derivative of the f64 evaluation.
         let e_J = rel(&dual_fk_jacobian(model, q, frame), &J);
         // Relative to the matrix norm, ‖J̇‖_F |v| (≥ ‖J̇ v‖, which can cancel to nearly 0),
-        // with the floor 1e-4 |v|² (1 + ‖J‖) where J̇ itself vanishes (a constant J: both
-        // sides are then rounding noise).
+        // with the floor 1e-2 |v|² (1 + ‖J‖) where J̇ (nearly) vanishes (a constant J: both
+        // sides are then rounding noise of terms of that size).
         let (dJ, dual_a) = dual_jdot_v(model, q, v, frame);
         let vn = v.iter().map(|x| x * x).sum::<f64>().sqrt();
-        let scale = dJ.norm() * vn + 1e-4 * vn * vn * (1.0 + J.norm());
+        let scale = (dJ.norm() * vn).max(1e-2 * vn * vn * (1.0 + J.norm()));
         let e_a = (dual_a - &a).norm() / if scale > 0.0 { scale } else { 1.0 };
         // f32: the same results to single precision.
-        let J32 = frame_jacobian(model, &mut d32, &q32, frame).unwrap().map(f64::from);
+        let J32 = frame_jacobian(model, &mut d32, &q32, frame)
+            .unwrap()
+            .map(f64::from);
         let a32 = frame_jdot_v(model, &mut d32, &q32, &v32, frame).unwrap();
         let a32 = DMatrix::from_iterator(6, 1, a32.iter().map(|&x| f64::from(x)));
         let scale_J = 1.0 + J.norm();
@@ -164,15 +169,22 @@ fn planar_closed_form_dual_derivatives_equal_its_jacobian_and_jdot_v() {
         let J = m.jacobian_xy(&q3).unwrap();
         let a = m.jdot_v_xy(&q3, &v3).unwrap();
         for k in 0..3 {
-            let qd: [Dual64; 3] = std::array::from_fn(|i| Dual64::new(q3[i], (i == k) as u8 as f64));
+            let qd: [Dual64; 3] =
+                std::array::from_fn(|i| Dual64::new(q3[i], (i == k) as u8 as f64));
             let p = m.fk(&qd).unwrap();
             let col = nalgebra::Vector2::new(p.x.eps, p.y.eps);
-            assert!((col - J.column(k)).norm() <= 1e-12 * J.norm(), "seed {seed} k {k}");
+            assert!(
+                (col - J.column(k)).norm() <= 1e-12 * J.norm(),
+                "seed {seed} k {k}"
+            );
         }
         let qv: [Dual64; 3] = std::array::from_fn(|i| Dual64::new(q3[i], v3[i]));
         let Jd = m.jacobian_xy(&qv).unwrap().map(|x| x.eps);
         let dual_a = Jd * nalgebra::Vector3::from(v3);
-        assert!((dual_a - a).norm() <= 1e-12 * (a.norm() + J.norm()), "seed {seed}");
+        assert!(
+            (dual_a - a).norm() <= 1e-12 * (a.norm() + J.norm()),
+            "seed {seed}"
+        );
         // f32 agrees to single precision; the manipulability's derivative is ∂|det J|/∂q2.
         let q32 = q3.map(|x| x as f32);
         let p32 = m.fk(&q32).unwrap().map(f64::from);

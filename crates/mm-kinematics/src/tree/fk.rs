@@ -8,8 +8,8 @@
 #![allow(non_snake_case)]
 
 use crate::algebra::Transform;
-use crate::tree::data::Data;
 use crate::scalar::{check_vec, Real};
+use crate::tree::data::Data;
 use crate::tree::model::{joint_placement_from, FrameId, Model, NO_PARENT};
 use mm_core::MmError;
 

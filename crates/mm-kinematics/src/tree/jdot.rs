@@ -16,10 +16,10 @@
 #![allow(non_snake_case)]
 
 use crate::algebra::Motion;
+use crate::scalar::{check_vec, Real};
 use crate::tree::data::Data;
 use crate::tree::fk::{check_data, check_frame, fk_unchecked, frame_pose};
 use crate::tree::jacobian::world_axis;
-use crate::scalar::{check_vec, Real};
 use crate::tree::model::{FrameId, Joint, Model, NO_PARENT};
 use mm_core::MmError;
 use nalgebra::{Vector3, Vector6};
