@@ -25,6 +25,9 @@ use std::cmp::Ordering;
 /// contact) with gravity `data.gravity_w()`. Returns `data.qdd()` (len nv; rad/s², m/s²);
 /// the other result buffers of `data` are left as they are.
 ///
+/// Scalar `T`: any [`Real`] (`f64`, `f32`, dual numbers such as `num_dual::Dual64`);
+/// the model's parameters stay `f64`.
+///
 /// # Errors
 /// [`MmError::DimensionMismatch`] / [`MmError::NonFinite`] on bad inputs;
 /// [`MmError::Singular`] if a joint has (numerically) no articulated inertia
@@ -56,6 +59,9 @@ pub fn aba<'d, T: Real>(
 /// [`aba()`] writing q̈ into the caller's `out` (len nv) instead of `data.qdd()`, which is
 /// left as it is.
 ///
+/// Scalar `T`: any [`Real`] (`f64`, `f32`, dual numbers such as `num_dual::Dual64`);
+/// the model's parameters stay `f64`.
+///
 /// # Errors
 /// As [`aba()`]; [`MmError::DimensionMismatch`] (`what = "out"`) if `out.len() ≠ nv`.
 pub fn aba_into<T: Real>(
@@ -76,6 +82,9 @@ pub fn aba_into<T: Real>(
 /// Forward dynamics with contact: `M q̈ + C v + G = τ − Σ_k J_kᵀ [f_k; n_k]`
 /// (thesis Eq. 2.17 / 5.1), the `wrenches` being what the robot exerts on the environment.
 /// Returns `data.qdd()`.
+///
+/// Scalar `T`: any [`Real`] (`f64`, `f32`, dual numbers such as `num_dual::Dual64`);
+/// the model's parameters stay `f64`.
 ///
 /// # Errors
 /// As [`aba()`], plus bad wrenches as in [`crate::rnea_with_wrenches()`].
@@ -106,6 +115,9 @@ pub fn aba_with_wrenches<'d, T: Real>(
 
 /// [`aba_with_wrenches()`] writing q̈ into the caller's `out` (len nv) instead of
 /// `data.qdd()`, which is left as it is.
+///
+/// Scalar `T`: any [`Real`] (`f64`, `f32`, dual numbers such as `num_dual::Dual64`);
+/// the model's parameters stay `f64`.
 ///
 /// # Errors
 /// As [`aba_with_wrenches()`]; [`MmError::DimensionMismatch`] (`what = "out"`) if

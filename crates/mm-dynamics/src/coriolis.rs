@@ -31,6 +31,9 @@ use nalgebra::{DMatrix, DVector, Matrix3, Matrix6, Vector3, Vector6};
 /// `C(q, q̇)` of the thesis is this vector). Returns `data.cv()` (len nv; N·m, N); the other
 /// result buffers of `data` are left as they are.
 ///
+/// Scalar `T`: any [`Real`] (`f64`, `f32`, dual numbers such as `num_dual::Dual64`);
+/// the model's parameters stay `f64`.
+///
 /// # Errors
 /// [`MmError::DimensionMismatch`] / [`MmError::NonFinite`] on bad `q` or `v`.
 pub fn coriolis_vector<'d, T: Real>(
@@ -56,6 +59,9 @@ pub fn coriolis_vector<'d, T: Real>(
 
 /// [`coriolis_vector()`] writing C(q, v) v into the caller's `out` (len nv) instead of
 /// `data.cv()`, which is left as it is.
+///
+/// Scalar `T`: any [`Real`] (`f64`, `f32`, dual numbers such as `num_dual::Dual64`);
+/// the model's parameters stay `f64`.
 ///
 /// # Errors
 /// As [`coriolis_vector()`]; [`MmError::DimensionMismatch`] (`what = "out"`) if
@@ -121,6 +127,9 @@ fn crf_bar<T: Real>(h: &Force<T>) -> Matrix6<T> {
 ///
 /// Cost: O(n d) 6×6 operations (n bodies, depth d).
 ///
+/// Scalar `T`: any [`Real`] (`f64`, `f32`, dual numbers such as `num_dual::Dual64`);
+/// the model's parameters stay `f64`.
+///
 /// # Errors
 /// [`MmError::DimensionMismatch`] / [`MmError::NonFinite`] on bad `q` or `v`.
 pub fn coriolis_matrix<'d, T: Real>(
@@ -136,6 +145,9 @@ pub fn coriolis_matrix<'d, T: Real>(
 
 /// [`coriolis_matrix()`] writing C(q, v) into the caller's `out` (nv × nv) instead of
 /// `data.c()`, which is left as it is.
+///
+/// Scalar `T`: any [`Real`] (`f64`, `f32`, dual numbers such as `num_dual::Dual64`);
+/// the model's parameters stay `f64`.
 ///
 /// # Errors
 /// As [`coriolis_matrix()`]; [`MmError::DimensionMismatch`] (`what = "out.rows"` /

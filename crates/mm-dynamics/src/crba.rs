@@ -229,6 +229,9 @@ pub(crate) fn world_subspace<T: Real>(
 /// Cost: one FK pass and one inertia rotation per body, then one 6-vector dot product
 /// per (body, ancestor) pair: O(n) transforms plus O(Σ_i depth(i)) dot products.
 ///
+/// Scalar `T`: any [`Real`] (`f64`, `f32`, dual numbers such as `num_dual::Dual64`);
+/// the model's parameters stay `f64`.
+///
 /// # Errors
 /// [`MmError::DimensionMismatch`] / [`MmError::NonFinite`] on bad `q`.
 pub fn crba<'d, T: Real>(
@@ -243,6 +246,9 @@ pub fn crba<'d, T: Real>(
 
 /// [`crba()`] writing M(q) into the caller's `out` (nv × nv) instead of `data.m()`, which is
 /// left as it is.
+///
+/// Scalar `T`: any [`Real`] (`f64`, `f32`, dual numbers such as `num_dual::Dual64`);
+/// the model's parameters stay `f64`.
 ///
 /// # Errors
 /// As [`crba()`]; [`MmError::DimensionMismatch`] (`what = "out.rows"` / `"out.cols"`) unless

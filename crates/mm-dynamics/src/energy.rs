@@ -14,6 +14,9 @@ use mm_kinematics::tree::Model;
 /// Kinetic energy `T = ½ vᵀ M(q) v = Σ_i ½ v_iᵀ I_i v_i` (J), summed over the bodies'
 /// spatial velocities `v_i` (body frames).
 ///
+/// Scalar `T`: any [`Real`] (`f64`, `f32`, dual numbers such as `num_dual::Dual64`);
+/// the model's parameters stay `f64`.
+///
 /// # Errors
 /// [`MmError::DimensionMismatch`] / [`MmError::NonFinite`] on bad `q` or `v`.
 pub fn kinetic_energy<T: Real>(
@@ -44,6 +47,9 @@ pub fn kinetic_energy<T: Real>(
 /// Potential energy `V(q) = −Σ_i m_i g_Wᵀ c_W,i` (J) of the bodies in the gravity field
 /// `data.gravity_w()`, with the COM positions `c_W,i` measured from the origin of W (the
 /// world-fixed root link contributes a constant and is left out). `∂V/∂q = G(q)`.
+///
+/// Scalar `T`: any [`Real`] (`f64`, `f32`, dual numbers such as `num_dual::Dual64`);
+/// the model's parameters stay `f64`.
 ///
 /// # Errors
 /// [`MmError::DimensionMismatch`] / [`MmError::NonFinite`] on bad `q`.

@@ -25,6 +25,9 @@ use nalgebra::{DMatrix, DVector};
 /// Returns `data.qdd()`; the other result buffers of `data` (among them `data.m()`) are
 /// left as they are.
 ///
+/// Scalar `T`: any [`Real`] (`f64`, `f32`, dual numbers such as `num_dual::Dual64`);
+/// the model's parameters stay `f64`.
+///
 /// # Errors
 /// [`MmError::DimensionMismatch`] / [`MmError::NonFinite`] on bad inputs;
 /// [`MmError::Singular`] if a pivot of M is ≤ 1e-12 × its diagonal entry (M singular;
@@ -54,6 +57,9 @@ pub fn forward_dynamics_crba<'d, T: Real>(
 
 /// [`forward_dynamics_crba()`] writing q̈ into the caller's `out` (len nv) instead of
 /// `data.qdd()`, which is left as it is.
+///
+/// Scalar `T`: any [`Real`] (`f64`, `f32`, dual numbers such as `num_dual::Dual64`);
+/// the model's parameters stay `f64`.
 ///
 /// # Errors
 /// As [`forward_dynamics_crba()`]; [`MmError::DimensionMismatch`] (`what = "out"`) if

@@ -18,6 +18,9 @@ use nalgebra::DVector;
 ///
 /// Returns `data.g()`; the other result buffers of `data` are left as they are.
 ///
+/// Scalar `T`: any [`Real`] (`f64`, `f32`, dual numbers such as `num_dual::Dual64`);
+/// the model's parameters stay `f64`.
+///
 /// # Errors
 /// [`MmError::DimensionMismatch`] / [`MmError::NonFinite`] on bad `q`.
 pub fn gravity<'d, T: Real>(
@@ -42,6 +45,9 @@ pub fn gravity<'d, T: Real>(
 
 /// [`gravity()`] writing G(q) into the caller's `out` (len nv) instead of `data.g()`,
 /// which is left as it is.
+///
+/// Scalar `T`: any [`Real`] (`f64`, `f32`, dual numbers such as `num_dual::Dual64`);
+/// the model's parameters stay `f64`.
 ///
 /// # Errors
 /// As [`gravity()`]; [`MmError::DimensionMismatch`] (`what = "out"`) if `out.len() ≠ nv`.

@@ -201,6 +201,9 @@ impl PlanarDynamics {
     }
 
     /// Mass matrix M(q), Eq. (3.11) (M23 as in the errata), kg·m² / kg·m / kg.
+    ///
+    /// Scalar `T`: any [`Real`] (`f64`, `f32`, dual numbers such as `num_dual::Dual64`);
+    /// the model's parameters stay `f64`.
     pub fn mass_matrix3<T: Real>(&self, q: &Vector3<T>) -> Matrix3<T> {
         self.mass_matrix_at(&Trig::of(q[0], q[1]))
     }
@@ -235,6 +238,9 @@ impl PlanarDynamics {
     }
 
     /// Coriolis and centrifugal vector C(q, q̇) q̇, Eq. (3.11), N·m / N.
+    ///
+    /// Scalar `T`: any [`Real`] (`f64`, `f32`, dual numbers such as `num_dual::Dual64`);
+    /// the model's parameters stay `f64`.
     pub fn coriolis3<T: Real>(&self, q: &Vector3<T>, qd: &Vector3<T>) -> Vector3<T> {
         self.coriolis_at(&Trig::of(q[0], q[1]), qd)
     }
@@ -253,6 +259,9 @@ impl PlanarDynamics {
     /// Coriolis matrix C(q, q̇) from the Christoffel symbols of M,
     /// `C_ij = Σ_k ½ (∂M_ij/∂q_k + ∂M_ik/∂q_j − ∂M_jk/∂q_i) q̇_k`;
     /// `C(q, q̇) q̇ =` [`coriolis3`](Self::coriolis3) and `Ṁ − 2C` is skew-symmetric.
+    ///
+    /// Scalar `T`: any [`Real`] (`f64`, `f32`, dual numbers such as `num_dual::Dual64`);
+    /// the model's parameters stay `f64`.
     pub fn coriolis_matrix3<T: Real>(&self, q: &Vector3<T>, qd: &Vector3<T>) -> Matrix3<T> {
         let dm = self.mass_matrix_partials(q);
         // ∂M/∂q_k for k = 0..3 (the third is zero).
@@ -266,6 +275,9 @@ impl PlanarDynamics {
     }
 
     /// Gravity vector G(q) = ∂E_pot/∂q, Eq. (3.11), N·m / N.
+    ///
+    /// Scalar `T`: any [`Real`] (`f64`, `f32`, dual numbers such as `num_dual::Dual64`);
+    /// the model's parameters stay `f64`.
     pub fn gravity3<T: Real>(&self, q: &Vector3<T>) -> Vector3<T> {
         self.gravity_at(&Trig::of(q[0], q[1]))
     }
@@ -277,6 +289,9 @@ impl PlanarDynamics {
     }
 
     /// Kinetic energy ½ q̇ᵀ M(q) q̇, Eq. (3.10), J.
+    ///
+    /// Scalar `T`: any [`Real`] (`f64`, `f32`, dual numbers such as `num_dual::Dual64`);
+    /// the model's parameters stay `f64`.
     pub fn kinetic_energy3<T: Real>(&self, q: &Vector3<T>, qd: &Vector3<T>) -> T {
         T::of_f64(0.5) * qd.dot(&(self.mass_matrix3(q) * qd))
     }
@@ -284,6 +299,9 @@ impl PlanarDynamics {
     /// Potential energy `g (m1 y_m1 + m2 y_m2)`, Eq. (3.9), with the heights measured from
     /// the floor (`y_m1 = h + c1 sin q1`, `y_m2 = h + l1 sin q1 + c2 sin(q1 + q2)`); the
     /// base does not contribute (it moves horizontally), J.
+    ///
+    /// Scalar `T`: any [`Real`] (`f64`, `f32`, dual numbers such as `num_dual::Dual64`);
+    /// the model's parameters stay `f64`.
     pub fn potential_energy3<T: Real>(&self, q: &Vector3<T>) -> T {
         let p = &self.p;
         let c = T::of_f64;
@@ -294,6 +312,9 @@ impl PlanarDynamics {
     }
 
     /// Inverse dynamics `τ = M q̈ + C q̇ + G`, Eq. (3.11) without contact.
+    ///
+    /// Scalar `T`: any [`Real`] (`f64`, `f32`, dual numbers such as `num_dual::Dual64`);
+    /// the model's parameters stay `f64`.
     pub fn inverse_dynamics3<T: Real>(
         &self,
         q: &Vector3<T>,
@@ -304,6 +325,9 @@ impl PlanarDynamics {
     }
 
     /// Forward dynamics `q̈ = M⁻¹ (τ − C q̇ − G)`.
+    ///
+    /// Scalar `T`: any [`Real`] (`f64`, `f32`, dual numbers such as `num_dual::Dual64`);
+    /// the model's parameters stay `f64`.
     ///
     /// # Errors
     /// [`MmError::Singular`] if M is not positive definite (only possible with zero

@@ -78,6 +78,9 @@ pub(crate) fn check_qva<T: Real>(
 /// Returns `data.tau()` (len nv; N·m for revolute, N for prismatic joints); the other
 /// result buffers of `data` are left as they are.
 ///
+/// Scalar `T`: any [`Real`] (`f64`, `f32`, dual numbers such as `num_dual::Dual64`);
+/// the model's parameters stay `f64`.
+///
 /// # Errors
 /// [`MmError::DimensionMismatch`] on a wrong length or a `data` made for another model;
 /// [`MmError::NonFinite`] if an input is NaN/inf.
@@ -105,6 +108,9 @@ pub fn rnea<'d, T: Real>(
 
 /// [`rnea()`] writing τ into the caller's `out` (len nv) instead of `data.tau()`, which
 /// is left as it is.
+///
+/// Scalar `T`: any [`Real`] (`f64`, `f32`, dual numbers such as `num_dual::Dual64`);
+/// the model's parameters stay `f64`.
 ///
 /// # Errors
 /// As [`rnea()`]; [`MmError::DimensionMismatch`] (`what = "out"`) if `out.len() ≠ nv`.
@@ -136,6 +142,9 @@ pub fn rnea_into<T: Real>(
 /// `τ = M a + C v + G + Σ_k J_kᵀ [f_k; n_k]` (thesis Eq. 2.18/4.2 feed-forward; `J_k` the
 /// 6 × nv world Jacobian of frame `k`'s origin, linear rows first). Returns `data.tau()`.
 ///
+/// Scalar `T`: any [`Real`] (`f64`, `f32`, dual numbers such as `num_dual::Dual64`);
+/// the model's parameters stay `f64`.
+///
 /// # Errors
 /// As [`rnea()`]; also [`MmError::DimensionMismatch`] (`what = "wrench.frame"`) for a frame
 /// id that is not in the model and [`MmError::NonFinite`] for a NaN/inf wrench.
@@ -165,6 +174,9 @@ pub fn rnea_with_wrenches<'d, T: Real>(
 
 /// [`rnea_with_wrenches()`] writing τ into the caller's `out` (len nv) instead of
 /// `data.tau()`, which is left as it is.
+///
+/// Scalar `T`: any [`Real`] (`f64`, `f32`, dual numbers such as `num_dual::Dual64`);
+/// the model's parameters stay `f64`.
 ///
 /// # Errors
 /// As [`rnea_with_wrenches()`]; [`MmError::DimensionMismatch`] (`what = "out"`) if

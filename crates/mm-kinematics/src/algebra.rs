@@ -39,6 +39,9 @@ use nalgebra::{Matrix3, Matrix6, Rotation3, UnitQuaternion, Vector3, Vector6};
 use std::ops::{Add, AddAssign, Mul, Neg, Sub, SubAssign};
 
 /// The skew-symmetric matrix `[a]×` with `[a]× b = a × b`.
+///
+/// Scalar `T`: any [`Real`] (`f64`, `f32`, dual numbers such as `num_dual::Dual64`);
+/// the model's parameters stay `f64`.
 #[inline]
 pub fn skew<T: Real>(a: &Vector3<T>) -> Matrix3<T> {
     let z = T::zero();
@@ -185,6 +188,9 @@ pub fn rpy_to_matrix(roll: f64, pitch: f64, yaw: f64) -> Matrix3<f64> {
 
 /// Rotation by `angle` (rad) about the unit vector `axis` (Rodrigues' formula), for any
 /// scalar `T` ([`Real`]; for `f64` with the [`sin_cos`] kernel).
+///
+/// Scalar `T`: any [`Real`] (`f64`, `f32`, dual numbers such as `num_dual::Dual64`);
+/// the model's parameters stay `f64`.
 #[inline]
 pub fn axis_angle_to_matrix<T: Real>(axis: &Vector3<T>, angle: T) -> Matrix3<T> {
     let (s, c) = angle.fast_sin_cos();
@@ -257,7 +263,8 @@ pub fn log3(r: &Matrix3<f64>) -> Vector3<f64> {
 
 /// A rigid transform `X_AB = (R_AB, p_AB)`: the placement of frame B in frame A.
 ///
-/// See the [module docs](self) for the conventions.
+/// See the [module docs](self) for the conventions. `T`: any [`Real`] (`f64` by default,
+/// `f32`, dual numbers); a model's placements are `Transform<f64>` ([`Transform::cast`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Transform<T = f64> {
     /// Rotation `R_AB` (columns: B's axes in A).
@@ -465,6 +472,9 @@ impl Transform<f64> {
 
     /// The transform in the scalar `T` ([`Real::of_f64`] entrywise; the identity for
     /// `f64`, a constant for dual numbers).
+    ///
+    /// Scalar `T`: any [`Real`] (`f64`, `f32`, dual numbers such as `num_dual::Dual64`);
+    /// the model's parameters stay `f64`.
     #[inline(always)]
     pub fn cast<T: Real>(&self) -> Transform<T> {
         Transform::new(
@@ -494,7 +504,8 @@ impl<T: Real> Mul<&Transform<T>> for &Transform<T> {
 
 /// A spatial motion vector `(ω, v)`, ordered [angular; linear]: angular velocity (rad/s)
 /// and the linear velocity (m/s) of the body point at the origin of the frame it is
-/// expressed in (or the corresponding accelerations, rad/s², m/s²).
+/// expressed in (or the corresponding accelerations, rad/s², m/s²). `T`: any [`Real`]
+/// (`f64` by default, `f32`, dual numbers).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Motion<T = f64> {
     /// Angular part ω.
@@ -572,7 +583,8 @@ impl<T: Real> Motion<T> {
 }
 
 /// A spatial force vector `(n, f)`, ordered [angular; linear]: the moment about the origin
-/// of the frame it is expressed in (N·m) and the force (N) (or a momentum).
+/// of the frame it is expressed in (N·m) and the force (N) (or a momentum). `T`: any
+/// [`Real`] (`f64` by default, `f32`, dual numbers).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Force<T = f64> {
     /// Moment n about the frame origin.
@@ -668,7 +680,8 @@ spatial_ops!(Motion);
 spatial_ops!(Force);
 
 /// A spatial (rigid-body) inertia: mass, centre of mass and rotational inertia about the
-/// centre of mass, all expressed in one frame F.
+/// centre of mass, all expressed in one frame F. `T`: any [`Real`] (`f64` by default, `f32`,
+/// dual numbers); a model's inertias are `Inertia<f64>` ([`Inertia::cast`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Inertia<T = f64> {
     /// Mass m, kg (≥ 0).
@@ -748,6 +761,9 @@ impl<T: Real> Inertia<T> {
 
 impl Inertia<f64> {
     /// The inertia in the scalar `T` ([`Real::of_f64`] entrywise; the identity for `f64`).
+    ///
+    /// Scalar `T`: any [`Real`] (`f64`, `f32`, dual numbers such as `num_dual::Dual64`);
+    /// the model's parameters stay `f64`.
     #[inline(always)]
     pub fn cast<T: Real>(&self) -> Inertia<T> {
         Inertia::new(
@@ -760,6 +776,9 @@ impl Inertia<f64> {
 
 impl Motion<f64> {
     /// The motion in the scalar `T` ([`Real::of_f64`] entrywise; the identity for `f64`).
+    ///
+    /// Scalar `T`: any [`Real`] (`f64`, `f32`, dual numbers such as `num_dual::Dual64`);
+    /// the model's parameters stay `f64`.
     #[inline(always)]
     pub fn cast<T: Real>(&self) -> Motion<T> {
         Motion::new(self.angular.map(T::of_f64), self.linear.map(T::of_f64))

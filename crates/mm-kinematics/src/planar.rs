@@ -260,6 +260,9 @@ impl PlanarModel {
 
     /// Eq. (3.1): EE position in the arm frame, `p_AE = (x, y)` in m.
     ///
+    /// Scalar `T`: any [`Real`] (`f64`, `f32`, dual numbers such as `num_dual::Dual64`);
+    /// the model's parameters stay `f64`.
+    ///
     /// # Errors
     /// [`MmError::NonFinite`] if `q1` or `q2` is NaN/inf.
     pub fn arm_fk<T: Real>(&self, q1: T, q2: T) -> Result<Vector2<T>, MmError> {
@@ -269,6 +272,9 @@ impl PlanarModel {
 
     /// Eq. (3.2): the 2 × 2 arm Jacobian `∂p_AE/∂(q1, q2)` (m/rad).
     ///
+    /// Scalar `T`: any [`Real`] (`f64`, `f32`, dual numbers such as `num_dual::Dual64`);
+    /// the model's parameters stay `f64`.
+    ///
     /// # Errors
     /// [`MmError::NonFinite`] if `q1` or `q2` is NaN/inf.
     pub fn arm_jacobian<T: Real>(&self, q1: T, q2: T) -> Result<Matrix2<T>, MmError> {
@@ -277,6 +283,9 @@ impl PlanarModel {
     }
 
     /// Position of the arm base in the plane of W, `p_WA = (x_b + d, h)` (m).
+    ///
+    /// Scalar `T`: any [`Real`] (`f64`, `f32`, dual numbers such as `num_dual::Dual64`);
+    /// the model's parameters stay `f64`.
     ///
     /// # Errors
     /// [`MmError::NonFinite`] if `x_b` is NaN/inf.
@@ -288,6 +297,9 @@ impl PlanarModel {
     /// Eq. (4.5): manipulability `w = |det J_arm| = l1 l2 |sin q2|` (m²); maximal
     /// (`l1 l2`) at `q2 = ±90°`, zero at the stretched and folded singularities.
     ///
+    /// Scalar `T`: any [`Real`] (`f64`, `f32`, dual numbers such as `num_dual::Dual64`);
+    /// the model's parameters stay `f64`.
+    ///
     /// # Errors
     /// [`MmError::NonFinite`] if `q2` is NaN/inf.
     pub fn manipulability<T: Real>(&self, q2: T) -> Result<T, MmError> {
@@ -296,6 +308,9 @@ impl PlanarModel {
     }
 
     /// Eq. (3.3): EE position in the vertical plane of W, `(x_WE, y_WE)` (m).
+    ///
+    /// Scalar `T`: any [`Real`] (`f64`, `f32`, dual numbers such as `num_dual::Dual64`);
+    /// the model's parameters stay `f64`.
     ///
     /// # Errors
     /// [`MmError::NonFinite`] if any entry of `q` is NaN/inf.
@@ -306,6 +321,9 @@ impl PlanarModel {
 
     /// The 2 × 3 planar world Jacobian `∂(x_WE, y_WE)/∂q` (Eq. 3.2 plus the base column
     /// `[1, 0]ᵀ`).
+    ///
+    /// Scalar `T`: any [`Real`] (`f64`, `f32`, dual numbers such as `num_dual::Dual64`);
+    /// the model's parameters stay `f64`.
     ///
     /// # Errors
     /// [`MmError::NonFinite`] if any entry of `q` is NaN/inf.
@@ -324,6 +342,9 @@ impl PlanarModel {
 
     /// `J̇_xy(q, v) v` (m/s²): the EE's planar acceleration when q̈ = 0,
     /// `−l1 (cos q1, sin q1) q̇1² − l2 (cos q12, sin q12) (q̇1 + q̇2)²`.
+    ///
+    /// Scalar `T`: any [`Real`] (`f64`, `f32`, dual numbers such as `num_dual::Dual64`);
+    /// the model's parameters stay `f64`.
     ///
     /// # Errors
     /// [`MmError::NonFinite`] if any entry of `q` or `v` is NaN/inf.

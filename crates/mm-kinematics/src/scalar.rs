@@ -141,6 +141,9 @@ real_for_dual!(f32);
 /// [`mm_core::validate::check_len`] then [`Real::check_finite`]: `x` has length `expected`
 /// and only finite entries.
 ///
+/// Scalar `T`: any [`Real`] (`f64`, `f32`, dual numbers such as `num_dual::Dual64`);
+/// the model's parameters stay `f64`.
+///
 /// # Errors
 /// [`MmError::DimensionMismatch`] or [`MmError::NonFinite`] (first offending index).
 #[inline]
@@ -151,6 +154,9 @@ pub fn check_vec<T: Real>(what: &'static str, x: &[T], expected: usize) -> Resul
 
 /// `nalgebra::convert` of an `f64` vector or matrix of the model into the scalar `T`
 /// (the identity for `f64`).
+///
+/// Scalar `T`: any [`Real`] (`f64`, `f32`, dual numbers such as `num_dual::Dual64`);
+/// the model's parameters stay `f64`.
 #[inline(always)]
 pub fn cast_matrix<T: Real, R: nalgebra::Dim, C: nalgebra::Dim>(
     m: &nalgebra::OMatrix<f64, R, C>,

@@ -16,6 +16,9 @@ use mm_core::MmError;
 /// Computes the world placement of every body for configuration `q` (len `nq`) and
 /// stores it in `data` (see [`Data::body_placements`]).
 ///
+/// Scalar `T`: any [`Real`] (`f64`, `f32`, dual numbers such as `num_dual::Dual64`);
+/// the model's parameters stay `f64`.
+///
 /// # Errors
 /// `MmError::DimensionMismatch` if `q.len() != nq`; `MmError::NonFinite` on NaN/inf.
 pub fn fk<'d, T: Real>(
@@ -61,6 +64,9 @@ pub(crate) fn fk_placements<T: Real>(model: &Model, X_WB: &mut [Transform<T>], q
 
 /// World pose `X_WF` of frame `frame`, from the body placements of the last [`fk`] call.
 ///
+/// Scalar `T`: any [`Real`] (`f64`, `f32`, dual numbers such as `num_dual::Dual64`);
+/// the model's parameters stay `f64`.
+///
 /// # Errors
 /// `MmError::InvalidParameter` if `frame` is not a frame of `model`.
 #[inline]
@@ -81,6 +87,9 @@ pub fn frame_pose<T: Real>(
 }
 
 /// [`fk`] followed by [`frame_pose`]: the world pose `X_WF` of `frame` at `q`.
+///
+/// Scalar `T`: any [`Real`] (`f64`, `f32`, dual numbers such as `num_dual::Dual64`);
+/// the model's parameters stay `f64`.
 ///
 /// # Errors
 /// As [`fk`] and [`frame_pose`].

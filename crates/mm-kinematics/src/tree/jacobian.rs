@@ -23,6 +23,9 @@ use nalgebra::{DMatrix, Vector3};
 /// Runs FK at `q` (len `nq`) and computes the Jacobian of `frame` into `data`
 /// (see [`Data::jacobian`]). Also leaves the FK results in `data`.
 ///
+/// Scalar `T`: any [`Real`] (`f64`, `f32`, dual numbers such as `num_dual::Dual64`);
+/// the model's parameters stay `f64`.
+///
 /// # Errors
 /// `MmError::DimensionMismatch`/`NonFinite` for a bad `q`; `InvalidParameter` for a frame
 /// of another model.
@@ -41,6 +44,9 @@ pub fn frame_jacobian<'d, T: Real>(
 }
 
 /// The Jacobian of `frame` from the body placements of the last FK call (no new FK).
+///
+/// Scalar `T`: any [`Real`] (`f64`, `f32`, dual numbers such as `num_dual::Dual64`);
+/// the model's parameters stay `f64`.
 ///
 /// # Errors
 /// `InvalidParameter` for a frame of another model; `DimensionMismatch` for a `data` of

@@ -27,6 +27,9 @@ use nalgebra::{Vector3, Vector6};
 /// Runs FK at `q` and returns `J̇_WF(q, v) v` of `frame` (6: [linear; angular], world
 /// coordinates, m/s² and rad/s²). `q` has length `nq`, `v` length `nv`.
 ///
+/// Scalar `T`: any [`Real`] (`f64`, `f32`, dual numbers such as `num_dual::Dual64`);
+/// the model's parameters stay `f64`.
+///
 /// # Errors
 /// `MmError::DimensionMismatch`/`NonFinite` for bad `q` or `v`; `InvalidParameter` for a
 /// frame of another model.
@@ -48,6 +51,9 @@ pub fn frame_jdot_v<'d, T: Real>(
 /// `J̇_WF(q, v) v` from the body placements of the last FK call in `data` (no new FK; the
 /// caller guarantees that FK ran at the `q` of interest, e.g. through
 /// [`crate::tree::frame_jacobian`]).
+///
+/// Scalar `T`: any [`Real`] (`f64`, `f32`, dual numbers such as `num_dual::Dual64`);
+/// the model's parameters stay `f64`.
 ///
 /// # Errors
 /// `MmError::DimensionMismatch`/`NonFinite` for a bad `v`; `InvalidParameter` for a frame of

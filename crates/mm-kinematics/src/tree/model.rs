@@ -93,6 +93,9 @@ impl Joint {
     /// The joint transform `X_J(q)` = placement of the body frame in the joint frame, for
     /// a joint position `q` (rad or m) of any scalar `T` ([`Real`]; the axis is an `f64`
     /// parameter).
+    ///
+    /// Scalar `T`: any [`Real`] (`f64`, `f32`, dual numbers such as `num_dual::Dual64`);
+    /// the model's parameters stay `f64`.
     #[inline]
     pub fn transform<T: Real>(&self, q: T) -> Transform<T> {
         let axis = self.axis().map(T::of_f64);
@@ -186,6 +189,9 @@ impl Body {
     /// `X_PB(q) = X_PJ · X_J(q)`: placement of this body in its parent for joint
     /// position `q` (rad or m) of any scalar `T` ([`Real`]; `X_PJ` and the axis are `f64`
     /// parameters).
+    ///
+    /// Scalar `T`: any [`Real`] (`f64`, `f32`, dual numbers such as `num_dual::Dual64`);
+    /// the model's parameters stay `f64`.
     #[inline]
     pub fn parent_placement<T: Real>(&self, q: T) -> Transform<T> {
         joint_placement(&self.X_PJ, &self.joint, self.axis_kind, q)
