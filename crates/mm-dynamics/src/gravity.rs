@@ -1,12 +1,14 @@
 //! Gravity vector `G(q) = RNEA(q, 0, 0)` (thesis Eq. 2.17, Eq. 3.11 for the planar model),
 //! with a sweep that skips every velocity term.
 //!
-//! Real-time safe: yes.
+//! Real-time safe: yes. Generic over the scalar `T:` [`Real`] of `q` and the
+//! [`DynamicsData`] (`f64` by default, `f32`, dual numbers); parameters and gravity `f64`.
 #![allow(non_snake_case)]
 
 use crate::data::{check_out_vec, DynamicsData};
 use crate::rnea::pass;
 use mm_core::MmError;
+use mm_kinematics::scalar::Real;
 use mm_kinematics::tree::Model;
 use nalgebra::DVector;
 
@@ -16,13 +18,16 @@ use nalgebra::DVector;
 ///
 /// Returns `data.g()`; the other result buffers of `data` are left as they are.
 ///
+/// Scalar `T`: any [`Real`] (`f64`, `f32`, dual numbers such as `num_dual::Dual64`);
+/// the model's parameters stay `f64`.
+///
 /// # Errors
 /// [`MmError::DimensionMismatch`] / [`MmError::NonFinite`] on bad `q`.
-pub fn gravity<'d>(
+pub fn gravity<'d, T: Real>(
     model: &Model,
-    data: &'d mut DynamicsData,
-    q: &[f64],
-) -> Result<&'d DVector<f64>, MmError> {
+    data: &'d mut DynamicsData<T>,
+    q: &[T],
+) -> Result<&'d DVector<T>, MmError> {
     data.check_q(model, q)?;
     let g = data.gravity_W;
     pass(
@@ -41,13 +46,16 @@ pub fn gravity<'d>(
 /// [`gravity()`] writing G(q) into the caller's `out` (len nv) instead of `data.g()`,
 /// which is left as it is.
 ///
+/// Scalar `T`: any [`Real`] (`f64`, `f32`, dual numbers such as `num_dual::Dual64`);
+/// the model's parameters stay `f64`.
+///
 /// # Errors
 /// As [`gravity()`]; [`MmError::DimensionMismatch`] (`what = "out"`) if `out.len() ≠ nv`.
-pub fn gravity_into(
+pub fn gravity_into<T: Real>(
     model: &Model,
-    data: &mut DynamicsData,
-    q: &[f64],
-    out: &mut DVector<f64>,
+    data: &mut DynamicsData<T>,
+    q: &[T],
+    out: &mut DVector<T>,
 ) -> Result<(), MmError> {
     data.check_q(model, q)?;
     check_out_vec(out, data.nv)?;

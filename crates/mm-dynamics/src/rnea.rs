@@ -12,12 +12,18 @@
 //! the fictitious root acceleration `a_0 = −g_W` (Featherstone §5.3).
 //!
 //! Real-time safe: yes (no allocation after [`DynamicsData::new`]).
+//!
+//! Generic over the scalar `T:` [`Real`] of `q`, `v`, `a` and of the [`DynamicsData`]
+//! (`f64` by default, `f32`, dual numbers: a dual state seeded along `δ` gives the
+//! directional derivative of τ); the model's parameters, gravity and the [`FrameWrench`]es
+//! are `f64`.
 #![allow(non_snake_case)]
 
 use crate::data::{check_out_vec, DynamicsData, Sweeps};
-use mm_core::validate::{check_finite, check_vec};
+use mm_core::validate::check_finite;
 use mm_core::MmError;
 use mm_kinematics::algebra::{Force, Motion};
+use mm_kinematics::scalar::{check_vec, Real};
 use mm_kinematics::tree::{FrameId, Model};
 use nalgebra::{DVector, Vector3};
 
@@ -48,12 +54,12 @@ impl FrameWrench {
 }
 
 /// Checks `q`, `v`, `a` against the model and the data.
-pub(crate) fn check_qva(
+pub(crate) fn check_qva<T: Real>(
     model: &Model,
-    data: &DynamicsData,
-    q: &[f64],
-    v: &[f64],
-    a: Option<&[f64]>,
+    data: &DynamicsData<T>,
+    q: &[T],
+    v: &[T],
+    a: Option<&[T]>,
 ) -> Result<(), MmError> {
     data.check_q(model, q)?;
     check_vec("v", v, data.nv)?;
@@ -72,16 +78,19 @@ pub(crate) fn check_qva(
 /// Returns `data.tau()` (len nv; N·m for revolute, N for prismatic joints); the other
 /// result buffers of `data` are left as they are.
 ///
+/// Scalar `T`: any [`Real`] (`f64`, `f32`, dual numbers such as `num_dual::Dual64`);
+/// the model's parameters stay `f64`.
+///
 /// # Errors
 /// [`MmError::DimensionMismatch`] on a wrong length or a `data` made for another model;
 /// [`MmError::NonFinite`] if an input is NaN/inf.
-pub fn rnea<'d>(
+pub fn rnea<'d, T: Real>(
     model: &Model,
-    data: &'d mut DynamicsData,
-    q: &[f64],
-    v: &[f64],
-    a: &[f64],
-) -> Result<&'d DVector<f64>, MmError> {
+    data: &'d mut DynamicsData<T>,
+    q: &[T],
+    v: &[T],
+    a: &[T],
+) -> Result<&'d DVector<T>, MmError> {
     check_qva(model, data, q, v, Some(a))?;
     let g = data.gravity_W;
     pass(
@@ -100,15 +109,18 @@ pub fn rnea<'d>(
 /// [`rnea()`] writing τ into the caller's `out` (len nv) instead of `data.tau()`, which
 /// is left as it is.
 ///
+/// Scalar `T`: any [`Real`] (`f64`, `f32`, dual numbers such as `num_dual::Dual64`);
+/// the model's parameters stay `f64`.
+///
 /// # Errors
 /// As [`rnea()`]; [`MmError::DimensionMismatch`] (`what = "out"`) if `out.len() ≠ nv`.
-pub fn rnea_into(
+pub fn rnea_into<T: Real>(
     model: &Model,
-    data: &mut DynamicsData,
-    q: &[f64],
-    v: &[f64],
-    a: &[f64],
-    out: &mut DVector<f64>,
+    data: &mut DynamicsData<T>,
+    q: &[T],
+    v: &[T],
+    a: &[T],
+    out: &mut DVector<T>,
 ) -> Result<(), MmError> {
     check_qva(model, data, q, v, Some(a))?;
     check_out_vec(out, data.nv)?;
@@ -130,17 +142,20 @@ pub fn rnea_into(
 /// `τ = M a + C v + G + Σ_k J_kᵀ [f_k; n_k]` (thesis Eq. 2.18/4.2 feed-forward; `J_k` the
 /// 6 × nv world Jacobian of frame `k`'s origin, linear rows first). Returns `data.tau()`.
 ///
+/// Scalar `T`: any [`Real`] (`f64`, `f32`, dual numbers such as `num_dual::Dual64`);
+/// the model's parameters stay `f64`.
+///
 /// # Errors
 /// As [`rnea()`]; also [`MmError::DimensionMismatch`] (`what = "wrench.frame"`) for a frame
 /// id that is not in the model and [`MmError::NonFinite`] for a NaN/inf wrench.
-pub fn rnea_with_wrenches<'d>(
+pub fn rnea_with_wrenches<'d, T: Real>(
     model: &Model,
-    data: &'d mut DynamicsData,
-    q: &[f64],
-    v: &[f64],
-    a: &[f64],
+    data: &'d mut DynamicsData<T>,
+    q: &[T],
+    v: &[T],
+    a: &[T],
     wrenches: &[FrameWrench],
-) -> Result<&'d DVector<f64>, MmError> {
+) -> Result<&'d DVector<T>, MmError> {
     check_qva(model, data, q, v, Some(a))?;
     load_wrenches(model, &mut data.w, q, wrenches)?;
     let g = data.gravity_W;
@@ -160,17 +175,20 @@ pub fn rnea_with_wrenches<'d>(
 /// [`rnea_with_wrenches()`] writing τ into the caller's `out` (len nv) instead of
 /// `data.tau()`, which is left as it is.
 ///
+/// Scalar `T`: any [`Real`] (`f64`, `f32`, dual numbers such as `num_dual::Dual64`);
+/// the model's parameters stay `f64`.
+///
 /// # Errors
 /// As [`rnea_with_wrenches()`]; [`MmError::DimensionMismatch`] (`what = "out"`) if
 /// `out.len() ≠ nv`.
-pub fn rnea_with_wrenches_into(
+pub fn rnea_with_wrenches_into<T: Real>(
     model: &Model,
-    data: &mut DynamicsData,
-    q: &[f64],
-    v: &[f64],
-    a: &[f64],
+    data: &mut DynamicsData<T>,
+    q: &[T],
+    v: &[T],
+    a: &[T],
     wrenches: &[FrameWrench],
-    out: &mut DVector<f64>,
+    out: &mut DVector<T>,
 ) -> Result<(), MmError> {
     check_qva(model, data, q, v, Some(a))?;
     check_out_vec(out, data.nv)?;
@@ -192,10 +210,10 @@ pub fn rnea_with_wrenches_into(
 /// Validates `wrenches` and stores, per body, the wrench the environment exerts on the
 /// robot (`−` what the robot exerts) in the body frame in `f_ext`. Fills `X_PB` and `X_WB`
 /// for `q` (already checked).
-pub(crate) fn load_wrenches(
+pub(crate) fn load_wrenches<T: Real>(
     model: &Model,
-    data: &mut Sweeps,
-    q: &[f64],
+    data: &mut Sweeps<T>,
+    q: &[T],
     wrenches: &[FrameWrench],
 ) -> Result<(), MmError> {
     for w in wrenches {
@@ -220,8 +238,9 @@ pub(crate) fn load_wrenches(
             continue; // a world-fixed frame: no joint feels it
         };
         let R_WB = &data.X_WB[b].rotation;
-        let f_B = R_WB.tr_mul(&w.force_W);
-        let n_B = R_WB.tr_mul(&w.torque_W) + frame.placement().translation.cross(&f_B);
+        let f_B = R_WB.tr_mul(&w.force_W.map(T::of_f64));
+        let n_B = R_WB.tr_mul(&w.torque_W.map(T::of_f64))
+            + frame.placement().translation.map(T::of_f64).cross(&f_B);
         data.f_ext[b] -= Force::new(n_B, f_B);
     }
     Ok(())
@@ -232,17 +251,17 @@ pub(crate) fn load_wrenches(
 /// acceleration to use; `external` includes `data.f_ext`.
 #[inline]
 #[allow(clippy::too_many_arguments)]
-pub(crate) fn pass(
+pub(crate) fn pass<T: Real>(
     model: &Model,
-    data: &mut Sweeps,
-    q: &[f64],
-    v: Option<&[f64]>,
-    a: Option<&[f64]>,
+    data: &mut Sweeps<T>,
+    q: &[T],
+    v: Option<&[T]>,
+    a: Option<&[T]>,
     gravity: &Vector3<f64>,
     external: bool,
-    out: &mut [f64],
+    out: &mut [T],
 ) {
-    let a0 = Motion::new(Vector3::zeros(), -gravity);
+    let a0 = Motion::new(Vector3::zeros(), -gravity.map(T::of_f64));
     let bodies = model.bodies();
     for (i, b) in bodies.iter().enumerate() {
         let X = b.parent_placement(q[b.idx_q()]);
@@ -255,7 +274,7 @@ pub(crate) fn pass(
         } else {
             (data.vel[p], data.acc[p])
         };
-        let inertia = b.inertia();
+        let inertia = &b.inertia().cast::<T>();
         match v {
             Some(v) => {
                 let qd = v[iv];
