@@ -217,7 +217,7 @@ pub(crate) fn sweeps<T: Real>(
         S.add_to(&mut vi, qd);
         data.vel[i] = vi;
         data.c[i] = S.cross_from(&vi, qd);
-        let inertia = &b.inertia().cast::<T>();
+        let inertia = &data.inertia_B[i];
         data.inertia6[i] = data.I6_body[i];
         let h = inertia.act_motion(&vi);
         let mut pa = vi.cross_force(&h);

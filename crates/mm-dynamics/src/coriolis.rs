@@ -185,7 +185,7 @@ fn matrix<T: Real>(model: &Model, data: &mut Sweeps<T>, q: &[T], v: &[T], C: &mu
         data.vel[i] = v_i;
         data.U[i] = S_W.to_vector6();
         data.dS[i] = v_i.cross_motion(&S_W).to_vector6();
-        let I_W = X.act_inertia(&b.inertia().cast::<T>());
+        let I_W = X.act_inertia(&data.inertia_B[i]);
         let I6 = I_W.to_matrix();
         let h = I_W.act_motion(&v_i);
         data.B[i] = (crf(&v_i) * I6 - I6 * crm(&v_i) + crf_bar(&h)) * T::of_f64(0.5);

@@ -274,7 +274,7 @@ pub(crate) fn pass<T: Real>(
         } else {
             (data.vel[p], data.acc[p])
         };
-        let inertia = &b.inertia().cast::<T>();
+        let inertia = &data.inertia_B[i];
         match v {
             Some(v) => {
                 let qd = v[iv];

@@ -10,7 +10,7 @@
 use crate::algebra::Transform;
 use crate::scalar::{check_vec, Real};
 use crate::tree::data::Data;
-use crate::tree::model::{joint_placement_from, FrameId, Model, NO_PARENT};
+use crate::tree::model::{joint_placement_from, FrameId, Model, StatePlacement, NO_PARENT};
 use mm_core::MmError;
 
 /// Computes the world placement of every body for configuration `q` (len `nq`) and
@@ -58,7 +58,12 @@ pub(crate) fn fk_placements<T: Real>(model: &Model, X_WB: &mut [Transform<T>], q
                 X_WP.compose(&k.X_PJ.cast::<T>())
             }
         };
-        X_WB[i] = joint_placement_from(&X_WJ, &k.joint, k.axis_kind, q[k.idx_q as usize]);
+        X_WB[i] = joint_placement_from(
+            &StatePlacement(&X_WJ),
+            &k.joint,
+            k.axis_kind,
+            q[k.idx_q as usize],
+        );
     }
 }
 

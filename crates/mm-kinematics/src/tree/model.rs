@@ -230,8 +230,61 @@ impl KinJoint {
     }
 }
 
+/// A placement `(R, p)` read in the scalar `T` of an algorithm, column by column: a model
+/// parameter (`f64`, converted entry by entry where it is read, so that nothing is copied
+/// for `T = f64`) or a placement already in `T`.
+pub(crate) trait PlacementIn<T: Real> {
+    /// Column `j` of `R`.
+    fn col(&self, j: usize) -> Vector3<T>;
+    /// `R`.
+    fn rot(&self) -> Matrix3<T>;
+    /// `p`.
+    fn trans(&self) -> Vector3<T>;
+}
+
+/// A model's `f64` placement as a [`PlacementIn`] of any scalar.
+pub(crate) struct ParamPlacement<'a>(pub(crate) &'a Transform);
+
+impl<T: Real> PlacementIn<T> for ParamPlacement<'_> {
+    #[inline(always)]
+    fn col(&self, j: usize) -> Vector3<T> {
+        let r = &self.0.rotation;
+        Vector3::new(
+            T::of_f64(r[(0, j)]),
+            T::of_f64(r[(1, j)]),
+            T::of_f64(r[(2, j)]),
+        )
+    }
+    #[inline(always)]
+    fn rot(&self) -> Matrix3<T> {
+        self.0.rotation.map(T::of_f64)
+    }
+    #[inline(always)]
+    fn trans(&self) -> Vector3<T> {
+        self.0.translation.map(T::of_f64)
+    }
+}
+
+/// A placement in the scalar `T` as a [`PlacementIn`].
+pub(crate) struct StatePlacement<'a, T>(pub(crate) &'a Transform<T>);
+
+impl<T: Real> PlacementIn<T> for StatePlacement<'_, T> {
+    #[inline(always)]
+    fn col(&self, j: usize) -> Vector3<T> {
+        self.0.rotation.column(j).into_owned()
+    }
+    #[inline(always)]
+    fn rot(&self) -> Matrix3<T> {
+        self.0.rotation
+    }
+    #[inline(always)]
+    fn trans(&self) -> Vector3<T> {
+        self.0.translation
+    }
+}
+
 /// `X_PJ · X_J(q)` with fast paths for axis-aligned joints, for the parameter `X_PJ`
-/// (f64) and a joint position of any scalar `T`.
+/// (`f64`) and a joint position of any scalar `T`.
 #[inline(always)]
 pub(crate) fn joint_placement<T: Real>(
     X_PJ: &Transform,
@@ -239,14 +292,14 @@ pub(crate) fn joint_placement<T: Real>(
     kind: AxisKind,
     q: T,
 ) -> Transform<T> {
-    joint_placement_from(&X_PJ.cast::<T>(), joint, kind, q)
+    joint_placement_from(&ParamPlacement(X_PJ), joint, kind, q)
 }
 
-/// `X_WJ · X_J(q)` with fast paths for axis-aligned joints (`X_WJ` already in the scalar
-/// `T`; the joint axis is an `f64` parameter).
+/// `X · X_J(q)` with fast paths for axis-aligned joints, for a placement `X` read in the
+/// scalar `T` ([`PlacementIn`]; the joint axis is an `f64` parameter).
 #[inline(always)]
 pub(crate) fn joint_placement_from<T: Real>(
-    X_PJ: &Transform<T>,
+    X: &impl PlacementIn<T>,
     joint: &Joint,
     kind: AxisKind,
     q: T,
@@ -254,41 +307,37 @@ pub(crate) fn joint_placement_from<T: Real>(
     match joint {
         Joint::Revolute { axis } => {
             let (s, c) = q.fast_sin_cos();
-            let r = &X_PJ.rotation;
             let rot = match kind {
                 AxisKind::Z(sign) => {
                     let s = s * T::of_f64(sign as f64);
-                    let c0 = r.column(0);
-                    let c1 = r.column(1);
+                    let (c0, c1) = (X.col(0), X.col(1));
                     let n0 = c0 * c + c1 * s;
                     let n1 = c1 * c - c0 * s;
-                    Matrix3::from_columns(&[n0, n1, r.column(2).into_owned()])
+                    Matrix3::from_columns(&[n0, n1, X.col(2)])
                 }
                 AxisKind::Y(sign) => {
                     // Ry: x' = c x − s z, z' = s x + c z (columns)
                     let s = s * T::of_f64(sign as f64);
-                    let c0 = r.column(0);
-                    let c2 = r.column(2);
+                    let (c0, c2) = (X.col(0), X.col(2));
                     let n0 = c0 * c - c2 * s;
                     let n2 = c0 * s + c2 * c;
-                    Matrix3::from_columns(&[n0, r.column(1).into_owned(), n2])
+                    Matrix3::from_columns(&[n0, X.col(1), n2])
                 }
                 AxisKind::X(sign) => {
                     let s = s * T::of_f64(sign as f64);
-                    let c1 = r.column(1);
-                    let c2 = r.column(2);
+                    let (c1, c2) = (X.col(1), X.col(2));
                     let n1 = c1 * c + c2 * s;
                     let n2 = c2 * c - c1 * s;
-                    Matrix3::from_columns(&[r.column(0).into_owned(), n1, n2])
+                    Matrix3::from_columns(&[X.col(0), n1, n2])
                 }
-                AxisKind::General => r * rotation_from_sin_cos(&axis.map(T::of_f64), s, c),
+                AxisKind::General => X.rot() * rotation_from_sin_cos(&axis.map(T::of_f64), s, c),
             };
-            Transform::new(rot, X_PJ.translation)
+            Transform::new(rot, X.trans())
         }
-        Joint::Prismatic { axis } => Transform::new(
-            X_PJ.rotation,
-            X_PJ.translation + X_PJ.rotation * (axis.map(T::of_f64) * q),
-        ),
+        Joint::Prismatic { axis } => {
+            let r = X.rot();
+            Transform::new(r, X.trans() + r * (axis.map(T::of_f64) * q))
+        }
     }
 }
 
