@@ -601,3 +601,43 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn dual32_rnea_derivatives_agree_with_dual64_to_single_precision() {
+    use mm_kinematics::num_dual::Dual32;
+    let model = mm_kinematics::robots::ur10();
+    let (q, v, a) = state(2, &model);
+    let n = model.nv();
+    let mut d64 = DynamicsData::<Dual64>::for_model(&model);
+    let mut d32 = DynamicsData::<Dual32>::for_model(&model);
+    let c32 = |x: &[f64], k: Option<usize>| -> Vec<Dual32> {
+        x.iter()
+            .enumerate()
+            .map(|(i, &x)| Dual32::new(x as f32, (Some(i) == k) as u8 as f32))
+            .collect()
+    };
+    for k in 0..n {
+        let t64 = rnea(
+            &model,
+            &mut d64,
+            &seeded(&q, k),
+            &constant(&v),
+            &constant(&a),
+        )
+        .unwrap()
+        .map(|x| x.eps);
+        let t32 = rnea(
+            &model,
+            &mut d32,
+            &c32(&q, Some(k)),
+            &c32(&v, None),
+            &c32(&a, None),
+        )
+        .unwrap()
+        .map(|x| f64::from(x.eps));
+        assert!(
+            (&t32 - &t64).norm() <= 1e-4 * t64.norm().max(1.0),
+            "column {k}"
+        );
+    }
+}

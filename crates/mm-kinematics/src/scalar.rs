@@ -22,13 +22,16 @@
 
 use mm_core::MmError;
 use nalgebra::RealField;
+use num_traits::NumAssign;
 
-/// A real scalar of the generic algorithms: `nalgebra::RealField + Copy` with the few
+/// A real scalar of the generic algorithms: `nalgebra::RealField` (built on num-traits'
+/// `Num`, `Zero`, `One`, `FromPrimitive`, `Signed`) + `Copy` + num-traits' `NumAssign`
+/// (the compound assignments `+=`, `-=`, `*=`, `/=` of the sweeps), with the few
 /// operations the algorithms need in a form that is fast for `f64`.
 ///
 /// Implemented for `f64`, `f32` and (feature `dual`) `num_dual::Dual<f64>`,
 /// `num_dual::Dual<f32>`; see the [module docs](self).
-pub trait Real: RealField + Copy {
+pub trait Real: RealField + Copy + NumAssign {
     /// The scalar of an `f64` constant or model parameter (`nalgebra::convert`; the identity
     /// for `f64`, a rounding for `f32`, a constant — zero derivative — for a dual number).
     fn of_f64(x: f64) -> Self;
