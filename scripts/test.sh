@@ -21,5 +21,11 @@ done
 bash scripts/test_python.sh
 # The replay pages in a real browser (Chromium from file://).
 bash scripts/test_browser.sh
-# Rerun recordings (`mm-sim run --rerun`, feature `rerun`): docs/rerun.md.
-bash scripts/test_rerun.sh
+# Rerun recordings (`mm-sim run --rerun`, feature `rerun`): docs/rerun.md. Opt-in with
+# MM_TEST_RERUN=1: building the feature costs 15-25 min on two cores
+# (crates/mm-sim/benches/README.md, "Build cost of the rerun feature").
+if [ "${MM_TEST_RERUN:-0}" = "1" ]; then
+    bash scripts/test_rerun.sh
+else
+    echo "scripts/test_rerun.sh: not run (MM_TEST_RERUN=1 runs it)"
+fi

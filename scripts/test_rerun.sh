@@ -15,7 +15,8 @@
 #
 # MM_UPDATE_SCREENSHOTS=1 also copies the screenshot to docs/img/rerun_9dof.png.
 # MM_TEST_RERUN=0 skips everything (the feature's build is the long part: see
-# crates/mm-sim/benches/README.md, "Build cost of the rerun feature").
+# crates/mm-sim/benches/README.md, "Build cost of the rerun feature"); scripts/test.sh
+# calls this script only with MM_TEST_RERUN=1.
 # The Rerun CLI and viewer are kept off the network: CI=1 turns off the CLI's analytics,
 # and the browser refuses every request that is not to localhost.
 set -euo pipefail
