@@ -5,7 +5,8 @@
 # it needs from PyPI), the browser tests of the replay page (scripts/test_browser.sh:
 # installs Debian's chromium if missing and playwright-core from npm into tests/browser)
 # and the Rerun recordings (scripts/test_rerun.sh: the `rerun` feature, the Rerun Python
-# SDK and the web viewer in Chromium; MM_TEST_RERUN=0 skips it).
+# SDK and the web viewer in Chromium; only with MM_TEST_RERUN=1: the feature builds for
+# 15-25 min on two cores).
 # Needs Rust, Python 3.11 and Node.js with npm.
 # They share the workspace's target folder, so their dependencies are built once.
 set -euo pipefail
