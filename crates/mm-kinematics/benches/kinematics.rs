@@ -1,4 +1,4 @@
-//! FK, frame Jacobian, J̇v and DLS IK of URDF trees: UR10, 9-DoF Ridgeback + UR10, and
+//! FK, frame Jacobian, J̇v, the frame acceleration derivatives and DLS IK of URDF trees: UR10, 9-DoF Ridgeback + UR10, and
 //! serial chains of 6 to 60 joints.
 //!
 //! Every benchmark runs twice: with criterion's wall-clock measurement (groups `fk`, …)
@@ -13,7 +13,8 @@ use criterion::measurement::{Measurement, ValueFormatter};
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use mm_kinematics::robots::{ridgeback_ur10, ur10};
 use mm_kinematics::tree::{
-    fk, fk_frame, frame_jacobian, frame_jdot_v, solve_ik, Data, IkOptions, IkTarget, Model,
+    fk, fk_frame, frame_acceleration_derivatives, frame_jacobian, frame_jdot_v, solve_ik, Data,
+    FrameDerivativesData, IkOptions, IkTarget, Model,
 };
 use std::fmt::Write as _;
 use std::hint::black_box;
@@ -227,6 +228,22 @@ fn bench<M: Measurement>(c: &mut Criterion<M>, prefix: &str) {
         let f = m.default_ee().unwrap();
         g.bench_with_input(BenchmarkId::from_parameter(name), &q, |b, q| {
             b.iter(|| *frame_jdot_v(m, &mut d, black_box(q), black_box(&v), f).unwrap())
+        });
+    }
+    g.finish();
+    // FK, J, J v, J a + J̇ v and their ∂/∂q, ∂/∂v (O(depth²)).
+    let mut g = c.benchmark_group(format!("{prefix}frame_acceleration_derivatives"));
+    for (name, m) in &ms {
+        let mut d = Data::new(m);
+        let mut out = FrameDerivativesData::new(m);
+        let (q, v) = q_of(m);
+        let a: Vec<f64> = v.iter().map(|x| 2.0 * x - 0.1).collect();
+        let f = m.default_ee().unwrap();
+        g.bench_with_input(BenchmarkId::from_parameter(name), &q, |b, q| {
+            b.iter(|| {
+                frame_acceleration_derivatives(m, &mut d, &mut out, black_box(q), &v, &a, f)
+                    .unwrap();
+            })
         });
     }
     g.finish();

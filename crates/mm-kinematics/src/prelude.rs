@@ -37,7 +37,8 @@ pub use crate::rho::{PlanarRhoMap, RhoLimits, SpatialRhoMap};
 pub use crate::robots;
 pub use crate::spatial::SpatialModel;
 pub use crate::tree::{
-    fk, fk_frame, frame_jacobian, frame_jdot_v, frame_pose, solve_ik, Data, FrameId, IkError,
-    IkOptions, IkSolution, IkTarget, JointId, Model, ModelError, TreeKinematics, UrdfError,
+    fk, fk_frame, frame_acceleration_derivatives, frame_jacobian, frame_jdot_v, frame_pose,
+    solve_ik, Data, FrameDerivativesData, FrameId, IkError, IkOptions, IkSolution, IkTarget,
+    JointId, Model, ModelError, TreeKinematics, UrdfError,
 };
 pub use mm_core::prelude::*;

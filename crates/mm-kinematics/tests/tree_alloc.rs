@@ -1,4 +1,4 @@
-//! FK, frame Jacobian, J̇v, IK and the `Kinematics` adapter allocate nothing after
+//! FK, frame Jacobian, J̇v, the frame acceleration derivatives, IK and the `Kinematics` adapter allocate nothing after
 //! construction (counting global allocator).
 #![allow(non_snake_case)]
 
@@ -6,7 +6,8 @@ use mm_core::testing::{count_allocations, CountingAlloc};
 use mm_core::Kinematics;
 use mm_kinematics::robots::{ridgeback_ur10, ur10};
 use mm_kinematics::tree::{
-    fk, fk_frame, frame_jacobian, frame_jdot_v, solve_ik, Data, IkOptions, IkTarget, TreeKinematics,
+    fk, fk_frame, frame_acceleration_derivatives, frame_jacobian, frame_jdot_v, solve_ik, Data,
+    FrameDerivativesData, IkOptions, IkTarget, TreeKinematics,
 };
 use nalgebra::{DMatrix, Isometry3, Vector6};
 
@@ -40,6 +41,14 @@ fn fk_jacobian_and_jdot_v_allocate_nothing() {
         );
         assert_eq!(
             count_allocations(|| frame_jdot_v(&m, &mut d, &q, &v, ee).map(|a| a[0])),
+            0
+        );
+        let mut out = FrameDerivativesData::new(&m);
+        frame_acceleration_derivatives(&m, &mut d, &mut out, &q, &v, &v, ee).unwrap();
+        assert_eq!(
+            count_allocations(|| {
+                frame_acceleration_derivatives(&m, &mut d, &mut out, &q, &v, &v, ee).is_ok()
+            }),
             0
         );
         // errors allocate nothing either

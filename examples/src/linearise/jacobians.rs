@@ -6,7 +6,9 @@ use mm_core::na::{DMatrix, Matrix2, Matrix3, SMatrix, Vector2, Vector3};
 use mm_core::{MmError, TaskReference};
 use mm_dynamics::{aba_derivatives, rnea_derivatives, DerivativesData};
 use mm_kinematics::rho::{values, EdgeJet};
-use mm_kinematics::tree::Model;
+use mm_kinematics::tree::{
+    frame_acceleration_derivatives, Data as KinData, FrameDerivativesData, FrameId, Model,
+};
 use mm_kinematics::{PlanarInertials, PlanarModel};
 use mm_redundancy::{BaseReference, PlanarAnalyticResolver};
 use mm_sim::integrator::Method;
@@ -75,6 +77,11 @@ pub struct Linearisation {
     /// Thesis coordinate `i` is tree coordinate `perm[i]`.
     perm: [usize; 3],
     deriv: DerivativesData,
+    /// The end-effector frame of the tree and the buffers of its acceleration derivatives
+    /// (`∂(J w)/∂q`, `∂(J̇ v)/∂q`, `∂(J̇ v)/∂v` of the task-space controller).
+    ee: FrameId,
+    kin: KinData,
+    kin_deriv: FrameDerivativesData,
     resolver: PlanarAnalyticResolver,
     a: DMatrix<f64>,
     b: DMatrix<f64>,
@@ -172,15 +179,6 @@ impl Links {
         }
     }
 
-    /// `∂φ_i/∂q_j` (1 or 0; the base coordinate moves no angle).
-    fn s(i: usize, j: usize) -> f64 {
-        match (i, j) {
-            (_, 0) => 1.0,
-            (1, 1) => 1.0,
-            _ => 0.0,
-        }
-    }
-
     /// Angular rates `Ω_i(w) = Σ_j ∂φ_i/∂q_j w_j`.
     fn rates(w: &Vector3<f64>) -> [f64; 2] {
         [w[0], w[0] + w[1]]
@@ -192,28 +190,10 @@ impl Links {
         Matrix2::new(c0.x, self.n[1].x, c0.y, self.n[1].y)
     }
 
-    /// `∂(J_A w)/∂q_j = −Σ_i u_i Ω_i(w) ∂φ_i/∂q_j`.
-    fn d_jw_dq(&self, w: &Vector3<f64>, j: usize) -> Vector2<f64> {
-        let o = Self::rates(w);
-        -(self.u[0] * (o[0] * Self::s(0, j)) + self.u[1] * (o[1] * Self::s(1, j)))
-    }
-
     /// `J̇_A v = −Σ_i u_i Ω_i(v)²`.
     fn jdot_v(&self, v: &Vector3<f64>) -> Vector2<f64> {
         let o = Self::rates(v);
         -(self.u[0] * (o[0] * o[0]) + self.u[1] * (o[1] * o[1]))
-    }
-
-    /// `∂(J̇_A v)/∂q_j = −Σ_i n_i Ω_i(v)² ∂φ_i/∂q_j`.
-    fn d_jdotv_dq(&self, v: &Vector3<f64>, j: usize) -> Vector2<f64> {
-        let o = Self::rates(v);
-        -(self.n[0] * (o[0] * o[0] * Self::s(0, j)) + self.n[1] * (o[1] * o[1] * Self::s(1, j)))
-    }
-
-    /// `∂(J̇_A v)/∂v_j = −2 Σ_i u_i Ω_i(v) ∂φ_i/∂q_j`.
-    fn d_jdotv_dv(&self, v: &Vector3<f64>, j: usize) -> Vector2<f64> {
-        let o = Self::rates(v);
-        -(self.u[0] * (2.0 * o[0] * Self::s(0, j)) + self.u[1] * (2.0 * o[1] * Self::s(1, j)))
     }
 }
 
@@ -238,18 +218,25 @@ impl Linearisation {
             idx("base_x_joint")?,
         ];
         let deriv = DerivativesData::with_gravity(&tree, Vector3::new(0.0, -cfg.gravity, 0.0))?;
+        let ee = tree
+            .frame_id("ee_link")
+            .map_err(|_| MmError::Unsupported("planar tree frame ee_link missing"))?;
         let base_ref = if cfg.measured_base {
             BaseReference::Measured
         } else {
             BaseReference::LastPlanned
         };
         let nx = cfg.nx();
+        let (kin, kin_deriv) = (KinData::new(&tree), FrameDerivativesData::new(&tree));
         Ok(Self {
             cfg: *cfg,
             resolver: PlanarAnalyticResolver::new(cfg.map, base_ref, cfg.band),
             tree,
             perm,
             deriv,
+            ee,
+            kin,
+            kin_deriv,
             a: DMatrix::zeros(nx, nx),
             b: DMatrix::zeros(nx, NU),
         })
@@ -479,18 +466,34 @@ impl Linearisation {
             al.y,
             s[BA] + g.base_kp * (s[BP] - q[2]) + g.base_kd * (s[BV] - v[2]),
         );
-        // ∂α/∂seed (3 × NS).
+        // ∂α/∂seed (3 × NS). The arm rows of J_A α = b(q, v) − J̇_A v − … by the tree's
+        // frame acceleration derivatives at (q, v, α): ∂(J v)/∂q (the K_D term),
+        // ∂(J α + J̇ v)/∂q and ∂(J̇ v)/∂v, world x-y rows of the EE frame. The base column of
+        // the tree is constant, so the arm blocks equal those of J_A; the base coordinate
+        // moves none of the arm's task quantities (its columns are zero).
+        let (qt, vt, at) = (self.to_tree(&q), self.to_tree(&v), self.to_tree(&alpha));
+        frame_acceleration_derivatives(
+            &self.tree,
+            &mut self.kin,
+            &mut self.kin_deriv,
+            qt.as_slice(),
+            vt.as_slice(),
+            at.as_slice(),
+            self.ee,
+        )?;
+        let (dnu_dq, dal_dq, dal_dv) = (
+            self.kin_deriv.dvelocity_dq(),
+            self.kin_deriv.dacceleration_dq(),
+            self.kin_deriv.dacceleration_dv(),
+        );
+        let xy = |m: &DMatrix<f64>, c: usize| Vector2::new(m[(0, c)], m[(1, c)]);
         let mut dalpha = Tangent::zeros();
-        for j in 0..3 {
-            let jcol = if j < 2 {
-                J.column(j).into_owned()
-            } else {
-                Vector2::zeros()
-            };
-            let drhs_q =
-                -jcol * g.arm_kp - links.d_jw_dq(&v, j) * g.arm_kd - links.d_jdotv_dq(&v, j);
-            let da_q = Jinv * (drhs_q - links.d_jw_dq(&alpha, j));
-            let drhs_v = -jcol * g.arm_kd - links.d_jdotv_dv(&v, j);
+        for j in 0..2 {
+            let c = self.perm[j];
+            let jcol = J.column(j).into_owned();
+            let drhs_q = -jcol * g.arm_kp - xy(dnu_dq, c) * g.arm_kd - xy(dal_dq, c);
+            let da_q = Jinv * drhs_q;
+            let drhs_v = -jcol * g.arm_kd - xy(dal_dv, c);
             let da_v = Jinv * drhs_v;
             for r in 0..2 {
                 dalpha[(r, j)] = da_q[r];
@@ -523,7 +526,6 @@ impl Linearisation {
         }
 
         // τ = RNEA(q, v, α): dτ = ∂τ/∂q dq + ∂τ/∂v dv + M dα.
-        let (qt, vt, at) = (self.to_tree(&q), self.to_tree(&v), self.to_tree(&alpha));
         rnea_derivatives(
             &self.tree,
             &mut self.deriv,

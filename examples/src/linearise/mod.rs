@@ -38,11 +38,10 @@
 //!   Euler) and the substeps: a tangent matrix is propagated with the state;
 //! * **controller** — `∂τ/∂q = ∂RNEA/∂q + M ∂α/∂q`, `∂τ/∂q̇ = ∂RNEA/∂q̇ + M ∂α/∂q̇`,
 //!   `∂τ/∂(split) = M ∂α/∂(split)` with the analytical RNEA derivatives
-//!   ([`mm_dynamics::rnea_derivatives()`]); `∂α/∂x` by the exact chain rule of the closed-form
-//!   task kinematics of the two-link arm (`p_AE`, `J_A`, `J̇_A q̇` are sums of the rotating
-//!   link vectors `l_i (cos φ_i, sin φ_i)`, `φ_1 = q1`, `φ_2 = q1 + q2`, whose derivatives
-//!   are the perpendicular vectors) and of the linear solve `J_A α = b`
-//!   (`∂α = J_A⁻¹ (∂b − ∂J_A α)`);
+//!   ([`mm_dynamics::rnea_derivatives()`]); `∂α/∂x` by the exact chain rule of the linear
+//!   solve `J_A α = b` (`∂α = J_A⁻¹ (∂b − ∂J_A α)`) with the task kinematics' derivatives
+//!   `∂(J_A q̇)/∂q`, `∂(J_A α + J̇_A q̇)/∂q`, `∂(J̇_A q̇)/∂q̇` of the end-effector frame
+//!   on the same tree ([`mm_kinematics::tree::frame_acceleration_derivatives()`]);
 //! * **resolver** — the exact chain rule of its piecewise map: inside the manipulability
 //!   band it is affine (`ρ = x − d − x̄_b`: the arm takes the EE reference, the base holds
 //!   `x̄_b`, so `x̄_b` is kept: `∂x̄_b'/∂x̄_b = 1`); on a band edge `ρ = b(y)` it no longer
