@@ -5,8 +5,7 @@
 # it needs from PyPI), the browser tests of the replay page (scripts/test_browser.sh:
 # installs Debian's chromium if missing and playwright-core from npm into tests/browser)
 # and the Rerun recordings (scripts/test_rerun.sh: the `rerun` feature, the Rerun Python
-# SDK and the web viewer in Chromium; only with MM_TEST_RERUN=1: the feature builds for
-# 15-25 min on two cores).
+# SDK and the web viewer in Chromium; MM_TEST_RERUN=0 skips them).
 # Needs Rust, Python 3.11 and Node.js with npm.
 # They share the workspace's target folder, so their dependencies are built once.
 set -euo pipefail
@@ -22,11 +21,7 @@ done
 bash scripts/test_python.sh
 # The replay pages in a real browser (Chromium from file://).
 bash scripts/test_browser.sh
-# Rerun recordings (`mm-sim run --rerun`, feature `rerun`): docs/rerun.md. Opt-in with
-# MM_TEST_RERUN=1: building the feature costs 15-25 min on two cores
-# (crates/mm-sim/benches/README.md, "Build cost of the rerun feature").
-if [ "${MM_TEST_RERUN:-0}" = "1" ]; then
-    bash scripts/test_rerun.sh
-else
-    echo "scripts/test_rerun.sh: not run (MM_TEST_RERUN=1 runs it)"
-fi
+# Rerun recordings (`mm-sim run --rerun`, feature `rerun`): docs/rerun.md. The feature's
+# build adds about 7 minutes on two cores (crates/mm-sim/benches/README.md, "Build cost of
+# the rerun feature"); MM_TEST_RERUN=0 skips it.
+bash scripts/test_rerun.sh

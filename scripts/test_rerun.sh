@@ -14,9 +14,9 @@
 # Debian's chromium with apt-get when it is missing (as root, else through sudo).
 #
 # MM_UPDATE_SCREENSHOTS=1 also copies the screenshot to docs/img/rerun_9dof.png.
-# MM_TEST_RERUN=0 skips everything (the feature's build is the long part: see
-# crates/mm-sim/benches/README.md, "Build cost of the rerun feature"); scripts/test.sh
-# calls this script only with MM_TEST_RERUN=1.
+# MM_TEST_RERUN=0 skips everything (the feature's build is the long part, about 7
+# CPU-minutes per core on two cores: see crates/mm-sim/benches/README.md, "Build cost of the
+# rerun feature").
 # The Rerun CLI and viewer are kept off the network: CI=1 turns off the CLI's analytics,
 # and the browser refuses every request that is not to localhost.
 set -euo pipefail
@@ -33,10 +33,11 @@ out="$target/rerun-test"
 python="${PYTHON:-python3}"
 export CI="${CI:-1}"
 
-# 1. Rust: the feature's tests. They build the mm-sim binary with --features rerun (the
-#    test profile's, in target/debug), which the next steps use.
-cargo test -p mm-sim --features rerun --test rerun_cli
-mm_sim="$target/debug/mm-sim"
+# 1. Rust: the feature's tests. They build the mm-sim binary with --features rerun in the
+#    profile `rerun-build` (Cargo.toml: the feature's dependencies unoptimised, without debug
+#    info; in target/rerun-build), which the next steps use.
+cargo test --profile rerun-build -p mm-sim --features rerun --test rerun_cli
+mm_sim="$target/rerun-build/mm-sim"
 
 # 2. The 9-DoF run and its recording read back in Python.
 scenario=ridgeback_ur10_wall_dynamic
