@@ -52,8 +52,8 @@ use crate::algebra::Motion;
 use crate::scalar::{check_vec, Real};
 use crate::tree::data::Data;
 use crate::tree::fk::{check_data, check_frame, fk_unchecked, frame_pose};
-use crate::tree::jacobian::{jacobian_from_placements, world_axis};
-use crate::tree::model::{FrameId, Joint, Model, NO_PARENT};
+use crate::tree::jacobian::{jacobian_from_placements, world_motion_subspace};
+use crate::tree::model::{FrameId, Model, NO_PARENT};
 use mm_core::MmError;
 use nalgebra::{DMatrix, Vector3, Vector6};
 
@@ -173,12 +173,7 @@ pub fn frame_acceleration_derivatives<T: Real>(
     // Forward pass over the bodies up to k (parents precede children).
     for i in 0..=k {
         let body = &model.kin[i];
-        let X = &data.X_WB[i];
-        let u = world_axis(&X.rotation, body.axis_kind, body.joint.axis());
-        let S = match body.joint {
-            Joint::Revolute { .. } => Motion::new(u, X.translation.cross(&u)),
-            Joint::Prismatic { .. } => Motion::new(Vector3::zeros(), u),
-        };
+        let S = world_motion_subspace(&data.X_WB[i], body);
         let iv = body.idx_v as usize;
         let (Vp, Ap) = if body.parent == NO_PARENT {
             (Motion::zero(), Motion::zero())

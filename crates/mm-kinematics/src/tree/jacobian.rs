@@ -77,6 +77,21 @@ pub(crate) fn world_axis<T: Real>(
     }
 }
 
+/// The world motion subspace of body `body` placed at `X` (Featherstone's [angular; linear],
+/// linear part at the world origin): revolute `(a, p_WB × a)`, prismatic `(0, a)`, `a` the
+/// world axis.
+#[inline(always)]
+pub(crate) fn world_motion_subspace<T: Real>(
+    X: &crate::algebra::Transform<T>,
+    body: &crate::tree::model::KinJoint,
+) -> crate::algebra::Motion<T> {
+    let a = world_axis(&X.rotation, body.axis_kind, body.joint.axis());
+    match body.joint {
+        Joint::Revolute { .. } => crate::algebra::Motion::new(a, X.translation.cross(&a)),
+        Joint::Prismatic { .. } => crate::algebra::Motion::new(Vector3::zeros(), a),
+    }
+}
+
 pub(crate) fn jacobian_from_placements<T: Real>(model: &Model, data: &mut Data<T>, frame: FrameId) {
     let p_WF = frame_pose(model, data, frame)
         .expect("frame checked by the caller")

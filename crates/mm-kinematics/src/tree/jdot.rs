@@ -19,10 +19,10 @@ use crate::algebra::Motion;
 use crate::scalar::{check_vec, Real};
 use crate::tree::data::Data;
 use crate::tree::fk::{check_data, check_frame, fk_unchecked, frame_pose};
-use crate::tree::jacobian::world_axis;
-use crate::tree::model::{FrameId, Joint, Model, NO_PARENT};
+use crate::tree::jacobian::world_motion_subspace;
+use crate::tree::model::{FrameId, Model, NO_PARENT};
 use mm_core::MmError;
-use nalgebra::{Vector3, Vector6};
+use nalgebra::Vector6;
 
 /// Runs FK at `q` and returns `J̇_WF(q, v) v` of `frame` (6: [linear; angular], world
 /// coordinates, m/s² and rad/s²). `q` has length `nq`, `v` length `nv`.
@@ -82,12 +82,7 @@ fn jdot_v_from_placements<'d, T: Real>(
     };
     for i in 0..=b {
         let body = &model.kin[i];
-        let X = &data.X_WB[i];
-        let a = world_axis(&X.rotation, body.axis_kind, body.joint.axis());
-        let S = match body.joint {
-            Joint::Revolute { .. } => Motion::new(a, X.translation.cross(&a)),
-            Joint::Prismatic { .. } => Motion::new(Vector3::zeros(), a),
-        };
+        let S = world_motion_subspace(&data.X_WB[i], body);
         let qd = v[body.idx_v as usize];
         let (vp, ap) = if body.parent == NO_PARENT {
             (Motion::zero(), Motion::zero())
