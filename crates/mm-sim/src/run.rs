@@ -698,7 +698,7 @@ impl Default for OutputOptions {
 
 /// The message of a `--rerun` / [`OutputOptions::rerun`] request to a build without the
 /// cargo feature `rerun`.
-pub const RERUN_FEATURE_MISSING: &str = "recording.rrd needs the cargo feature `rerun`, which this mm-sim was built without: rebuild with `cargo build --release -p mm-sim --features rerun` (see docs/rerun.md)";
+pub const RERUN_FEATURE_MISSING: &str = "recording.rrd needs the cargo feature `rerun`, which this mm-sim was built without: rebuild with `cargo build --profile rerun-build -p mm-sim --features rerun` (binary in target/rerun-build; see docs/rerun.md)";
 
 /// [`run_to_dir_with`] with the default [`OutputOptions`] (the replay page included).
 ///
