@@ -69,10 +69,23 @@ for s in socks:
 print(*(s.getsockname()[1] for s in socks))
 EOF
 )
-.venv/bin/rerun --serve-web --bind 127.0.0.1 --port "$grpc_port" --web-viewer-port "$web_port" \
+# The server runs in a session (and process group) of its own: `.venv/bin/rerun` is a
+# launcher whose viewer process outlives a plain `kill` of the launcher, so the whole group
+# is stopped on exit, and the script waits until it is gone.
+setsid .venv/bin/rerun --serve-web --bind 127.0.0.1 --port "$grpc_port" --web-viewer-port "$web_port" \
     "$out/$scenario/recording.rrd" >"$out/rerun-server.log" 2>&1 &
 server=$!
-trap 'kill "$server" 2>/dev/null || true' EXIT
+stop_server() {
+    kill -TERM -- "-$server" 2>/dev/null || true
+    for _ in $(seq 1 50); do
+        if ! kill -0 -- "-$server" 2>/dev/null; then
+            return 0
+        fi
+        sleep 0.1
+    done
+    kill -KILL -- "-$server" 2>/dev/null || true
+}
+trap stop_server EXIT
 for _ in $(seq 1 100); do
     if "$python" -c "import socket,sys; socket.create_connection(('127.0.0.1', int(sys.argv[1])), 1)" "$web_port" 2>/dev/null; then
         break
