@@ -112,72 +112,80 @@ fn solve<T: Real>(
 }
 
 /// Factorises `M = Lᵀ D L` in place in `M` (Featherstone Table 6.3), bodies in reverse
-/// order; `w.D` keeps the diagonal of M for the pivot test.
+/// order; `w.D` keeps the diagonal of M for the pivot test. `M` is read and written as its
+/// column-major slice (entry (r, c) at `c·nv + r`): one bounds check per access.
 pub(crate) fn factor_ltdl<T: Real>(
     model: &Model,
     w: &mut Sweeps<T>,
     M: &mut DMatrix<T>,
 ) -> Result<(), MmError> {
-    let bodies = model.bodies();
-    for (k, b) in bodies.iter().enumerate() {
-        w.D[k] = M[(b.idx_v(), b.idx_v())];
+    let n = model.bodies().len();
+    let nv = M.nrows();
+    let (idx_v, parent, D) = (&w.idx_v[..n], &w.parent[..n], &mut w.D[..n]);
+    let m = M.as_mut_slice();
+    for k in 0..n {
+        let kv = idx_v[k];
+        D[k] = m[kv * nv + kv];
     }
-    for k in (0..bodies.len()).rev() {
-        let kv = bodies[k].idx_v();
-        let d = M[(kv, kv)];
-        if !d.is_finite() || d <= T::of_f64(1e-12) * w.D[k] {
+    for k in (0..n).rev() {
+        let kv = idx_v[k];
+        let d = m[kv * nv + kv];
+        if !d.is_finite() || d <= T::of_f64(1e-12) * D[k] {
             return Err(MmError::Singular {
                 what: "forward dynamics: mass matrix pivot",
                 measure: d.value_f64(),
             });
         }
-        let mut i = w.parent[k];
+        let mut i = parent[k];
         while i != usize::MAX {
-            let iv = bodies[i].idx_v();
-            let a = M[(kv, iv)] / d;
+            let iv = idx_v[i];
+            let a = m[iv * nv + kv] / d;
             let mut j = i;
             while j != usize::MAX {
-                let jv = bodies[j].idx_v();
-                let mkj = M[(kv, jv)];
-                M[(iv, jv)] -= a * mkj;
-                j = w.parent[j];
+                let jv = idx_v[j];
+                let mkj = m[jv * nv + kv];
+                m[jv * nv + iv] -= a * mkj;
+                j = parent[j];
             }
-            M[(kv, iv)] = a;
-            i = w.parent[i];
+            m[iv * nv + kv] = a;
+            i = parent[i];
         }
     }
     Ok(())
 }
 
-/// Solves `Lᵀ D L x = b` in place in `x` (Featherstone Table 6.4), the factor in `L`.
+/// Solves `Lᵀ D L x = b` in place in `x` (Featherstone Table 6.4), the factor in `L`
+/// (as [`factor_ltdl`] left it, read as its column-major slice).
 pub(crate) fn solve_ltdl<T: Real>(model: &Model, w: &Sweeps<T>, L: &DMatrix<T>, x: &mut [T]) {
-    let bodies = model.bodies();
-    let n = bodies.len();
+    let n = model.bodies().len();
+    let nv = L.nrows();
+    let (idx_v, parent) = (&w.idx_v[..n], &w.parent[..n]);
+    let l = L.as_slice();
     // Lᵀ y = b: leaves first.
     for k in (0..n).rev() {
-        let kv = bodies[k].idx_v();
+        let kv = idx_v[k];
         let bk = x[kv];
-        let mut j = w.parent[k];
+        let mut j = parent[k];
         while j != usize::MAX {
-            let jv = bodies[j].idx_v();
-            x[jv] -= L[(kv, jv)] * bk;
-            j = w.parent[j];
+            let jv = idx_v[j];
+            x[jv] -= l[jv * nv + kv] * bk;
+            j = parent[j];
         }
     }
     // D z = y.
     for k in 0..n {
-        let kv = bodies[k].idx_v();
-        x[kv] /= L[(kv, kv)];
+        let kv = idx_v[k];
+        x[kv] /= l[kv * nv + kv];
     }
     // L x = z: root first.
     for k in 0..n {
-        let kv = bodies[k].idx_v();
+        let kv = idx_v[k];
         let mut s = x[kv];
-        let mut j = w.parent[k];
+        let mut j = parent[k];
         while j != usize::MAX {
-            let jv = bodies[j].idx_v();
-            s -= L[(kv, jv)] * x[jv];
-            j = w.parent[j];
+            let jv = idx_v[j];
+            s -= l[jv * nv + kv] * x[jv];
+            j = parent[j];
         }
         x[kv] = s;
     }
