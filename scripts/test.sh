@@ -22,6 +22,6 @@ bash scripts/test_python.sh
 # The replay pages in a real browser (Chromium from file://).
 bash scripts/test_browser.sh
 # Rerun recordings (`mm-sim run --rerun`, feature `rerun`): docs/rerun.md. The feature's
-# build adds about 7 minutes on two cores (crates/mm-sim/benches/README.md, "Build cost of
+# build and tests add about 7 minutes on two cores (crates/mm-sim/benches/README.md, "Build cost of
 # the rerun feature"); MM_TEST_RERUN=0 skips it.
 bash scripts/test_rerun.sh

@@ -14,8 +14,8 @@
 # Debian's chromium with apt-get when it is missing (as root, else through sudo).
 #
 # MM_UPDATE_SCREENSHOTS=1 also copies the screenshot to docs/img/rerun_9dof.png.
-# MM_TEST_RERUN=0 skips everything (the feature's build is the long part, about 7
-# CPU-minutes per core on two cores: see crates/mm-sim/benches/README.md, "Build cost of the
+# MM_TEST_RERUN=0 skips everything (the feature's build is the long part, about 6
+# minutes on two cores: see crates/mm-sim/benches/README.md, "Build cost of the
 # rerun feature").
 # The Rerun CLI and viewer are kept off the network: CI=1 turns off the CLI's analytics,
 # and the browser refuses every request that is not to localhost.
