@@ -10,7 +10,8 @@
 //!   parameters stay `f64`.
 //! * [`algebra`]: spatial algebra (transforms, [angular; linear] motion/force vectors,
 //!   spatial inertia) on static nalgebra types.
-//! * [`tree`]: kinematic trees from URDF (`Model`, `Data`, FK, frame Jacobian, J̇v, IK).
+//! * [`tree`]: kinematic trees from URDF (`Model`, `Data`, FK, frame Jacobian, J̇v, the
+//!   frame velocity/acceleration derivatives `∂(J v)/∂q`, `∂(J a + J̇ v)/∂(q, v)`, IK).
 //! * [`robots`]: built-in URDF robots (UR10, UR10 on a Ridgeback base).
 //! * [`planar`]: the thesis' planar 3-DoF model (§3.1.1), `q = [q1, q2, x_b]`.
 //! * [`spatial`]: the thesis' spatial 6-DoF model (§3.2.1), `q = [q1, q2, q3, x_b, y_b, θ]`.
