@@ -9,8 +9,10 @@ use mm_core::testing::{count_allocations, CountingAlloc};
 use mm_core::TaskReference;
 use mm_examples::linearise::*;
 use mm_kinematics::Elbow;
+use mm_sim::blocks::plant::DynamicKind;
+use mm_sim::blocks::resolver::AnalyticKind;
 use mm_sim::prelude::Simulation;
-use mm_sim::scenario::{load, IntegratorName, LoadedScenario, PlantConfig, ResolverConfig};
+use mm_sim::scenario::{load, IntegratorName, LoadedScenario};
 use std::path::PathBuf;
 
 #[global_allocator]
@@ -28,10 +30,11 @@ fn fig5_11() -> LoadedScenario {
 }
 
 fn with_gravity(mut l: LoadedScenario, g: f64) -> LoadedScenario {
-    match &mut l.scenario.plant {
-        PlantConfig::Dynamic { gravity, .. } => *gravity = g,
-        _ => unreachable!("fig5_11 has a dynamic plant"),
-    }
+    l.scenario
+        .plant
+        .config_mut::<DynamicKind>()
+        .expect("fig5_11 has a dynamic plant")
+        .gravity = g;
     l
 }
 
@@ -138,10 +141,13 @@ fn a_from_derivatives_equals_central_differences_of_the_step_map() {
     let mut euler = fig5_11();
     euler.scenario.integrator = IntegratorName::SemiImplicitEuler;
     let mut measured = fig5_11();
-    if let ResolverConfig::Analytic { measured_base, .. } =
-        &mut measured.scenario.controller.resolver
+    if let Some(r) = measured
+        .scenario
+        .controller
+        .resolver
+        .config_mut::<AnalyticKind>()
     {
-        *measured_base = true;
+        r.measured_base = true;
     }
     // (scenario, step, control period): inside the band at 16 s, on the upper band edge at
     // 10 s, three RK4 substeps per period, semi-implicit Euler, the measured-base resolver.

@@ -1141,24 +1141,14 @@ pub(crate) fn run_with_python(
     ))
 }
 
-/// The kinds of a block table accepted by the scenario parser (from its error message for
-/// an unknown kind); `mm.blocks.kinds`.
+/// The kinds of a block table registered in the scenario parser's registry;
+/// `mm.blocks.kinds`.
 #[pyfunction]
 pub fn block_kinds(key: &str) -> PyResult<Vec<String>> {
-    let mut t = Table::new();
-    t.insert("kind".into(), Value::String("\u{0}".into()));
-    let sc = kwargs_scenario(
-        None,
-        "planar3",
-        vec![0.0; 3],
-        0.01,
-        vec![Override::new(key, Value::Table(t))],
-    );
-    let msg = match sc {
-        Ok(_) => return Err(PyValueError::new_err(format!("{key}: no kind table"))),
-        Err(e) => e.to_string(),
-    };
-    Ok(expected_names(&msg))
+    mm_sim::registry::Registry::builtin()
+        .kinds_of(key)
+        .map(|k| k.into_iter().map(str::to_string).collect())
+        .ok_or_else(|| PyValueError::new_err(format!("{key}: no block table of that name")))
 }
 
 /// The fields of a block table of kind `kind` accepted by the scenario parser (from its

@@ -35,6 +35,7 @@ pub(crate) fn model_ctx(sc: &Scenario) -> PyResult<ModelCtx> {
     let limits = s
         .controller
         .resolver
+        .declared()
         .rho_limits(s.model == ModelName::Planar3)
         .map_err(|error| {
             scenario_error(mm_sim::scenario::ScenarioError::Model {
@@ -43,7 +44,8 @@ pub(crate) fn model_ctx(sc: &Scenario) -> PyResult<ModelCtx> {
                 error,
             })
         })?;
-    ModelCtx::build(s, &file, loaded.dir(), limits, s.plant.gravity()).map_err(scenario_error)
+    ModelCtx::build(s, &file, loaded.dir(), limits, s.plant.declared().gravity)
+        .map_err(scenario_error)
 }
 
 /// The overrides of a model's keyword arguments: `rho_min`, `delta`, `margin` under

@@ -210,7 +210,7 @@ def test_block_keyword_errors_are_the_cli_messages(tmp_path, mm_sim):
     typo.write_text(text.replace("k_i = 0.01", "k_ii = 0.01"))
     assert str(e.value) == _location_to_key(_cli_error(mm_sim, typo), "controller.force_law.k_ii").replace(str(typo), str(base))
     # An unknown kind.
-    with pytest.raises(mm.ScenarioError, match=r"controller\.observer\.kind: unknown variant `threshhold`"):
+    with pytest.raises(mm.ScenarioError, match=r"controller\.observer\.kind: unknown kind `threshhold`, expected one of .*; did you mean `threshold`\?"):
         mm.Controller("planar3", resolver=Resolver("analytic"), observer=Observer("threshhold"), motion=Motion("inverse_dynamics"))  # type: ignore[call-overload]
     # Model-dependent checks happen when the blocks are built, as in a run.
     with pytest.raises(mm.ScenarioError, match="the planar model has no heading"):

@@ -15,8 +15,9 @@ use mm_core::validate::{check_finite, check_len, check_vec};
 use mm_core::{Kinematics, MmError};
 use nalgebra::{DMatrix, Isometry3, Vector3, Vector6};
 
-/// A differentiable secondary objective `w(q)` to maximise.
-pub trait Objective: std::fmt::Debug {
+/// A differentiable secondary objective `w(q)` to maximise. `Send`, so that a resolver
+/// holding objectives can move to another thread (a real-time loop).
+pub trait Objective: std::fmt::Debug + Send {
     /// Returns `w(q)` and writes `∂w/∂q` (len nv) into `grad`. `model` is the robot whose
     /// task Jacobian J (rows `task` of J_WE) the resolver uses.
     fn evaluate(
@@ -317,7 +318,7 @@ impl<P: Kinematics + std::fmt::Debug> ObstacleClearance<P> {
     }
 }
 
-impl<P: Kinematics + std::fmt::Debug> Objective for ObstacleClearance<P> {
+impl<P: Kinematics + std::fmt::Debug + Send> Objective for ObstacleClearance<P> {
     fn evaluate(
         &mut self,
         _model: &mut dyn Kinematics,

@@ -124,8 +124,9 @@ impl RhoQpContext<'_> {
 
 /// One term of the ρ-level QP objective (see the [module docs](self) for the contract).
 ///
-/// Object-safe: the resolvers hold `Vec<Box<dyn RhoObjective>>`.
-pub trait RhoObjective: std::fmt::Debug {
+/// Object-safe: the resolvers hold `Vec<Box<dyn RhoObjective>>`; `Send`, so that they can
+/// move to another thread.
+pub trait RhoObjective: std::fmt::Debug + Send {
     /// Checks the parameters for `model` (called once by the resolver constructors).
     ///
     /// # Errors

@@ -43,6 +43,7 @@ pub mod integrator;
 pub mod latency;
 pub mod output;
 pub mod plant;
+pub mod registry;
 pub mod rng;
 pub mod run;
 pub mod scenario;

@@ -120,7 +120,7 @@ pub struct Simulation {
     duration: f64,
     dt: f64,
     seed: u64,
-    plant: Box<dyn Plant>,
+    plant: Box<dyn Plant + Send>,
     controller: BoxedController,
     trajectory: Box<dyn Trajectory>,
     /// The base trajectory of a resolver bypass (the `trajectory` is then the arm target).
@@ -275,6 +275,37 @@ pub fn build_trajectory(
     })
 }
 
+/// The plant and the controller of `ctx.scenario`'s block tables, built on `ctx` through
+/// the kinds their tables name: the plant first (its [`crate::registry::PlantProvided`]
+/// limits go to the motion controller through [`BuildCtx::plant`]), then the resolver,
+/// observer, force law, composer and motion controller (Fig. 4.6). `ctx.plant` is ignored.
+///
+/// # Errors
+/// The failing block's [`ScenarioError`], naming its key.
+pub fn build_blocks(
+    ctx: &BuildCtx<'_>,
+) -> Result<(Box<dyn Plant + Send>, BoxedController), ScenarioError> {
+    use crate::registry::{
+        ComposerFamily, Family, ForceLawFamily, MotionFamily, ObserverFamily, PlantFamily,
+        ResolverFamily,
+    };
+    let s = ctx.scenario;
+    let c = &s.controller;
+    let plant = s.plant.build(ctx, PlantFamily::KEY)?;
+    let ctx = BuildCtx {
+        plant: Some(&plant.provided),
+        ..*ctx
+    };
+    let controller = Controller::new(
+        c.resolver.build(&ctx, ResolverFamily::KEY)?.block as Box<dyn RedundancyResolver>,
+        c.observer.build(&ctx, ObserverFamily::KEY)?.block as Box<dyn ContactObserver>,
+        c.force_law.build(&ctx, ForceLawFamily::KEY)?.block as Box<dyn ForceLaw>,
+        c.composer.build(&ctx, ComposerFamily::KEY)?.block as Box<dyn Composer>,
+        c.motion.build(&ctx, MotionFamily::KEY)?.block as Box<dyn MotionController>,
+    );
+    Ok((plant.block, controller))
+}
+
 impl Simulation {
     /// Builds every block of `loaded` (see [`crate::blocks`]).
     ///
@@ -291,20 +322,22 @@ impl Simulation {
         };
         let c = &s.controller;
         let planar = s.model == crate::scenario::ModelName::Planar3;
-        let limits = c
-            .resolver
+        // What the blocks declare before anything is built.
+        let resolver = c.resolver.declared();
+        let plant_declared = s.plant.declared();
+        let limits = resolver
             .rho_limits(planar)
             .map_err(|error| ScenarioError::Model {
                 file: file.clone(),
                 key: "controller.resolver".into(),
                 error,
             })?;
-        let model = ModelCtx::build(s, &file, loaded.dir(), limits, s.plant.gravity())?;
+        let model = ModelCtx::build(s, &file, loaded.dir(), limits, plant_declared.gravity)?;
         let n = model.nv();
         let v0 = s.initial.v.clone().unwrap_or_else(|| vec![0.0; n]);
         let trajectory =
             build_trajectory(&s.trajectory, loaded.dir()).map_err(|(k, m)| invalid(&k, m))?;
-        let base_trajectory = match c.resolver.bypass_base() {
+        let base_trajectory = match &resolver.bypass_base {
             Some(cfg) => Some(build_trajectory(cfg, loaded.dir()).map_err(|(k, m)| {
                 invalid(&k.replacen("trajectory", "controller.resolver.base", 1), m)
             })?),
@@ -349,22 +382,18 @@ impl Simulation {
             scenario: s,
             model: &model,
             env: &env,
+            method,
+            physics_dt,
+            plant: None,
         };
-        let plant = s.plant.build(&ctx, method, physics_dt)?;
-        let controller = Controller::new(
-            c.resolver.build(&ctx)?,
-            c.observer.build(&ctx)?,
-            c.force_law.build(&ctx)?,
-            c.composer.build(&ctx)?,
-            c.motion.build(&ctx, &plant.v_max, &plant.a_max)?,
-        );
+        let (plant, controller) = build_blocks(&ctx)?;
         let mut sim = Self {
             name: loaded.name(),
             file: file.clone(),
             duration: s.duration,
             dt: s.control_dt,
             seed: s.seed,
-            plant: plant.plant,
+            plant,
             controller,
             trajectory,
             base_trajectory,
@@ -373,14 +402,8 @@ impl Simulation {
             rho_of_state: RhoOfState::of(&model),
             model,
             env,
-            command_kind: s.plant.command_kind(),
-            observer_uses_position_error: matches!(
-                c.observer,
-                crate::scenario::ObserverConfig::Threshold {
-                    position_error: Some(_),
-                    ..
-                }
-            ),
+            command_kind: plant_declared.command,
+            observer_uses_position_error: c.observer.declared().uses_position_error,
         };
         sim.plant
             .set_state(&s.initial.q, &v0)

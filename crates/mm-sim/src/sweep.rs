@@ -241,7 +241,7 @@ fn key_at_line(text: &str, line: usize) -> String {
 /// The label of the command columns of a trace (`tau0..` for torque, `v_cmd0..` for
 /// velocity commands), as in `trajectory.csv`.
 pub fn command_label(loaded: &LoadedScenario) -> &'static str {
-    match loaded.scenario.plant.command_kind() {
+    match loaded.scenario.plant.declared().command {
         CommandKind::Torque => "tau",
         CommandKind::Position => "v_cmd",
         _ => "u",

@@ -148,7 +148,7 @@ fn frame_export_update_allocates_nothing() {
         let loaded = mm_sim::scenario::load(&dir.join(format!("{name}.toml"))).unwrap();
         let s = &loaded.scenario;
         let planar = s.model == mm_sim::scenario::ModelName::Planar3;
-        let limits = s.controller.resolver.rho_limits(planar).unwrap();
+        let limits = s.controller.resolver.declared().rho_limits(planar).unwrap();
         let model =
             mm_sim::blocks::ModelCtx::build(s, &loaded.file(), loaded.dir(), limits, 9.81).unwrap();
         let mut f = mm_sim::output::frames::FrameExport::new(&model);

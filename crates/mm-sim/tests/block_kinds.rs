@@ -2,6 +2,7 @@
 //! `docs/scenarios.md`, the kinds the scenario parser accepts and the kinds the shipped
 //! scenarios use are the same sets; and every shipped scenario builds and runs.
 
+use mm_sim::registry::Registry;
 use mm_sim::run::Simulation;
 use mm_sim::scenario;
 use std::collections::BTreeSet;
@@ -73,7 +74,8 @@ kind = "analytic"
 kind = "inverse_dynamics"
 "#;
 
-/// The kinds the parser accepts in `table`, from serde's "expected one of" message.
+/// The kinds the parser accepts in `table`, from its message for an unknown kind (which
+/// must list exactly the kinds of the registry the parse used).
 fn accepted(table: &str) -> BTreeSet<String> {
     let text = if MINIMAL.contains(&format!("[{table}]\nkind")) {
         MINIMAL.replace(
@@ -86,18 +88,35 @@ fn accepted(table: &str) -> BTreeSet<String> {
     let e = scenario::parse("kinds.toml", &text)
         .unwrap_err()
         .to_string();
-    // The message ends with the key it concerns: " (key `plant.kind`)".
-    let e = e.split(" (key `").next().unwrap().to_string();
-    // "expected one of `a`, `b`, …", "expected `a` or `b`" or "expected `a`".
+    // "unknown kind `no_such_kind`, expected one of `a`, `b`, …[; did you mean `a`?]"
     let list = e
-        .split("unknown variant `no_such_kind`, expected ")
+        .split("unknown kind `no_such_kind`, expected one of ")
         .nth(1)
         .unwrap_or_else(|| panic!("{table}: {e}"));
-    list.split('`')
+    let list = list
+        .split(';')
+        .next()
+        .unwrap()
+        .split(" (key `")
+        .next()
+        .unwrap();
+    let parsed: BTreeSet<String> = list
+        .split('`')
         .enumerate()
         .filter(|(i, _)| i % 2 == 1)
         .map(|(_, k)| k.to_string())
-        .collect()
+        .collect();
+    let registered: BTreeSet<String> = Registry::builtin()
+        .kinds_of(table)
+        .unwrap()
+        .into_iter()
+        .map(str::to_string)
+        .collect();
+    assert_eq!(
+        parsed, registered,
+        "{table}: the message lists the registry's kinds"
+    );
+    parsed
 }
 
 fn kind_at<'a>(v: &'a toml::Value, dotted: &str) -> Option<&'a toml::Value> {

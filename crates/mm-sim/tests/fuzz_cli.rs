@@ -35,6 +35,30 @@ fn vector() -> impl Strategy<Value = String> {
     prop::collection::vec(number(), 0..12).prop_map(|v| v.join(","))
 }
 
+/// Regression (the README's test command failed by chance on this draw): an entry whose
+/// square overflows was accepted and failed later as `dJ_v: the result is not finite`.
+#[test]
+fn inspect_entries_beyond_the_magnitude_bound_name_the_argument() {
+    for (flag, value) in [
+        ("--v", "2.04e254,0,0"),
+        ("--q", "0,1.5e12,0"),
+        ("--a", "0,0,-1e200"),
+        ("--tau", "1e13,0,0"),
+    ] {
+        let args = ["inspect", "planar3", flag, value].map(String::from);
+        let (code, _, err) = run(&args);
+        assert_eq!(code, Some(2), "{flag} {value}: {err}");
+        assert!(
+            err.contains(flag) && err.contains("magnitude"),
+            "{flag} {value}: {err}"
+        );
+    }
+    let args = ["inspect", "planar3", "--v", "1e12,-1e12,1e12"].map(String::from);
+    let (code, out, err) = run(&args);
+    assert_eq!(code, Some(0), "{err}");
+    assert!(!out.contains("null"), "{out}");
+}
+
 proptest! {
     #![proptest_config(ProptestConfig { cases: 32, failure_persistence: None, ..ProptestConfig::default() })]
 

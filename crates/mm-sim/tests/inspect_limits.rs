@@ -171,10 +171,11 @@ fn a_mass_matrix_singular_at_q_names_the_joint() {
 }
 
 #[test]
-fn a_non_finite_result_names_the_field_and_the_joint() {
+fn an_input_whose_result_would_overflow_is_rejected_by_its_argument() {
+    // Before the magnitude bound this failed later as "tau: the result is not finite".
     let e = err_line(&["inspect", "planar3", "--a", "1e308,1e308,1e308"]);
     assert!(
-        e.contains("tau: the result is not finite at joint `"),
+        e.contains("--a: entry 0 (1e308) exceeds the magnitude bound 1e12"),
         "{e}"
     );
 }

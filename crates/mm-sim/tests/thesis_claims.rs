@@ -2,6 +2,7 @@
 //! the test profile).
 #![allow(non_snake_case)]
 
+use mm_sim::blocks::resolver::{SmoothConfig, SmoothKind};
 use mm_sim::output::summary::Summary;
 use mm_sim::output::Trace;
 use mm_sim::run::Simulation;
@@ -206,15 +207,13 @@ fn planar_smooth_handover_lowers_the_peak_jerk_of_the_dsl_split() {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("../../scenarios/fig5_10_dsl_band.toml");
     let mut loaded = scenario::load(&path).unwrap();
-    loaded.scenario.controller.resolver = scenario::ResolverConfig::Smooth {
-        band: true,
-        width: 0.5,
-        v_eps: 0.01,
-        rho_min: Some(1.0),
-        delta: Some(1.5),
-        margin: None,
-        heading: Default::default(),
-    };
+    loaded.scenario.controller.resolver =
+        scenario::ResolverConfig::new::<SmoothKind>(SmoothConfig {
+            width: 0.5,
+            rho_min: Some(1.0),
+            delta: Some(1.5),
+            ..SmoothConfig::default()
+        });
     let mut sim = Simulation::build(&loaded).unwrap();
     let smooth = Summary::of("smooth", &sim.run(&mut |_| {}).unwrap());
     let (_, hard) = run("fig5_10_dsl_band");

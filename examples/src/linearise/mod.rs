@@ -81,15 +81,18 @@ use mm_core::{
 };
 use mm_kinematics::{PlanarInertials, PlanarModel, PlanarRhoMap};
 use mm_redundancy::Band;
+use mm_sim::blocks::composer::{ParallelKind, PreResolutionKind};
+use mm_sim::blocks::force_law::NoForceLaw;
+use mm_sim::blocks::motion::InverseDynamicsKind;
+use mm_sim::blocks::observer::NoObserver;
+use mm_sim::blocks::plant::{DynamicConfig, DynamicKind};
+use mm_sim::blocks::resolver::AnalyticKind;
 use mm_sim::blocks::{BuildCtx, ModelCtx};
 use mm_sim::environment::Environment;
 use mm_sim::integrator::Method;
 use mm_sim::plant::Plant;
-use mm_sim::run::{build_trajectory, BoxedController};
-use mm_sim::scenario::{
-    ComposerConfig, ForceLawConfig, IntegratorName, LoadedScenario, ModelName, MotionConfig,
-    ObserverConfig, PlantConfig, ResolverConfig, ScenarioError, SensorConfig,
-};
+use mm_sim::run::{build_blocks, build_trajectory, BoxedController};
+use mm_sim::scenario::{IntegratorName, LoadedScenario, ModelName, ScenarioError, SensorConfig};
 use mm_sim::trajectory::Trajectory;
 
 mod jacobians;
@@ -255,49 +258,36 @@ fn config_of(loaded: &LoadedScenario) -> Result<(LoopConfig, ModelCtx), Linearis
         return Err(unsupported("a non-ideal force sensor"));
     }
     let c = &s.controller;
-    if !matches!(c.observer, ObserverConfig::None {}) {
+    if !c.observer.is::<NoObserver>() {
         return Err(unsupported("controller.observer must be none"));
     }
-    if !matches!(c.force_law, ForceLawConfig::None {}) {
+    if !c.force_law.is::<NoForceLaw>() {
         return Err(unsupported("controller.force_law must be none"));
     }
-    if !matches!(
-        c.composer,
-        ComposerConfig::Parallel {} | ComposerConfig::PreResolution {}
-    ) {
+    if !(c.composer.is::<ParallelKind>() || c.composer.is::<PreResolutionKind>()) {
         return Err(unsupported("controller.composer"));
     }
-    let (band, measured_base) = match c.resolver {
-        ResolverConfig::Analytic {
-            band,
-            measured_base,
-            ..
-        } => (band, measured_base),
-        _ => return Err(unsupported("controller.resolver must be analytic")),
+    let (band, measured_base) = match c.resolver.config::<AnalyticKind>() {
+        Some(r) => (r.band, r.measured_base),
+        None => return Err(unsupported("controller.resolver must be analytic")),
     };
-    let gains = match c.motion {
-        MotionConfig::InverseDynamics {
-            k_p,
-            k_d,
-            base_k_p,
-            base_k_d,
-            ..
-        } => IdGains {
-            arm_kp: k_p,
-            arm_kd: k_d,
-            base_kp: base_k_p.unwrap_or(k_p),
-            base_kd: base_k_d.unwrap_or(k_d),
+    let gains = match c.motion.config::<InverseDynamicsKind>() {
+        Some(m) => IdGains {
+            arm_kp: m.k_p,
+            arm_kd: m.k_d,
+            base_kp: m.base_k_p.unwrap_or(m.k_p),
+            base_kd: m.base_k_d.unwrap_or(m.k_d),
         },
-        _ => return Err(unsupported("controller.motion must be inverse_dynamics")),
+        None => return Err(unsupported("controller.motion must be inverse_dynamics")),
     };
-    match s.plant {
-        PlantConfig::Dynamic {
+    match s.plant.config::<DynamicKind>() {
+        Some(DynamicConfig {
             q_min: None,
             q_max: None,
             v_max: None,
             effort_max: None,
             ..
-        } => {}
+        }) => {}
         _ => {
             return Err(unsupported(
                 "plant must be dynamic without joint limits (they make the map non-smooth)",
@@ -307,13 +297,14 @@ fn config_of(loaded: &LoadedScenario) -> Result<(LoopConfig, ModelCtx), Linearis
     let file = loaded.file();
     let limits = c
         .resolver
+        .declared()
         .rho_limits(true)
         .map_err(|error| ScenarioError::Model {
             file: file.clone(),
             key: "controller.resolver".into(),
             error,
         })?;
-    let ctx = ModelCtx::build(s, &file, loaded.dir(), limits, s.plant.gravity())?;
+    let ctx = ModelCtx::build(s, &file, loaded.dir(), limits, s.plant.declared().gravity)?;
     let (model, dynamics, map) = match &ctx {
         ModelCtx::Planar {
             model,
@@ -359,7 +350,7 @@ fn config_of(loaded: &LoadedScenario) -> Result<(LoopConfig, ModelCtx), Linearis
 /// controller of `mm_sim::blocks`, built from the scenario as `mm-sim run` builds them).
 pub struct ClosedLoop {
     cfg: LoopConfig,
-    plant: Box<dyn Plant>,
+    plant: Box<dyn Plant + Send>,
     controller: BoxedController,
     trajectory: Box<dyn Trajectory>,
     meas: Measurement,
@@ -399,19 +390,14 @@ impl ClosedLoop {
             scenario: s,
             model: &model,
             env: &env,
+            method: cfg.method,
+            physics_dt: cfg.physics_dt,
+            plant: None,
         };
-        let plant = s.plant.build(&ctx, cfg.method, cfg.physics_dt)?;
-        let c = &s.controller;
-        let controller = mm_core::Controller::new(
-            c.resolver.build(&ctx)?,
-            c.observer.build(&ctx)?,
-            c.force_law.build(&ctx)?,
-            c.composer.build(&ctx)?,
-            c.motion.build(&ctx, &plant.v_max, &plant.a_max)?,
-        );
+        let (plant, controller) = build_blocks(&ctx)?;
         Ok(Self {
             cfg,
-            plant: plant.plant,
+            plant,
             controller,
             trajectory,
             meas: Measurement::zeros(3, 3),
@@ -538,20 +524,19 @@ pub fn with_gain_scale(
         return Err(unsupported(format!("gain scale {scale} (must be > 0)")));
     }
     let mut l = loaded.clone();
-    match &mut l.scenario.controller.motion {
-        MotionConfig::InverseDynamics {
-            k_p,
-            k_d,
-            base_k_p,
-            base_k_d,
-            ..
-        } => {
-            *base_k_p = Some(base_k_p.unwrap_or(*k_p) * scale);
-            *base_k_d = Some(base_k_d.unwrap_or(*k_d) * scale);
-            *k_p *= scale;
-            *k_d *= scale;
+    match l
+        .scenario
+        .controller
+        .motion
+        .config_mut::<InverseDynamicsKind>()
+    {
+        Some(m) => {
+            m.base_k_p = Some(m.base_k_p.unwrap_or(m.k_p) * scale);
+            m.base_k_d = Some(m.base_k_d.unwrap_or(m.k_d) * scale);
+            m.k_p *= scale;
+            m.k_d *= scale;
         }
-        _ => return Err(unsupported("controller.motion must be inverse_dynamics")),
+        None => return Err(unsupported("controller.motion must be inverse_dynamics")),
     }
     Ok(l)
 }

@@ -1,46 +1,66 @@
 //! `[controller.composer]`: joining the split with the force offset (thesis Eq. 4.13-4.15,
-//! §7.1).
+//! §7.1). One [`BlockKind`] per `kind`, registered in [`register`].
 
+use super::force_law::NoKeys;
 use super::BuildCtx;
+use crate::registry::{BlockConfig, BlockKind, Built, ComposerDeclared, ComposerFamily, Registry};
 use crate::scenario::ScenarioError;
-use mm_core::Composer;
 use mm_force::{ParallelComposition, PreResolutionComposer};
-use serde::Deserialize;
 
-const KEY: &str = "controller.composer";
+/// A composer table of a scenario: any registered kind.
+pub type ComposerConfig = BlockConfig<ComposerFamily>;
 
-/// Composers.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
-#[serde(deny_unknown_fields, tag = "kind", rename_all = "snake_case")]
-#[non_exhaustive]
-pub enum ComposerConfig {
-    /// Parallel composition with both ρ limits (Eq. 4.13-4.15): the arm absorbs p_f.
-    Parallel {},
-    /// The offset shifts the reference before the resolver (§7.1), so the resolver
-    /// distributes it (the base takes it where the arm is at its band edge).
-    PreResolution {},
-}
-
-impl ComposerConfig {
-    /// Builds the composer on the model's arm geometry.
-    ///
-    /// # Errors
-    /// [`ScenarioError::Model`] naming `controller.composer`.
-    pub fn build(&self, ctx: &BuildCtx<'_>) -> Result<Box<dyn Composer>, ScenarioError> {
-        let err = ctx.block(KEY);
-        Ok(match self {
-            ComposerConfig::Parallel {} => {
-                Box::new(ParallelComposition::new(ctx.model.geometry()).map_err(err)?)
-            }
-            ComposerConfig::PreResolution {} => {
-                Box::new(PreResolutionComposer::new().map_err(err)?)
-            }
-        })
-    }
+/// Registers the shipped composers.
+pub fn register(r: &mut Registry) {
+    r.add::<ParallelKind>().add::<PreResolutionKind>();
 }
 
 impl Default for ComposerConfig {
+    /// `kind = "parallel"`.
     fn default() -> Self {
-        ComposerConfig::Parallel {}
+        BlockConfig::new::<ParallelKind>(NoKeys {})
+    }
+}
+
+/// `kind = "parallel"`: parallel composition with both ρ limits (Eq. 4.13-4.15): the arm
+/// absorbs p_f.
+#[derive(Debug, Clone, Copy)]
+pub struct ParallelKind;
+
+impl BlockKind for ParallelKind {
+    type Family = ComposerFamily;
+    const KIND: &'static str = "parallel";
+    type Config = NoKeys;
+    fn declare(_: &NoKeys) -> ComposerDeclared {
+        ComposerDeclared {
+            passes_arm_target: true,
+        }
+    }
+    fn build(
+        _: &NoKeys,
+        ctx: &BuildCtx<'_>,
+        key: &str,
+    ) -> Result<Built<ComposerFamily>, ScenarioError> {
+        let c = ParallelComposition::new(ctx.model.geometry()).map_err(ctx.block(key))?;
+        Ok(Built::new(c))
+    }
+}
+
+/// `kind = "pre_resolution"`: the offset shifts the reference before the resolver (§7.1),
+/// so the resolver distributes it (the base takes it where the arm is at its band edge).
+#[derive(Debug, Clone, Copy)]
+pub struct PreResolutionKind;
+
+impl BlockKind for PreResolutionKind {
+    type Family = ComposerFamily;
+    const KIND: &'static str = "pre_resolution";
+    type Config = NoKeys;
+    fn build(
+        _: &NoKeys,
+        ctx: &BuildCtx<'_>,
+        key: &str,
+    ) -> Result<Built<ComposerFamily>, ScenarioError> {
+        let c = PreResolutionComposer::new().map_err(ctx.block(key))?;
+        Ok(Built::new(c))
     }
 }

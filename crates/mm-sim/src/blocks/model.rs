@@ -329,8 +329,8 @@ pub trait ModelVisitor {
     /// Builds with the kinematics `kin` and fresh dynamics from `dynamics()`.
     fn visit<K, D>(self, kin: K, dynamics: &dyn Fn() -> Result<D, MmError>) -> Self::Output
     where
-        K: Kinematics + SplitKinematics + Clone + 'static,
-        D: Dynamics + 'static;
+        K: Kinematics + SplitKinematics + Clone + Send + 'static,
+        D: Dynamics + Send + 'static;
 }
 
 impl ModelCtx {

@@ -1,9 +1,11 @@
 //! `[controller.motion]`: the motion controllers of `mm_core::motion` (thesis §4.2, §6),
-//! on every model through [`ModelVisitor`].
+//! on every model through [`ModelVisitor`]. One [`BlockKind`] per `kind`, registered in
+//! [`register`].
 
 use super::model::ModelVisitor;
 use super::BuildCtx;
-use crate::scenario::ScenarioError;
+use crate::registry::{BlockConfig, BlockKind, Built, MotionDeclared, MotionFamily, Registry};
+use crate::scenario::{PerCoordinate, ScenarioError};
 use mm_core::motion::{
     IdGains, IkLimits, InverseDynamicsController, InverseKinematicsController, JointPdController,
     JointPdGains,
@@ -12,59 +14,219 @@ use mm_core::na::DVector;
 use mm_core::{CommandKind, Dynamics, Kinematics, MmError, MotionController, SplitKinematics};
 use serde::Deserialize;
 
-const KEY: &str = "controller.motion";
+/// A motion-controller table of a scenario: any registered kind.
+pub type MotionConfig = BlockConfig<MotionFamily>;
 
-/// Motion controllers.
+/// Registers the shipped motion controllers.
+pub fn register(r: &mut Registry) {
+    r.add::<InverseDynamicsKind>()
+        .add::<JointPdKind>()
+        .add::<InverseKinematicsKind>();
+}
+
+/// Keys of `kind = "inverse_dynamics"`: task-space inverse dynamics, Eq. (4.8), (2.11),
+/// (4.2) (torque commands).
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InverseDynamicsConfig {
+    /// K_P of the arm rows, 1/s² (default 1200, thesis §5).
+    #[serde(default = "default_kp")]
+    pub k_p: f64,
+    /// K_D of the arm rows, 1/s (default 70).
+    #[serde(default = "default_kd")]
+    pub k_d: f64,
+    /// K_P of the base rows, 1/s² (default `k_p`).
+    #[serde(default)]
+    pub base_k_p: Option<f64>,
+    /// K_D of the base rows, 1/s (default `k_d`).
+    #[serde(default)]
+    pub base_k_d: Option<f64>,
+    /// Damping of the least-squares fallback near singularities (default 1e-3).
+    #[serde(default = "default_damping")]
+    pub damping: f64,
+}
+
+impl Default for InverseDynamicsConfig {
+    /// The thesis' gains (§5).
+    fn default() -> Self {
+        Self {
+            k_p: default_kp(),
+            k_d: default_kd(),
+            base_k_p: None,
+            base_k_d: None,
+            damping: default_damping(),
+        }
+    }
+}
+
+/// Keys of `kind = "joint_pd"`: the joint-space PD law, Eq. (2.20)
+/// `α = q̈_d + K_P (q_d − q) + K_D (q̇_d − q̇)` with the inverse-dynamics torque of
+/// Eq. (2.18); the joint targets solve the split task.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
-#[serde(deny_unknown_fields, tag = "kind", rename_all = "snake_case")]
-#[non_exhaustive]
-pub enum MotionConfig {
-    /// Task-space inverse dynamics, Eq. (4.8), (2.11), (4.2) (torque commands).
-    InverseDynamics {
-        /// K_P of the arm rows, 1/s² (default 1200, thesis §5).
-        #[serde(default = "default_kp")]
-        k_p: f64,
-        /// K_D of the arm rows, 1/s (default 70).
-        #[serde(default = "default_kd")]
-        k_d: f64,
-        /// K_P of the base rows, 1/s² (default `k_p`).
-        #[serde(default)]
-        base_k_p: Option<f64>,
-        /// K_D of the base rows, 1/s (default `k_d`).
-        #[serde(default)]
-        base_k_d: Option<f64>,
-        /// Damping of the least-squares fallback near singularities (default 1e-3).
-        #[serde(default = "default_damping")]
-        damping: f64,
-    },
-    /// Joint-space PD law, Eq. (2.20) `α = q̈_d + K_P (q_d − q) + K_D (q̇_d − q̇)` with the
-    /// inverse-dynamics torque of Eq. (2.18); the joint targets solve the split task.
-    JointPd {
-        /// K_P per coordinate (or one for all), 1/s² (default 400).
-        #[serde(default = "default_pd_kp")]
-        k_p: crate::scenario::PerCoordinate,
-        /// K_D per coordinate (or one for all), 1/s (default 40: critically damped).
-        #[serde(default = "default_pd_kd")]
-        k_d: crate::scenario::PerCoordinate,
-        /// Damping of the least-squares fallback of the target solve (default 1e-3).
-        #[serde(default = "default_damping")]
-        damping: f64,
-    },
-    /// Closed-loop inverse kinematics (thesis §6, Fig. 6.2): position/velocity commands.
-    InverseKinematics {
-        /// Task-error gain, 1/s (default 10).
-        #[serde(default = "default_ik_gain")]
-        gain: f64,
-        /// Velocity limits per coordinate (default: the plant's).
-        #[serde(default)]
-        v_max: Option<Vec<f64>>,
-        /// Acceleration limits per coordinate (default: the plant's).
-        #[serde(default)]
-        a_max: Option<Vec<f64>>,
-        /// Damping of the least-squares fallback (default 1e-3).
-        #[serde(default = "default_damping")]
-        damping: f64,
-    },
+#[serde(deny_unknown_fields)]
+pub struct JointPdConfig {
+    /// K_P per coordinate (or one for all), 1/s² (default 400).
+    #[serde(default = "default_pd_kp")]
+    pub k_p: PerCoordinate,
+    /// K_D per coordinate (or one for all), 1/s (default 40: critically damped).
+    #[serde(default = "default_pd_kd")]
+    pub k_d: PerCoordinate,
+    /// Damping of the least-squares fallback of the target solve (default 1e-3).
+    #[serde(default = "default_damping")]
+    pub damping: f64,
+}
+
+/// Keys of `kind = "inverse_kinematics"`: closed-loop inverse kinematics (thesis §6,
+/// Fig. 6.2): position/velocity commands.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InverseKinematicsConfig {
+    /// Task-error gain, 1/s (default 10).
+    #[serde(default = "default_ik_gain")]
+    pub gain: f64,
+    /// Velocity limits per coordinate (default: the plant's).
+    #[serde(default)]
+    pub v_max: Option<Vec<f64>>,
+    /// Acceleration limits per coordinate (default: the plant's).
+    #[serde(default)]
+    pub a_max: Option<Vec<f64>>,
+    /// Damping of the least-squares fallback (default 1e-3).
+    #[serde(default = "default_damping")]
+    pub damping: f64,
+}
+
+fn positive(ctx: &BuildCtx<'_>, key: &str, v: f64) -> Result<(), ScenarioError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(ctx.invalid(
+            key,
+            format!("must be finite and > 0, got {}", crate::fmt_num(v)),
+        ))
+    }
+}
+
+fn non_negative(ctx: &BuildCtx<'_>, key: &str, v: f64) -> Result<(), ScenarioError> {
+    if v.is_finite() && v >= 0.0 {
+        Ok(())
+    } else {
+        Err(ctx.invalid(
+            key,
+            format!("must be finite and >= 0, got {}", crate::fmt_num(v)),
+        ))
+    }
+}
+
+/// `kind = "inverse_dynamics"` ([`InverseDynamicsConfig`]).
+#[derive(Debug, Clone, Copy)]
+pub struct InverseDynamicsKind;
+
+impl BlockKind for InverseDynamicsKind {
+    type Family = MotionFamily;
+    const KIND: &'static str = "inverse_dynamics";
+    type Config = InverseDynamicsConfig;
+    fn declare(_: &InverseDynamicsConfig) -> MotionDeclared {
+        MotionDeclared::new(CommandKind::Torque)
+    }
+    fn build(
+        c: &InverseDynamicsConfig,
+        ctx: &BuildCtx<'_>,
+        key: &str,
+    ) -> Result<Built<MotionFamily>, ScenarioError> {
+        positive(ctx, &format!("{key}.k_p"), c.k_p)?;
+        non_negative(ctx, &format!("{key}.k_d"), c.k_d)?;
+        let gains = IdGains {
+            arm_kp: c.k_p,
+            arm_kd: c.k_d,
+            base_kp: c.base_k_p.unwrap_or(c.k_p),
+            base_kd: c.base_k_d.unwrap_or(c.k_d),
+        };
+        positive(ctx, &format!("{key}.base_k_p"), gains.base_kp)?;
+        non_negative(ctx, &format!("{key}.base_k_d"), gains.base_kd)?;
+        non_negative(ctx, &format!("{key}.damping"), c.damping)?;
+        let m = ctx
+            .model
+            .visit(Build(Motion::InverseDynamics(gains, c.damping)))
+            .map_err(ctx.block(key))?;
+        Ok(Built::boxed(m))
+    }
+}
+
+/// `kind = "joint_pd"` ([`JointPdConfig`]).
+#[derive(Debug, Clone, Copy)]
+pub struct JointPdKind;
+
+impl BlockKind for JointPdKind {
+    type Family = MotionFamily;
+    const KIND: &'static str = "joint_pd";
+    type Config = JointPdConfig;
+    fn declare(_: &JointPdConfig) -> MotionDeclared {
+        MotionDeclared::new(CommandKind::Torque)
+    }
+    fn build(
+        c: &JointPdConfig,
+        ctx: &BuildCtx<'_>,
+        key: &str,
+    ) -> Result<Built<MotionFamily>, ScenarioError> {
+        let mut gains = [Vec::new(), Vec::new()];
+        for (g, (name, cfg)) in gains.iter_mut().zip([("k_p", &c.k_p), ("k_d", &c.k_d)]) {
+            let v = cfg.values(ctx, &format!("{key}.{name}"))?;
+            if let Some(i) = v.iter().position(|x| *x < 0.0) {
+                return Err(ctx.invalid(&format!("{key}.{name}[{i}]"), "must be >= 0"));
+            }
+            *g = v;
+        }
+        non_negative(ctx, &format!("{key}.damping"), c.damping)?;
+        let [kp, kd] = gains;
+        let gains = JointPdGains {
+            kp: DVector::from_vec(kp),
+            kd: DVector::from_vec(kd),
+        };
+        let m = ctx
+            .model
+            .visit(Build(Motion::JointPd(gains, c.damping)))
+            .map_err(ctx.block(key))?;
+        Ok(Built::boxed(m))
+    }
+}
+
+/// `kind = "inverse_kinematics"` ([`InverseKinematicsConfig`]).
+#[derive(Debug, Clone, Copy)]
+pub struct InverseKinematicsKind;
+
+impl BlockKind for InverseKinematicsKind {
+    type Family = MotionFamily;
+    const KIND: &'static str = "inverse_kinematics";
+    type Config = InverseKinematicsConfig;
+    fn declare(_: &InverseKinematicsConfig) -> MotionDeclared {
+        MotionDeclared::new(CommandKind::Position)
+    }
+    fn build(
+        c: &InverseKinematicsConfig,
+        ctx: &BuildCtx<'_>,
+        key: &str,
+    ) -> Result<Built<MotionFamily>, ScenarioError> {
+        non_negative(ctx, &format!("{key}.gain"), c.gain)?;
+        non_negative(ctx, &format!("{key}.damping"), c.damping)?;
+        for (name, v) in [("v_max", &c.v_max), ("a_max", &c.a_max)] {
+            if let Some(v) = v {
+                ctx.per_coordinate(&format!("{key}.{name}"), v)?;
+                if let Some(i) = v.iter().position(|x| *x <= 0.0) {
+                    return Err(ctx.invalid(&format!("{key}.{name}[{i}]"), "must be > 0"));
+                }
+            }
+        }
+        let plant = ctx.plant(key)?;
+        let limits = IkLimits {
+            v_max: DVector::from_column_slice(c.v_max.as_deref().unwrap_or(&plant.v_max)),
+            a_max: DVector::from_column_slice(c.a_max.as_deref().unwrap_or(&plant.a_max)),
+        };
+        let m = ctx
+            .model
+            .visit(Build(Motion::InverseKinematics(c.gain, limits, c.damping)))
+            .map_err(ctx.block(key))?;
+        Ok(Built::boxed(m))
+    }
 }
 
 fn default_kp() -> f64 {
@@ -73,11 +235,11 @@ fn default_kp() -> f64 {
 fn default_kd() -> f64 {
     70.0
 }
-fn default_pd_kp() -> crate::scenario::PerCoordinate {
-    crate::scenario::PerCoordinate::All(400.0)
+fn default_pd_kp() -> PerCoordinate {
+    PerCoordinate::All(400.0)
 }
-fn default_pd_kd() -> crate::scenario::PerCoordinate {
-    crate::scenario::PerCoordinate::All(40.0)
+fn default_pd_kd() -> PerCoordinate {
+    PerCoordinate::All(40.0)
 }
 fn default_damping() -> f64 {
     1e-3
@@ -86,174 +248,37 @@ fn default_ik_gain() -> f64 {
     10.0
 }
 
-impl MotionConfig {
-    /// The command the controller produces (the plant must take it).
-    pub fn command_kind(&self) -> CommandKind {
-        match self {
-            MotionConfig::InverseDynamics { .. } | MotionConfig::JointPd { .. } => {
-                CommandKind::Torque
-            }
-            MotionConfig::InverseKinematics { .. } => CommandKind::Position,
-        }
-    }
-
-    /// Checks the gains (named by their keys).
-    ///
-    /// # Errors
-    /// [`ScenarioError::Invalid`] naming the key.
-    pub fn validate(&self, ctx: &BuildCtx<'_>) -> Result<(), ScenarioError> {
-        let positive = |key: &str, v: f64| {
-            if v.is_finite() && v > 0.0 {
-                Ok(())
-            } else {
-                Err(ctx.invalid(
-                    &format!("{KEY}.{key}"),
-                    format!("must be finite and > 0, got {}", crate::fmt_num(v)),
-                ))
-            }
-        };
-        let non_negative = |key: &str, v: f64| {
-            if v.is_finite() && v >= 0.0 {
-                Ok(())
-            } else {
-                Err(ctx.invalid(
-                    &format!("{KEY}.{key}"),
-                    format!("must be finite and >= 0, got {}", crate::fmt_num(v)),
-                ))
-            }
-        };
-        match self {
-            MotionConfig::InverseDynamics {
-                k_p,
-                k_d,
-                base_k_p,
-                base_k_d,
-                damping,
-            } => {
-                positive("k_p", *k_p)?;
-                non_negative("k_d", *k_d)?;
-                positive("base_k_p", base_k_p.unwrap_or(*k_p))?;
-                non_negative("base_k_d", base_k_d.unwrap_or(*k_d))?;
-                non_negative("damping", *damping)
-            }
-            MotionConfig::JointPd { k_p, k_d, damping } => {
-                for (key, g) in [("k_p", k_p), ("k_d", k_d)] {
-                    let v = g.values(ctx, &format!("{KEY}.{key}"))?;
-                    if let Some(i) = v.iter().position(|x| *x < 0.0) {
-                        return Err(ctx.invalid(&format!("{KEY}.{key}[{i}]"), "must be >= 0"));
-                    }
-                }
-                non_negative("damping", *damping)
-            }
-            MotionConfig::InverseKinematics {
-                gain,
-                v_max,
-                a_max,
-                damping,
-            } => {
-                non_negative("gain", *gain)?;
-                non_negative("damping", *damping)?;
-                for (key, v) in [("v_max", v_max), ("a_max", a_max)] {
-                    if let Some(v) = v {
-                        ctx.per_coordinate(&format!("{KEY}.{key}"), v)?;
-                        if let Some(i) = v.iter().position(|x| *x <= 0.0) {
-                            return Err(ctx.invalid(&format!("{KEY}.{key}[{i}]"), "must be > 0"));
-                        }
-                    }
-                }
-                Ok(())
-            }
-        }
-    }
-
-    /// Builds the controller on the scenario's model; `plant_v_max`, `plant_a_max` are the
-    /// plant's limits (the inverse-kinematics defaults).
-    ///
-    /// # Errors
-    /// [`ScenarioError`] naming the key.
-    pub fn build(
-        &self,
-        ctx: &BuildCtx<'_>,
-        plant_v_max: &[f64],
-        plant_a_max: &[f64],
-    ) -> Result<Box<dyn MotionController>, ScenarioError> {
-        self.validate(ctx)?;
-        let err = ctx.block(KEY);
-        let pd_gains = match self {
-            MotionConfig::JointPd { k_p, k_d, .. } => Some(JointPdGains {
-                kp: DVector::from_vec(k_p.values(ctx, "controller.motion.k_p")?),
-                kd: DVector::from_vec(k_d.values(ctx, "controller.motion.k_d")?),
-            }),
-            _ => None,
-        };
-        ctx.model
-            .visit(Build {
-                cfg: self,
-                plant_v_max,
-                plant_a_max,
-                pd_gains,
-            })
-            .map_err(err)
-    }
+/// The checked parameters of one shipped motion controller.
+enum Motion {
+    InverseDynamics(IdGains, f64),
+    JointPd(JointPdGains, f64),
+    InverseKinematics(f64, IkLimits, f64),
 }
 
-/// The generic construction of [`MotionConfig::build`].
-struct Build<'a> {
-    cfg: &'a MotionConfig,
-    plant_v_max: &'a [f64],
-    plant_a_max: &'a [f64],
-    pd_gains: Option<JointPdGains>,
-}
+/// The generic construction of the shipped motion controllers on the scenario's model.
+struct Build(Motion);
 
-impl ModelVisitor for Build<'_> {
-    type Output = Result<Box<dyn MotionController>, MmError>;
+impl ModelVisitor for Build {
+    type Output = Result<Box<dyn MotionController + Send>, MmError>;
 
     fn visit<K, D>(self, kin: K, dynamics: &dyn Fn() -> Result<D, MmError>) -> Self::Output
     where
-        K: Kinematics + SplitKinematics + Clone + 'static,
-        D: Dynamics + 'static,
+        K: Kinematics + SplitKinematics + Clone + Send + 'static,
+        D: Dynamics + Send + 'static,
     {
-        Ok(match self.cfg {
-            MotionConfig::InverseDynamics {
-                k_p,
-                k_d,
-                base_k_p,
-                base_k_d,
+        Ok(match self.0 {
+            Motion::InverseDynamics(gains, damping) => Box::new(InverseDynamicsController::new(
+                kin,
+                dynamics()?,
+                gains,
                 damping,
-            } => {
-                let gains = IdGains {
-                    arm_kp: *k_p,
-                    arm_kd: *k_d,
-                    base_kp: base_k_p.unwrap_or(*k_p),
-                    base_kd: base_k_d.unwrap_or(*k_d),
-                };
-                Box::new(InverseDynamicsController::new(
-                    kin,
-                    dynamics()?,
-                    gains,
-                    *damping,
-                )?)
+            )?),
+            Motion::JointPd(gains, damping) => {
+                Box::new(JointPdController::new(kin, dynamics()?, gains, damping)?)
             }
-            MotionConfig::JointPd { damping, .. } => {
-                let gains = self
-                    .pd_gains
-                    .ok_or(MmError::Unsupported("joint_pd gains missing"))?;
-                Box::new(JointPdController::new(kin, dynamics()?, gains, *damping)?)
-            }
-            MotionConfig::InverseKinematics {
-                gain,
-                v_max,
-                a_max,
-                damping,
-            } => {
-                let limits = IkLimits {
-                    v_max: DVector::from_column_slice(v_max.as_deref().unwrap_or(self.plant_v_max)),
-                    a_max: DVector::from_column_slice(a_max.as_deref().unwrap_or(self.plant_a_max)),
-                };
-                Box::new(InverseKinematicsController::new(
-                    kin, *gain, limits, *damping,
-                )?)
-            }
+            Motion::InverseKinematics(gain, limits, damping) => Box::new(
+                InverseKinematicsController::new(kin, gain, limits, damping)?,
+            ),
         })
     }
 }

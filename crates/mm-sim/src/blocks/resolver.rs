@@ -9,14 +9,16 @@
 //!   acceleration limits; `backend = "clarabel" | "active_set"`);
 //! * `bypass` (§4.4): the base follows its own trajectory (`base`), the top-level
 //!   `[trajectory]` is the arm target in the arm frame.
+//!
+//! One [`BlockKind`] per `kind`, registered in [`register`].
 #![allow(non_snake_case)]
 
 use super::model::ModelCtx;
 use super::BuildCtx;
+use crate::registry::{BlockConfig, BlockKind, Built, Registry, ResolverDeclared, ResolverFamily};
 use crate::scenario::{ScenarioError, TrajectoryConfig};
 use mm_core::na::{Matrix2, Vector2, Vector3};
 use mm_core::{Kinematics, MmError, RedundancyResolver};
-use mm_kinematics::RhoLimits;
 use mm_redundancy::{
     Band, BaseMotion, BaseReference, Bypass, ConfigurationSplit, HeadingPolicy,
     IntegratingAccelerationResolver, IntegratingResolver, JointRange, Manipulability,
@@ -27,9 +29,6 @@ use mm_redundancy::{
     WeightedPseudoInverse,
 };
 use serde::Deserialize;
-
-/// The table key of this block.
-const KEY: &str = "controller.resolver";
 
 /// How the spatial resolvers choose the base heading θ (`heading` key).
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
@@ -179,186 +178,255 @@ pub enum JointObjectiveConfig {
     },
 }
 
-/// Redundancy resolvers (see the module docs for the kinds).
+/// A resolver table of a scenario: any registered kind.
+pub type ResolverConfig = BlockConfig<ResolverFamily>;
+
+/// Registers the shipped resolvers.
+pub fn register(r: &mut Registry) {
+    r.add::<AnalyticKind>()
+        .add::<SmoothKind>()
+        .add::<QpKind>()
+        .add::<WeightedPinvKind>()
+        .add::<ProjectedGradientKind>()
+        .add::<ReducedGradientKind>()
+        .add::<AccelerationKind>()
+        .add::<VelocityQpKind>()
+        .add::<BypassKind>();
+}
+
+/// Keys of `kind = "analytic"`: the thesis' analytic resolver, Eq. (4.7) (errata fixed).
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AnalyticConfig {
+    /// Keep ρ in the manipulability band (true, the thesis' choice) or only in the
+    /// workspace limits (false; Fig. 5.10 "without").
+    #[serde(default = "yes")]
+    pub band: bool,
+    /// Measure base motion from the measured base (true) or the last planned one (false).
+    #[serde(default)]
+    pub measured_base: bool,
+    /// ρ_min, m (planar default 1, spatial 0.3).
+    #[serde(default)]
+    pub rho_min: Option<f64>,
+    /// Manipulability half-band Δ, m (planar default 1.5, spatial 0.2).
+    #[serde(default)]
+    pub delta: Option<f64>,
+    /// Distance of ρ_max inside the workspace boundary, m (default 0.01).
+    #[serde(default)]
+    pub margin: Option<f64>,
+    /// Spatial models: the base heading (default `"initial"`).
+    #[serde(default)]
+    pub heading: HeadingConfig,
+}
+
+impl Default for AnalyticConfig {
+    /// The thesis' choice: the band, the last planned base, the model's ρ limits.
+    fn default() -> Self {
+        Self {
+            band: true,
+            measured_base: false,
+            rho_min: None,
+            delta: None,
+            margin: None,
+            heading: HeadingConfig::default(),
+        }
+    }
+}
+
+/// Keys of `kind = "smooth"`: smooth base/arm handover (beyond the thesis, §7.1).
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SmoothConfig {
+    /// Keep ρ1 in the manipulability band (default true).
+    #[serde(default = "yes")]
+    pub band: bool,
+    /// Handover zone inside each band edge, m (default 0.05).
+    #[serde(default = "default_width")]
+    pub width: f64,
+    /// Speed scale of the outward/inward blend, m/s (default 0.01).
+    #[serde(default = "default_v_eps")]
+    pub v_eps: f64,
+    /// ρ_min, m.
+    #[serde(default)]
+    pub rho_min: Option<f64>,
+    /// Manipulability half-band Δ, m.
+    #[serde(default)]
+    pub delta: Option<f64>,
+    /// Distance of ρ_max inside the workspace boundary, m.
+    #[serde(default)]
+    pub margin: Option<f64>,
+    /// Spatial models: the base heading (default `"initial"`).
+    #[serde(default)]
+    pub heading: HeadingConfig,
+}
+
+impl Default for SmoothConfig {
+    /// The band, a 0.05 m zone, 0.01 m/s, the model's ρ limits.
+    fn default() -> Self {
+        Self {
+            band: true,
+            width: default_width(),
+            v_eps: default_v_eps(),
+            rho_min: None,
+            delta: None,
+            margin: None,
+            heading: HeadingConfig::default(),
+        }
+    }
+}
+
+/// Keys of `kind = "qp"`: Listing 5.1, the resolution as a QP on ρ with weighted objectives
+/// and constraints.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
-#[serde(deny_unknown_fields, tag = "kind", rename_all = "snake_case")]
-#[non_exhaustive]
-pub enum ResolverConfig {
-    /// The thesis' analytic resolver, Eq. (4.7) (errata fixed).
-    Analytic {
-        /// Keep ρ in the manipulability band (true, the thesis' choice) or only in the
-        /// workspace limits (false; Fig. 5.10 "without").
-        #[serde(default = "yes")]
-        band: bool,
-        /// Measure base motion from the measured base (true) or the last planned one (false).
-        #[serde(default)]
-        measured_base: bool,
-        /// ρ_min, m (planar default 1, spatial 0.3).
-        #[serde(default)]
-        rho_min: Option<f64>,
-        /// Manipulability half-band Δ, m (planar default 1.5, spatial 0.2).
-        #[serde(default)]
-        delta: Option<f64>,
-        /// Distance of ρ_max inside the workspace boundary, m (default 0.01).
-        #[serde(default)]
-        margin: Option<f64>,
-        /// Spatial models: the base heading (default `"initial"`).
-        #[serde(default)]
-        heading: HeadingConfig,
-    },
-    /// Smooth base/arm handover (beyond the thesis, §7.1).
-    Smooth {
-        /// Keep ρ1 in the manipulability band (default true).
-        #[serde(default = "yes")]
-        band: bool,
-        /// Handover zone inside each band edge, m (default 0.05).
-        #[serde(default = "default_width")]
-        width: f64,
-        /// Speed scale of the outward/inward blend, m/s (default 0.01).
-        #[serde(default = "default_v_eps")]
-        v_eps: f64,
-        /// ρ_min, m.
-        #[serde(default)]
-        rho_min: Option<f64>,
-        /// Manipulability half-band Δ, m.
-        #[serde(default)]
-        delta: Option<f64>,
-        /// Distance of ρ_max inside the workspace boundary, m.
-        #[serde(default)]
-        margin: Option<f64>,
-        /// Spatial models: the base heading (default `"initial"`).
-        #[serde(default)]
-        heading: HeadingConfig,
-    },
-    /// Listing 5.1: the resolution as a QP on ρ with weighted objectives and constraints.
-    Qp {
-        /// Keep ρ in the manipulability band (default true).
-        #[serde(default = "yes")]
-        band: bool,
-        /// Measure base motion from the measured base (default false: last planned).
-        #[serde(default)]
-        measured_base: bool,
-        /// The weighted objective terms (default: `[{ kind = "base_motion" }]`, Listing 5.1).
-        #[serde(default = "default_rho_objectives")]
-        objectives: Vec<RhoObjectiveConfig>,
-        /// Extra linear constraints (default none).
-        #[serde(default)]
-        constraints: Vec<RhoConstraintConfig>,
-        /// ρ_min, m.
-        #[serde(default)]
-        rho_min: Option<f64>,
-        /// Manipulability half-band Δ, m.
-        #[serde(default)]
-        delta: Option<f64>,
-        /// Distance of ρ_max inside the workspace boundary, m.
-        #[serde(default)]
-        margin: Option<f64>,
-        /// Spatial models: the base heading (default `"initial"`).
-        #[serde(default)]
-        heading: HeadingConfig,
-    },
-    /// Weighted pseudo-inverse / damped least squares (Eq. 2.5-2.6) + CLIK.
-    WeightedPinv {
-        /// CLIK gain K, 1/s (default 10).
-        #[serde(default = "default_clik")]
-        gain: f64,
-        /// Joint weights W per coordinate (default all 1).
-        #[serde(default)]
-        weights: Option<Vec<f64>>,
-        /// Damping λ of the least squares (default 0: the exact weighted pseudo-inverse).
-        #[serde(default)]
-        damping: f64,
-    },
-    /// Projected gradient (Eq. 2.7-2.9) + CLIK.
-    ProjectedGradient {
-        /// CLIK gain, 1/s (default 10).
-        #[serde(default = "default_clik")]
-        gain: f64,
-        /// Joint weights (default all 1).
-        #[serde(default)]
-        weights: Option<Vec<f64>>,
-        /// Damping (default 0).
-        #[serde(default)]
-        damping: f64,
-        /// Secondary objectives (default: manipulability).
-        #[serde(default = "default_joint_objectives")]
-        objectives: Vec<JointObjectiveConfig>,
-        /// Gradient gain k0 ≥ 0 (default 1).
-        #[serde(default = "one")]
-        k0: f64,
-    },
-    /// Reduced gradient (Eq. 2.10, sign fixed) + CLIK.
-    ReducedGradient {
-        /// CLIK gain, 1/s (default 10).
-        #[serde(default = "default_clik")]
-        gain: f64,
-        /// The "arm" coordinates forming the non-singular task minor (default: the arm's
-        /// first joints, one per task row).
-        #[serde(default)]
-        arm: Option<Vec<usize>>,
-        /// Secondary objectives (default: manipulability).
-        #[serde(default = "default_joint_objectives")]
-        objectives: Vec<JointObjectiveConfig>,
-        /// Gradient gain k0 ≥ 0 (default 1).
-        #[serde(default = "one")]
-        k0: f64,
-    },
-    /// Acceleration-level null-space resolution (Eq. 2.11-2.13) + second-order CLIK.
-    Acceleration {
-        /// CLIK stiffness K_P, 1/s² (default 100).
-        #[serde(default = "default_acc_kp")]
-        k_p: f64,
-        /// CLIK damping K_D, 1/s (default 20).
-        #[serde(default = "default_acc_kd")]
-        k_d: f64,
-        /// Joint weights (default all 1).
-        #[serde(default)]
-        weights: Option<Vec<f64>>,
-        /// Damping of the least squares (default 0).
-        #[serde(default)]
-        damping: f64,
-        /// Secondary objectives (default: manipulability).
-        #[serde(default = "default_joint_objectives")]
-        objectives: Vec<JointObjectiveConfig>,
-        /// Gradient gain k0 ≥ 0 (default 1).
-        #[serde(default = "one")]
-        k0: f64,
-        /// Null-space velocity damping K_D of Eq. 2.13, 1/s (default 1).
-        #[serde(default = "one")]
-        null_damping: f64,
-    },
-    /// Velocity-level QP with joint limits + CLIK.
-    VelocityQp {
-        /// CLIK gain, 1/s (default 10).
-        #[serde(default = "default_clik")]
-        gain: f64,
-        /// `"clarabel"` (default) or `"active_set"` (allocation-free).
-        #[serde(default)]
-        backend: BackendName,
-        /// Task weight (default 1e4).
-        #[serde(default = "default_task_weight")]
-        task_weight: f64,
-        /// Joint regularisation weights (default all 1).
-        #[serde(default)]
-        joint_weights: Option<Vec<f64>>,
-        /// Joint velocity limits, rad/s or m/s (default: the model's, else 10).
-        #[serde(default)]
-        velocity_limits: Option<Vec<f64>>,
-        /// Joint acceleration limits, rad/s² or m/s² (default 100).
-        #[serde(default)]
-        acceleration_limits: Option<Vec<f64>>,
-        /// Gradient gain k0 ≥ 0 on the objectives (default 0).
-        #[serde(default)]
-        k0: f64,
-        /// Secondary objectives (default none).
-        #[serde(default)]
-        objectives: Vec<JointObjectiveConfig>,
-    },
-    /// Resolver bypass (§4.4): arm and base references given separately.
-    Bypass {
-        /// The base pose reference (x_b, y_b, θ as the trajectory's x, y, z; m, m, rad).
-        base: TrajectoryConfig,
-    },
+#[serde(deny_unknown_fields)]
+pub struct QpConfig {
+    /// Keep ρ in the manipulability band (default true).
+    #[serde(default = "yes")]
+    pub band: bool,
+    /// Measure base motion from the measured base (default false: last planned).
+    #[serde(default)]
+    pub measured_base: bool,
+    /// The weighted objective terms (default: `[{ kind = "base_motion" }]`, Listing 5.1).
+    #[serde(default = "default_rho_objectives")]
+    pub objectives: Vec<RhoObjectiveConfig>,
+    /// Extra linear constraints (default none).
+    #[serde(default)]
+    pub constraints: Vec<RhoConstraintConfig>,
+    /// ρ_min, m.
+    #[serde(default)]
+    pub rho_min: Option<f64>,
+    /// Manipulability half-band Δ, m.
+    #[serde(default)]
+    pub delta: Option<f64>,
+    /// Distance of ρ_max inside the workspace boundary, m.
+    #[serde(default)]
+    pub margin: Option<f64>,
+    /// Spatial models: the base heading (default `"initial"`).
+    #[serde(default)]
+    pub heading: HeadingConfig,
+}
+
+/// Keys of `kind = "weighted_pinv"`: weighted pseudo-inverse / damped least squares
+/// (Eq. 2.5-2.6) + CLIK.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WeightedPinvConfig {
+    /// CLIK gain K, 1/s (default 10).
+    #[serde(default = "default_clik")]
+    pub gain: f64,
+    /// Joint weights W per coordinate (default all 1).
+    #[serde(default)]
+    pub weights: Option<Vec<f64>>,
+    /// Damping λ of the least squares (default 0: the exact weighted pseudo-inverse).
+    #[serde(default)]
+    pub damping: f64,
+}
+
+/// Keys of `kind = "projected_gradient"`: projected gradient (Eq. 2.7-2.9) + CLIK.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ProjectedGradientConfig {
+    /// CLIK gain, 1/s (default 10).
+    #[serde(default = "default_clik")]
+    pub gain: f64,
+    /// Joint weights (default all 1).
+    #[serde(default)]
+    pub weights: Option<Vec<f64>>,
+    /// Damping (default 0).
+    #[serde(default)]
+    pub damping: f64,
+    /// Secondary objectives (default: manipulability).
+    #[serde(default = "default_joint_objectives")]
+    pub objectives: Vec<JointObjectiveConfig>,
+    /// Gradient gain k0 ≥ 0 (default 1).
+    #[serde(default = "one")]
+    pub k0: f64,
+}
+
+/// Keys of `kind = "reduced_gradient"`: reduced gradient (Eq. 2.10, sign fixed) + CLIK.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ReducedGradientConfig {
+    /// CLIK gain, 1/s (default 10).
+    #[serde(default = "default_clik")]
+    pub gain: f64,
+    /// The "arm" coordinates forming the non-singular task minor (default: the arm's
+    /// first joints, one per task row).
+    #[serde(default)]
+    pub arm: Option<Vec<usize>>,
+    /// Secondary objectives (default: manipulability).
+    #[serde(default = "default_joint_objectives")]
+    pub objectives: Vec<JointObjectiveConfig>,
+    /// Gradient gain k0 ≥ 0 (default 1).
+    #[serde(default = "one")]
+    pub k0: f64,
+}
+
+/// Keys of `kind = "acceleration"`: acceleration-level null-space resolution
+/// (Eq. 2.11-2.13) + second-order CLIK.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AccelerationConfig {
+    /// CLIK stiffness K_P, 1/s² (default 100).
+    #[serde(default = "default_acc_kp")]
+    pub k_p: f64,
+    /// CLIK damping K_D, 1/s (default 20).
+    #[serde(default = "default_acc_kd")]
+    pub k_d: f64,
+    /// Joint weights (default all 1).
+    #[serde(default)]
+    pub weights: Option<Vec<f64>>,
+    /// Damping of the least squares (default 0).
+    #[serde(default)]
+    pub damping: f64,
+    /// Secondary objectives (default: manipulability).
+    #[serde(default = "default_joint_objectives")]
+    pub objectives: Vec<JointObjectiveConfig>,
+    /// Gradient gain k0 ≥ 0 (default 1).
+    #[serde(default = "one")]
+    pub k0: f64,
+    /// Null-space velocity damping K_D of Eq. 2.13, 1/s (default 1).
+    #[serde(default = "one")]
+    pub null_damping: f64,
+}
+
+/// Keys of `kind = "velocity_qp"`: velocity-level QP with joint limits + CLIK.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct VelocityQpKeys {
+    /// CLIK gain, 1/s (default 10).
+    #[serde(default = "default_clik")]
+    pub gain: f64,
+    /// `"clarabel"` (default) or `"active_set"` (allocation-free).
+    #[serde(default)]
+    pub backend: BackendName,
+    /// Task weight (default 1e4).
+    #[serde(default = "default_task_weight")]
+    pub task_weight: f64,
+    /// Joint regularisation weights (default all 1).
+    #[serde(default)]
+    pub joint_weights: Option<Vec<f64>>,
+    /// Joint velocity limits, rad/s or m/s (default: the model's, else 10).
+    #[serde(default)]
+    pub velocity_limits: Option<Vec<f64>>,
+    /// Joint acceleration limits, rad/s² or m/s² (default 100).
+    #[serde(default)]
+    pub acceleration_limits: Option<Vec<f64>>,
+    /// Gradient gain k0 ≥ 0 on the objectives (default 0).
+    #[serde(default)]
+    pub k0: f64,
+    /// Secondary objectives (default none).
+    #[serde(default)]
+    pub objectives: Vec<JointObjectiveConfig>,
+}
+
+/// Keys of `kind = "bypass"`: resolver bypass (§4.4): arm and base references given
+/// separately.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BypassConfig {
+    /// The base pose reference (x_b, y_b, θ as the trajectory's x, y, z; m, m, rad).
+    pub base: TrajectoryConfig,
 }
 
 /// QP backends (`backend` key).
@@ -419,326 +487,333 @@ fn base_ref_of(measured: bool) -> BaseReference {
     }
 }
 
-impl ResolverConfig {
-    /// The ρ limits of the resolver's keys `rho_min`, `delta`, `margin`, with the model's
-    /// defaults (planar: Listing 5.1's; spatial: [`RhoLimits::spatial_default`]). The
-    /// joint-space resolvers and the bypass use the defaults (their ρ is only recorded).
-    ///
-    /// # Errors
-    /// [`MmError::InvalidParameter`] from [`RhoLimits::new`].
-    pub fn rho_limits(&self, planar: bool) -> Result<RhoLimits, MmError> {
-        let d = if planar {
-            RhoLimits::thesis_planar()
-        } else {
-            RhoLimits::spatial_default()
-        };
-        let (rho_min, delta, margin) = match *self {
-            ResolverConfig::Analytic {
-                rho_min,
-                delta,
-                margin,
-                ..
-            }
-            | ResolverConfig::Smooth {
-                rho_min,
-                delta,
-                margin,
-                ..
-            }
-            | ResolverConfig::Qp {
-                rho_min,
-                delta,
-                margin,
-                ..
-            } => (rho_min, delta, margin),
-            _ => (None, None, None),
-        };
-        RhoLimits::new(
-            rho_min.unwrap_or(d.rho_min()),
-            margin.unwrap_or(d.margin()),
-            delta.unwrap_or(d.delta()),
-        )
-    }
+/// A shipped resolver, boxed.
+type BoxedResolver = Box<dyn RedundancyResolver + Send>;
 
-    /// The base trajectory of a bypass (`None` for the resolvers that split an EE reference).
-    pub fn bypass_base(&self) -> Option<&TrajectoryConfig> {
-        match self {
-            ResolverConfig::Bypass { base } => Some(base),
-            _ => None,
+/// The base heading policy of `h` (checked: finite, and only on models with a heading).
+fn heading_of(
+    ctx: &BuildCtx<'_>,
+    key: &str,
+    h: HeadingConfig,
+) -> Result<HeadingPolicy, ScenarioError> {
+    if let HeadingConfig::Angle(a) = h {
+        if !a.is_finite() {
+            return Err(ctx.invalid(&format!("{key}.heading"), "must be finite"));
         }
     }
-
-    /// Builds the resolver.
-    ///
-    /// # Errors
-    /// [`ScenarioError`] naming the key that was wrong.
-    pub fn build(&self, ctx: &BuildCtx<'_>) -> Result<Box<dyn RedundancyResolver>, ScenarioError> {
-        let err = ctx.block(KEY);
-        let heading_of = |h: HeadingConfig| match h {
-            HeadingConfig::Angle(a) => HeadingPolicy::Fixed(a),
-            HeadingConfig::Named(HeadingName::Initial) => {
-                HeadingPolicy::Fixed(ctx.model.heading_of(&ctx.scenario.initial.q))
-            }
-            HeadingConfig::Named(HeadingName::Free) => HeadingPolicy::Free,
-        };
-        if let Some(k) = self.heading() {
-            if let HeadingConfig::Angle(a) = k {
-                if !a.is_finite() {
-                    return Err(ctx.invalid(&format!("{KEY}.heading"), "must be finite"));
-                }
-            }
-            if matches!(ctx.model, ModelCtx::Planar { .. })
-                && k != HeadingConfig::Named(HeadingName::Initial)
-            {
-                return Err(
-                    ctx.invalid(&format!("{KEY}.heading"), "the planar model has no heading")
-                );
-            }
-        }
-        Ok(match self {
-            ResolverConfig::Analytic {
-                band,
-                measured_base,
-                heading,
-                ..
-            } => match ctx.model {
-                ModelCtx::Planar { map, .. } => Box::new(PlanarAnalyticResolver::new(
-                    *map,
-                    base_ref_of(*measured_base),
-                    band_of(*band),
-                )),
-                ModelCtx::Spatial { map, .. } | ModelCtx::Tree { map, .. } => Box::new(
-                    SpatialAnalyticResolver::new(
-                        *map,
-                        base_ref_of(*measured_base),
-                        heading_of(*heading),
-                        band_of(*band),
-                    )
-                    .map_err(err)?,
-                ),
-            },
-            ResolverConfig::Smooth {
-                band,
-                width,
-                v_eps,
-                heading,
-                ..
-            } => match ctx.model {
-                ModelCtx::Planar { map, .. } => Box::new(
-                    PlanarSmoothHandover::new(*map, band_of(*band), *width, *v_eps).map_err(err)?,
-                ),
-                ModelCtx::Spatial { map, .. } | ModelCtx::Tree { map, .. } => Box::new(
-                    SmoothHandover::new(*map, heading_of(*heading), band_of(*band), *width, *v_eps)
-                        .map_err(err)?,
-                ),
-            },
-            ResolverConfig::Qp {
-                band,
-                measured_base,
-                objectives,
-                constraints,
-                heading,
-                ..
-            } => {
-                if objectives.is_empty() {
-                    return Err(
-                        ctx.invalid(&format!("{KEY}.objectives"), "needs at least one objective")
-                    );
-                }
-                let objs: Vec<Box<dyn RhoObjective>> =
-                    objectives.iter().map(|o| o.build()).collect();
-                let cons: Vec<RhoConstraint> = constraints
-                    .iter()
-                    .map(|c| RhoConstraint {
-                        a: Vector2::new(c.a[0], c.a[1]),
-                        lo: c.lo,
-                        hi: c.hi,
-                    })
-                    .collect();
-                match ctx.model {
-                    ModelCtx::Planar { map, .. } => Box::new(
-                        PlanarQpResolver::new(
-                            *map,
-                            base_ref_of(*measured_base),
-                            band_of(*band),
-                            objs,
-                            &cons,
-                        )
-                        .map_err(err)?,
-                    ),
-                    ModelCtx::Spatial { map, .. } | ModelCtx::Tree { map, .. } => Box::new(
-                        SpatialQpResolver::new(
-                            *map,
-                            base_ref_of(*measured_base),
-                            heading_of(*heading),
-                            band_of(*band),
-                            objs,
-                            &cons,
-                        )
-                        .map_err(err)?,
-                    ),
-                }
-            }
-            ResolverConfig::Bypass { .. } => Box::new(Bypass),
-            _ => match ctx.model {
-                ModelCtx::Planar { model, map, .. } => {
-                    self.joint_space(ctx, *model, *map, &[0, 1], &[0, 1])?
-                }
-                ModelCtx::Spatial { model, map, .. } => {
-                    self.joint_space(ctx, *model, *map, &[0, 1, 2], &[0, 1, 2])?
-                }
-                ModelCtx::Tree { kin, map, .. } => {
-                    let split = TreeSplit::new((**kin).clone(), *map).map_err(ctx.block(KEY))?;
-                    // The arm's first three joints form the reduced-gradient minor.
-                    let base = ctx.model.base().as_array();
-                    let arm: Vec<usize> = (0..ctx.model.nv())
-                        .filter(|i| !base.contains(&Some(*i)))
-                        .take(3)
-                        .collect();
-                    self.joint_space(ctx, (**kin).clone(), split, &[0, 1, 2], &arm)?
-                }
-            },
-        })
-    }
-
-    fn heading(&self) -> Option<HeadingConfig> {
-        match *self {
-            ResolverConfig::Analytic { heading, .. }
-            | ResolverConfig::Smooth { heading, .. }
-            | ResolverConfig::Qp { heading, .. } => Some(heading),
-            _ => None,
-        }
-    }
-
-    /// A joint-space resolver on the world-frame model `kin` with the split map `split`;
-    /// `rows`: the EE position rows of the task, `arm`: the default reduced-gradient minor.
-    fn joint_space<K, M>(
-        &self,
-        ctx: &BuildCtx<'_>,
-        kin: K,
-        split: M,
-        rows: &[usize],
-        arm: &[usize],
-    ) -> Result<Box<dyn RedundancyResolver>, ScenarioError>
-    where
-        K: Kinematics + Clone + std::fmt::Debug + 'static,
-        M: ConfigurationSplit + 'static,
+    if matches!(ctx.model, ModelCtx::Planar { .. })
+        && h != HeadingConfig::Named(HeadingName::Initial)
     {
-        let err = ctx.block(KEY);
-        let n = kin.nv();
-        let task = TaskRows::new(rows).map_err(&err)?;
-        let ones = vec![1.0; n];
-        let per =
-            |key: &str, v: &Option<Vec<f64>>, default: &[f64]| -> Result<Vec<f64>, ScenarioError> {
-                match v {
-                    Some(v) => {
-                        ctx.per_coordinate(&format!("{KEY}.{key}"), v)?;
-                        Ok(v.clone())
-                    }
-                    None => Ok(default.to_vec()),
-                }
-            };
-        fn wrap<R, M>(r: R, split: M, gain: f64) -> Result<Box<dyn RedundancyResolver>, MmError>
-        where
-            R: mm_redundancy::VelocityResolver + 'static,
-            M: ConfigurationSplit + 'static,
-        {
-            Ok(Box::new(IntegratingResolver::new(r, split, gain)?))
+        return Err(ctx.invalid(&format!("{key}.heading"), "the planar model has no heading"));
+    }
+    Ok(match h {
+        HeadingConfig::Angle(a) => HeadingPolicy::Fixed(a),
+        HeadingConfig::Named(HeadingName::Initial) => {
+            HeadingPolicy::Fixed(ctx.model.heading_of(&ctx.scenario.initial.q))
         }
-        match self {
-            ResolverConfig::WeightedPinv {
-                gain,
-                weights,
-                damping,
-            } => {
-                let w = per("weights", weights, &ones)?;
-                let r = WeightedPseudoInverse::new(kin, task, &w, *damping).map_err(&err)?;
-                wrap(r, split, *gain).map_err(&err)
+        HeadingConfig::Named(HeadingName::Free) => HeadingPolicy::Free,
+    })
+}
+
+/// `kind = "analytic"` ([`AnalyticConfig`]).
+#[derive(Debug, Clone, Copy)]
+pub struct AnalyticKind;
+
+impl BlockKind for AnalyticKind {
+    type Family = ResolverFamily;
+    const KIND: &'static str = "analytic";
+    type Config = AnalyticConfig;
+    fn declare(c: &AnalyticConfig) -> ResolverDeclared {
+        ResolverDeclared::rho(c.rho_min, c.delta, c.margin)
+    }
+    fn build(
+        c: &AnalyticConfig,
+        ctx: &BuildCtx<'_>,
+        key: &str,
+    ) -> Result<Built<ResolverFamily>, ScenarioError> {
+        let heading = heading_of(ctx, key, c.heading)?;
+        let base = base_ref_of(c.measured_base);
+        let band = band_of(c.band);
+        Ok(Built::boxed(match ctx.model {
+            ModelCtx::Planar { map, .. } => {
+                Box::new(PlanarAnalyticResolver::new(*map, base, band)) as BoxedResolver
             }
-            ResolverConfig::ProjectedGradient {
-                gain,
-                weights,
-                damping,
-                objectives,
-                k0,
-            } => {
-                let w = per("weights", weights, &ones)?;
-                let set = joint_objectives(ctx, &kin, objectives)?;
-                let r = ProjectedGradient::new(kin, task, &w, *damping, set, *k0).map_err(&err)?;
-                wrap(r, split, *gain).map_err(&err)
+            ModelCtx::Spatial { map, .. } | ModelCtx::Tree { map, .. } => Box::new(
+                SpatialAnalyticResolver::new(*map, base, heading, band).map_err(ctx.block(key))?,
+            ),
+        }))
+    }
+}
+
+/// `kind = "smooth"` ([`SmoothConfig`]).
+#[derive(Debug, Clone, Copy)]
+pub struct SmoothKind;
+
+impl BlockKind for SmoothKind {
+    type Family = ResolverFamily;
+    const KIND: &'static str = "smooth";
+    type Config = SmoothConfig;
+    fn declare(c: &SmoothConfig) -> ResolverDeclared {
+        ResolverDeclared::rho(c.rho_min, c.delta, c.margin)
+    }
+    fn build(
+        c: &SmoothConfig,
+        ctx: &BuildCtx<'_>,
+        key: &str,
+    ) -> Result<Built<ResolverFamily>, ScenarioError> {
+        let heading = heading_of(ctx, key, c.heading)?;
+        let err = ctx.block(key);
+        let band = band_of(c.band);
+        Ok(Built::boxed(match ctx.model {
+            ModelCtx::Planar { map, .. } => {
+                Box::new(PlanarSmoothHandover::new(*map, band, c.width, c.v_eps).map_err(err)?)
+                    as BoxedResolver
             }
-            ResolverConfig::ReducedGradient {
-                gain,
-                arm: arm_cfg,
-                objectives,
-                k0,
-            } => {
-                let a = arm_cfg.clone().unwrap_or_else(|| arm.to_vec());
-                if let Some(i) = a.iter().position(|&j| j >= n) {
-                    return Err(ctx.invalid(
-                        &format!("{KEY}.arm[{i}]"),
-                        format!("coordinate {} out of range (nv = {n})", a[i]),
-                    ));
+            ModelCtx::Spatial { map, .. } | ModelCtx::Tree { map, .. } => {
+                Box::new(SmoothHandover::new(*map, heading, band, c.width, c.v_eps).map_err(err)?)
+            }
+        }))
+    }
+}
+
+/// `kind = "qp"` ([`QpConfig`]).
+#[derive(Debug, Clone, Copy)]
+pub struct QpKind;
+
+impl BlockKind for QpKind {
+    type Family = ResolverFamily;
+    const KIND: &'static str = "qp";
+    type Config = QpConfig;
+    fn declare(c: &QpConfig) -> ResolverDeclared {
+        ResolverDeclared::rho(c.rho_min, c.delta, c.margin)
+    }
+    fn build(
+        c: &QpConfig,
+        ctx: &BuildCtx<'_>,
+        key: &str,
+    ) -> Result<Built<ResolverFamily>, ScenarioError> {
+        let heading = heading_of(ctx, key, c.heading)?;
+        let err = ctx.block(key);
+        if c.objectives.is_empty() {
+            return Err(ctx.invalid(&format!("{key}.objectives"), "needs at least one objective"));
+        }
+        let objs: Vec<Box<dyn RhoObjective>> = c.objectives.iter().map(|o| o.build()).collect();
+        let cons: Vec<RhoConstraint> = c
+            .constraints
+            .iter()
+            .map(|c| RhoConstraint {
+                a: Vector2::new(c.a[0], c.a[1]),
+                lo: c.lo,
+                hi: c.hi,
+            })
+            .collect();
+        let base = base_ref_of(c.measured_base);
+        let band = band_of(c.band);
+        Ok(Built::boxed(match ctx.model {
+            ModelCtx::Planar { map, .. } => {
+                Box::new(PlanarQpResolver::new(*map, base, band, objs, &cons).map_err(err)?)
+                    as BoxedResolver
+            }
+            ModelCtx::Spatial { map, .. } | ModelCtx::Tree { map, .. } => Box::new(
+                SpatialQpResolver::new(*map, base, heading, band, objs, &cons).map_err(err)?,
+            ),
+        }))
+    }
+}
+
+/// `kind = "bypass"` ([`BypassConfig`]).
+#[derive(Debug, Clone, Copy)]
+pub struct BypassKind;
+
+impl BlockKind for BypassKind {
+    type Family = ResolverFamily;
+    const KIND: &'static str = "bypass";
+    type Config = BypassConfig;
+    fn declare(c: &BypassConfig) -> ResolverDeclared {
+        ResolverDeclared::bypass(c.base.clone())
+    }
+    fn build(
+        _: &BypassConfig,
+        _: &BuildCtx<'_>,
+        _: &str,
+    ) -> Result<Built<ResolverFamily>, ScenarioError> {
+        Ok(Built::new(Bypass))
+    }
+}
+
+/// The joint-space kinds, for their common construction ([`joint_space`]).
+#[derive(Clone, Copy)]
+enum JointSpace<'a> {
+    WeightedPinv(&'a WeightedPinvConfig),
+    ProjectedGradient(&'a ProjectedGradientConfig),
+    ReducedGradient(&'a ReducedGradientConfig),
+    Acceleration(&'a AccelerationConfig),
+    VelocityQp(&'a VelocityQpKeys),
+}
+
+macro_rules! joint_space_kind {
+    ($(#[$doc:meta])* $kind:ident, $name:literal, $config:ty, $variant:ident) => {
+        $(#[$doc])*
+        #[derive(Debug, Clone, Copy)]
+        pub struct $kind;
+
+        impl BlockKind for $kind {
+            type Family = ResolverFamily;
+            const KIND: &'static str = $name;
+            type Config = $config;
+            fn build(
+                c: &$config,
+                ctx: &BuildCtx<'_>,
+                key: &str,
+            ) -> Result<Built<ResolverFamily>, ScenarioError> {
+                Ok(Built::boxed(joint_space_on_model(ctx, key, JointSpace::$variant(c))?))
+            }
+        }
+    };
+}
+
+joint_space_kind!(
+    /// `kind = "weighted_pinv"` ([`WeightedPinvConfig`]).
+    WeightedPinvKind, "weighted_pinv", WeightedPinvConfig, WeightedPinv
+);
+joint_space_kind!(
+    /// `kind = "projected_gradient"` ([`ProjectedGradientConfig`]).
+    ProjectedGradientKind, "projected_gradient", ProjectedGradientConfig, ProjectedGradient
+);
+joint_space_kind!(
+    /// `kind = "reduced_gradient"` ([`ReducedGradientConfig`]).
+    ReducedGradientKind, "reduced_gradient", ReducedGradientConfig, ReducedGradient
+);
+joint_space_kind!(
+    /// `kind = "acceleration"` ([`AccelerationConfig`]).
+    AccelerationKind, "acceleration", AccelerationConfig, Acceleration
+);
+joint_space_kind!(
+    /// `kind = "velocity_qp"` ([`VelocityQpKeys`]).
+    VelocityQpKind, "velocity_qp", VelocityQpKeys, VelocityQp
+);
+
+/// A joint-space resolver on the scenario's model, integrated to a split by CLIK.
+fn joint_space_on_model(
+    ctx: &BuildCtx<'_>,
+    key: &str,
+    which: JointSpace<'_>,
+) -> Result<Box<dyn RedundancyResolver + Send>, ScenarioError> {
+    match ctx.model {
+        ModelCtx::Planar { model, map, .. } => {
+            joint_space(ctx, key, which, *model, *map, &[0, 1], &[0, 1])
+        }
+        ModelCtx::Spatial { model, map, .. } => {
+            joint_space(ctx, key, which, *model, *map, &[0, 1, 2], &[0, 1, 2])
+        }
+        ModelCtx::Tree { kin, map, .. } => {
+            let split = TreeSplit::new((**kin).clone(), *map).map_err(ctx.block(key))?;
+            // The arm's first three joints form the reduced-gradient minor.
+            let base = ctx.model.base().as_array();
+            let arm: Vec<usize> = (0..ctx.model.nv())
+                .filter(|i| !base.contains(&Some(*i)))
+                .take(3)
+                .collect();
+            joint_space(ctx, key, which, (**kin).clone(), split, &[0, 1, 2], &arm)
+        }
+    }
+}
+
+/// A joint-space resolver on the world-frame model `kin` with the split map `split`;
+/// `rows`: the EE position rows of the task, `arm`: the default reduced-gradient minor.
+fn joint_space<K, M>(
+    ctx: &BuildCtx<'_>,
+    key: &str,
+    which: JointSpace<'_>,
+    kin: K,
+    split: M,
+    rows: &[usize],
+    arm: &[usize],
+) -> Result<Box<dyn RedundancyResolver + Send>, ScenarioError>
+where
+    K: Kinematics + Clone + std::fmt::Debug + Send + 'static,
+    M: ConfigurationSplit + Send + 'static,
+{
+    let err = ctx.block(key);
+    let n = kin.nv();
+    let task = TaskRows::new(rows).map_err(&err)?;
+    let ones = vec![1.0; n];
+    let per =
+        |name: &str, v: &Option<Vec<f64>>, default: &[f64]| -> Result<Vec<f64>, ScenarioError> {
+            match v {
+                Some(v) => {
+                    ctx.per_coordinate(&format!("{key}.{name}"), v)?;
+                    Ok(v.clone())
                 }
-                let set = joint_objectives(ctx, &kin, objectives)?;
-                let r = ReducedGradient::new(kin, task, &a, set, *k0).map_err(&err)?;
-                wrap(r, split, *gain).map_err(&err)
+                None => Ok(default.to_vec()),
             }
-            ResolverConfig::VelocityQp {
-                gain,
-                backend,
-                task_weight,
-                joint_weights,
-                velocity_limits,
-                acceleration_limits,
-                k0,
-                objectives,
-            } => {
-                let lim = ctx.model.limits();
-                let v_default: Vec<f64> = lim
-                    .v_max
-                    .iter()
-                    .map(|v| if v.is_finite() { *v } else { 10.0 })
-                    .collect();
-                let cfg = VelocityQpConfig {
-                    task_weight: *task_weight,
-                    joint_weights: per("joint_weights", joint_weights, &ones)?,
-                    velocity_limits: per("velocity_limits", velocity_limits, &v_default)?,
-                    acceleration_limits: per(
-                        "acceleration_limits",
-                        acceleration_limits,
-                        &vec![100.0; n],
-                    )?,
-                    dt: ctx.scenario.control_dt,
-                    k0: *k0,
-                    backend: match backend {
-                        BackendName::Clarabel => QpBackend::Clarabel,
-                        BackendName::ActiveSet => QpBackend::ActiveSet,
-                    },
-                };
-                let set = joint_objectives(ctx, &kin, objectives)?;
-                let r = VelocityQp::new(kin, task, cfg, set).map_err(&err)?;
-                wrap(r, split, *gain).map_err(&err)
+        };
+    fn wrap<R, M>(r: R, split: M, gain: f64) -> Result<Box<dyn RedundancyResolver + Send>, MmError>
+    where
+        R: mm_redundancy::VelocityResolver + Send + 'static,
+        M: ConfigurationSplit + Send + 'static,
+    {
+        Ok(Box::new(IntegratingResolver::new(r, split, gain)?))
+    }
+    match which {
+        JointSpace::WeightedPinv(c) => {
+            let w = per("weights", &c.weights, &ones)?;
+            let r = WeightedPseudoInverse::new(kin, task, &w, c.damping).map_err(&err)?;
+            wrap(r, split, c.gain).map_err(&err)
+        }
+        JointSpace::ProjectedGradient(c) => {
+            let w = per("weights", &c.weights, &ones)?;
+            let set = joint_objectives(ctx, key, &kin, &c.objectives)?;
+            let r = ProjectedGradient::new(kin, task, &w, c.damping, set, c.k0).map_err(&err)?;
+            wrap(r, split, c.gain).map_err(&err)
+        }
+        JointSpace::ReducedGradient(c) => {
+            let a = c.arm.clone().unwrap_or_else(|| arm.to_vec());
+            if let Some(i) = a.iter().position(|&j| j >= n) {
+                return Err(ctx.invalid(
+                    &format!("{key}.arm[{i}]"),
+                    format!("coordinate {} out of range (nv = {n})", a[i]),
+                ));
             }
-            ResolverConfig::Acceleration {
-                k_p,
-                k_d,
-                weights,
-                damping,
-                objectives,
-                k0,
-                null_damping,
-            } => {
-                let w = per("weights", weights, &ones)?;
-                let set = joint_objectives(ctx, &kin, objectives)?;
-                let r =
-                    ProjectedAcceleration::new(kin, task, &w, *damping, set, *k0, *null_damping)
-                        .map_err(&err)?;
-                Ok(Box::new(
-                    IntegratingAccelerationResolver::new(r, split, *k_p, *k_d).map_err(&err)?,
-                ))
-            }
-            _ => Err(ctx.invalid(&format!("{KEY}.kind"), "not a joint-space resolver")),
+            let set = joint_objectives(ctx, key, &kin, &c.objectives)?;
+            let r = ReducedGradient::new(kin, task, &a, set, c.k0).map_err(&err)?;
+            wrap(r, split, c.gain).map_err(&err)
+        }
+        JointSpace::VelocityQp(c) => {
+            let lim = ctx.model.limits();
+            let v_default: Vec<f64> = lim
+                .v_max
+                .iter()
+                .map(|v| if v.is_finite() { *v } else { 10.0 })
+                .collect();
+            let cfg = VelocityQpConfig {
+                task_weight: c.task_weight,
+                joint_weights: per("joint_weights", &c.joint_weights, &ones)?,
+                velocity_limits: per("velocity_limits", &c.velocity_limits, &v_default)?,
+                acceleration_limits: per(
+                    "acceleration_limits",
+                    &c.acceleration_limits,
+                    &vec![100.0; n],
+                )?,
+                dt: ctx.scenario.control_dt,
+                k0: c.k0,
+                backend: match c.backend {
+                    BackendName::Clarabel => QpBackend::Clarabel,
+                    BackendName::ActiveSet => QpBackend::ActiveSet,
+                },
+            };
+            let set = joint_objectives(ctx, key, &kin, &c.objectives)?;
+            let r = VelocityQp::new(kin, task, cfg, set).map_err(&err)?;
+            wrap(r, split, c.gain).map_err(&err)
+        }
+        JointSpace::Acceleration(c) => {
+            let w = per("weights", &c.weights, &ones)?;
+            let set = joint_objectives(ctx, key, &kin, &c.objectives)?;
+            let r = ProjectedAcceleration::new(kin, task, &w, c.damping, set, c.k0, c.null_damping)
+                .map_err(&err)?;
+            Ok(Box::new(
+                IntegratingAccelerationResolver::new(r, split, c.k_p, c.k_d).map_err(&err)?,
+            ))
         }
     }
 }
@@ -746,16 +821,17 @@ impl ResolverConfig {
 /// The objective set of a joint-space resolver on `kin`.
 fn joint_objectives<K>(
     ctx: &BuildCtx<'_>,
+    table: &str,
     kin: &K,
     objectives: &[JointObjectiveConfig],
 ) -> Result<ObjectiveSet, ScenarioError>
 where
-    K: Kinematics + Clone + std::fmt::Debug + 'static,
+    K: Kinematics + Clone + std::fmt::Debug + Send + 'static,
 {
     let n = kin.nv();
     let mut set = ObjectiveSet::new(n);
     for (i, o) in objectives.iter().enumerate() {
-        let key = format!("{KEY}.objectives[{i}]");
+        let key = format!("{table}.objectives[{i}]");
         let err = ctx.block(&key);
         set = match o {
             JointObjectiveConfig::Manipulability { weight } => {

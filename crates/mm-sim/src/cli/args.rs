@@ -4,6 +4,7 @@
 //! message on stderr says exactly what to fix.
 
 use super::CliError;
+use mm_sim::scenario::limits::MAX_MAGNITUDE;
 use nalgebra::Vector3;
 
 /// Parses a comma-separated list of finite numbers for the flag `flag` (e.g. `"--q"`).
@@ -11,8 +12,9 @@ use nalgebra::Vector3;
 /// string is the empty list.
 ///
 /// # Errors
-/// A [`CliError`] naming the flag if an entry is not a number, is NaN or ±inf, or the
-/// list does not have length `n` (`what` names the expected length, e.g. `"nq"`).
+/// A [`CliError`] naming the flag if an entry is not a number, is NaN or ±inf, exceeds
+/// the magnitude bound of every input ([`MAX_MAGNITUDE`] = 1e12, as in scenario files:
+/// beyond it a square or a product overflows downstream), or the list does not have length `n` (`what` names the expected length, e.g. `"nq"`).
 pub fn parse_vector(
     flag: &str,
     text: Option<&str>,
@@ -52,12 +54,17 @@ fn parse_list(flag: &str, text: &str) -> Result<Vec<f64>, CliError> {
             let x: f64 = s
                 .parse()
                 .map_err(|_| CliError::new(format!("{flag}: entry {i} ({s:?}) is not a number")))?;
-            if x.is_finite() {
-                Ok(x)
-            } else {
+            if !x.is_finite() {
                 Err(CliError::new(format!(
                     "{flag}: entry {i} ({s}) is not finite"
                 )))
+            } else if x.abs() > MAX_MAGNITUDE {
+                Err(CliError::new(format!(
+                    "{flag}: entry {i} ({s}) exceeds the magnitude bound {} of every input",
+                    mm_sim::fmt_num(MAX_MAGNITUDE)
+                )))
+            } else {
+                Ok(x)
             }
         })
         .collect()
@@ -88,6 +95,20 @@ mod tests {
         assert!(e.0.contains("entry 2") && e.0.contains("not finite"));
         let e = parse_vector("--tau", Some("1,x,2"), 3, "nv").unwrap_err();
         assert!(e.0.contains("--tau") && e.0.contains("not a number"));
+    }
+
+    #[test]
+    fn entries_beyond_the_magnitude_bound_name_the_flag() {
+        // Regression: `inspect planar3 --v 2.04e254,0,0` was accepted and failed later as
+        // "dJ_v: the result is not finite" (the square of 2e254 overflows).
+        let e = parse_vector("--v", Some("2.04e254,0,0"), 3, "nv").unwrap_err();
+        assert!(
+            e.0.starts_with("--v: entry 0") && e.0.contains("magnitude"),
+            "{e}"
+        );
+        assert!(parse_vector("--q", Some("1e12,-1e12,0"), 3, "nq").is_ok());
+        let e = parse_vector("--tau", Some("0,-1.000001e12,0"), 3, "nv").unwrap_err();
+        assert!(e.0.contains("--tau: entry 1"), "{e}");
     }
 
     #[test]

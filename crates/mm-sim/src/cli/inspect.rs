@@ -297,6 +297,35 @@ mod tests {
     }
 
     #[test]
+    fn a_non_finite_result_names_the_field_and_the_joint() {
+        // Inputs are bounded (1e12), so no CLI input reaches this check any more; it guards
+        // the JSON against a NaN from any other source.
+        let mut s = Subject::load("planar3", None, None).unwrap();
+        let r = inspect(
+            &mut s,
+            vec![0.1; 3],
+            vec![0.0; 3],
+            vec![0.0; 3],
+            vec![0.0; 3],
+        )
+        .unwrap();
+        let mut bad = r.clone();
+        bad.tau[1] = f64::NAN;
+        let e = check_report_finite(&bad).unwrap_err();
+        assert!(
+            e.0.starts_with("tau: the result is not finite at joint `"),
+            "{e}"
+        );
+        let mut bad = r;
+        bad.dJ_v[2] = f64::INFINITY;
+        let e = check_report_finite(&bad).unwrap_err();
+        assert!(
+            e.0.starts_with("dJ_v: the result is not finite at entry 2"),
+            "{e}"
+        );
+    }
+
+    #[test]
     fn inverse_then_forward_dynamics_round_trip_on_ur10() {
         let mut s = Subject::load("ur10", None, None).unwrap();
         let q = vec![0.1, -1.0, 1.2, 0.3, -0.4, 0.5];

@@ -477,7 +477,7 @@ mod tests {
     fn ctx(text: &str) -> ModelCtx {
         let s = crate::scenario::parse("t.toml", text).unwrap();
         let planar = s.model == crate::scenario::ModelName::Planar3;
-        let limits = s.controller.resolver.rho_limits(planar).unwrap();
+        let limits = s.controller.resolver.declared().rho_limits(planar).unwrap();
         ModelCtx::build(&s, "t.toml", std::path::Path::new("."), limits, 9.81).unwrap()
     }
 

@@ -500,9 +500,10 @@ pub fn model_of(s: &Scenario, file: &str, dir: &Path) -> Result<ModelCtx, String
     let limits = s
         .controller
         .resolver
+        .declared()
         .rho_limits(planar)
         .map_err(|e| format!("{file}: controller.resolver: {e}"))?;
-    ModelCtx::build(s, file, dir, limits, s.plant.gravity()).map_err(|e| e.to_string())
+    ModelCtx::build(s, file, dir, limits, s.plant.declared().gravity).map_err(|e| e.to_string())
 }
 
 /// `mm-sim replay DIR`: rebuilds `DIR/replay.html` from the run folder `DIR`

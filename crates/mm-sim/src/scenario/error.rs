@@ -81,6 +81,12 @@ pub fn from_toml(file: &str, text: &str, e: &toml::de::Error) -> ScenarioError {
         if let Some(found) = find_key(text, offset, key) {
             offset = found;
         }
+    } else if is_kind_error(e.message()) {
+        // A block table's `kind` (the registry reports the table's span): its own line, if
+        // the table is a `[header]` table (an inline table keeps the table's position).
+        if let Some(found) = find_kind_in_table(text, offset) {
+            offset = found;
+        }
     }
     let (line, column) = line_column(text, offset);
     let mut message = e.message().trim().replace('\n', " ");
@@ -140,6 +146,42 @@ fn unknown_key(message: &str) -> Option<&str> {
     rest.split('`').next()
 }
 
+/// Whether `message` is the registry's error about a block table's `kind`.
+fn is_kind_error(message: &str) -> bool {
+    message.starts_with("unknown kind `") || message.starts_with("`kind` must be a string")
+}
+
+/// Byte offset of the `kind =` line of the `[header]` table at `from` (before the next
+/// header line).
+fn find_kind_in_table(text: &str, from: usize) -> Option<usize> {
+    let from = from.min(text.len());
+    let line_start = text[..from].rfind('\n').map_or(0, |i| i + 1);
+    let mut lines = text[line_start..].split_inclusive('\n');
+    let first = lines.next()?;
+    if !first.trim_start().starts_with('[') {
+        return None;
+    }
+    let mut pos = line_start + first.len();
+    for line in lines {
+        let trimmed = line.trim_start();
+        let header = trimmed
+            .trim_start_matches('[')
+            .chars()
+            .next()
+            .is_some_and(|c| c.is_ascii_alphabetic() || c == '"' || c == '\'');
+        if trimmed.starts_with('[') && header {
+            return None;
+        }
+        if let Some(after) = trimmed.strip_prefix("kind") {
+            if after.trim_start().starts_with('=') {
+                return Some(pos + (line.len() - trimmed.len()));
+            }
+        }
+        pos += line.len();
+    }
+    None
+}
+
 /// Byte offset of the first line at or after `from` that starts with `key =`.
 fn find_key(text: &str, from: usize, key: &str) -> Option<usize> {
     let from = from.min(text.len());
@@ -160,6 +202,20 @@ fn find_key(text: &str, from: usize, key: &str) -> Option<usize> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_kind_line_of_a_header_table_is_found_and_no_later_one() {
+        let t = "[a]\nx = 1\nkind = \"k\"\n[b]\nkind = \"m\"\n";
+        assert_eq!(find_kind_in_table(t, 0), Some(10));
+        assert_eq!(
+            find_kind_in_table(t, t.find("[b]").unwrap()),
+            Some(t.rfind("kind").unwrap())
+        );
+        let no_kind = "[a]\nx = [\n[1.0, 2.0],\n]\n[b]\nkind = \"m\"\n";
+        assert_eq!(find_kind_in_table(no_kind, 0), None);
+        let inline = "inner = { kind = \"k\" }\n[b]\nkind = \"m\"\n";
+        assert_eq!(find_kind_in_table(inline, 8), None);
+    }
 
     #[test]
     fn line_column_counts_from_one() {

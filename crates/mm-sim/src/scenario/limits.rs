@@ -19,6 +19,9 @@ pub const MAX_SCENARIO_BYTES: u64 = 1 << 20;
 pub const MAX_DATA_BYTES: u64 = 16 << 20;
 /// Largest number of CSV waypoints.
 pub const MAX_CSV_ROWS: usize = 1_000_000;
+/// Largest gravity magnitude of a plant, m/s².
+pub const MAX_GRAVITY: f64 = 1e3;
+
 /// Largest magnitude of any number in a scenario file (beyond it the algorithms
 /// overflow: squares of 1e154 are infinite).
 pub const MAX_MAGNITUDE: f64 = 1e12;

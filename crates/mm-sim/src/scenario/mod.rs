@@ -21,6 +21,8 @@ pub use crate::blocks::resolver::{
     BackendName, HeadingConfig, HeadingName, JointObjectiveConfig, ResolverConfig,
     RhoConstraintConfig, RhoObjectiveConfig,
 };
+pub use crate::registry::BlockConfig;
+use crate::registry::Registry;
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 
@@ -291,7 +293,8 @@ impl Axes {
     }
 }
 
-/// The controller blocks (thesis Fig. 4.6).
+/// The controller blocks (thesis Fig. 4.6): each table names a registered kind
+/// ([`crate::registry`]).
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ControllerConfig {
@@ -344,12 +347,24 @@ impl LoadedScenario {
     }
 }
 
-/// Parses scenario text; `file` names it in errors.
+/// Parses scenario text with the shipped block kinds; `file` names it in errors.
 ///
 /// # Errors
 /// [`ScenarioError::Parse`] with line and column, then [`validate`]'s errors.
 pub fn parse(file: &str, text: &str) -> Result<Scenario, ScenarioError> {
-    let s: Scenario = toml::from_str(text).map_err(|e| error::from_toml(file, text, &e))?;
+    parse_with(&Registry::builtin(), file, text)
+}
+
+/// Parses scenario text; the block tables may name the kinds of `registry`; `file` names
+/// the text in errors.
+///
+/// # Errors
+/// [`ScenarioError::Parse`] with line and column (an unknown kind lists the registered ones
+/// and the closest), then [`validate`]'s errors.
+pub fn parse_with(registry: &Registry, file: &str, text: &str) -> Result<Scenario, ScenarioError> {
+    let s: Scenario = registry
+        .scope(|| toml::from_str(text))
+        .map_err(|e| error::from_toml(file, text, &e))?;
     // Any number beyond the magnitude bound would overflow somewhere downstream.
     let v: toml::Value = toml::from_str(text).map_err(|e| error::from_toml(file, text, &e))?;
     if let Some((key, x)) = limits::first_huge_number(&v, &mut String::new()) {
@@ -367,11 +382,19 @@ pub fn parse(file: &str, text: &str) -> Result<Scenario, ScenarioError> {
     Ok(s)
 }
 
-/// Reads and parses a scenario file.
+/// Reads and parses a scenario file with the shipped block kinds.
 ///
 /// # Errors
 /// [`ScenarioError::Io`] if unreadable; as [`parse`].
 pub fn load(path: &Path) -> Result<LoadedScenario, ScenarioError> {
+    load_with(&Registry::builtin(), path)
+}
+
+/// Reads and parses a scenario file whose block tables may name the kinds of `registry`.
+///
+/// # Errors
+/// [`ScenarioError::Io`] if unreadable; as [`parse_with`].
+pub fn load_with(registry: &Registry, path: &Path) -> Result<LoadedScenario, ScenarioError> {
     let file = path.display().to_string();
     let text = limits::read_text(path, limits::MAX_SCENARIO_BYTES).map_err(|message| {
         ScenarioError::Io {
@@ -379,7 +402,7 @@ pub fn load(path: &Path) -> Result<LoadedScenario, ScenarioError> {
             message,
         }
     })?;
-    let scenario = parse(&file, &text)?;
+    let scenario = parse_with(registry, &file, &text)?;
     if scenario.name.is_none() {
         let stem = path
             .file_stem()
@@ -704,31 +727,6 @@ pub fn validate(file: &str, s: &Scenario) -> Result<(), ScenarioError> {
     ] {
         at_most(key, v, limits::MAX_FORCE)?;
     }
-    let fd = match s.controller.observer {
-        ObserverConfig::Threshold { f_desired, .. } | ObserverConfig::Robust { f_desired, .. } => {
-            Some(f_desired.vector())
-        }
-        _ => None,
-    };
-    if let Some(fd) = fd {
-        for (j, v) in fd.iter().enumerate() {
-            at_most(
-                &format!("controller.observer.f_desired[{j}]"),
-                *v,
-                limits::MAX_FORCE,
-            )?;
-        }
-    }
-    for (key, v) in [
-        ("sensor.noise_std", s.sensor.noise_std),
-        ("sensor.drift_rate", s.sensor.drift_rate),
-        ("sensor.drift_bound", s.sensor.drift_bound),
-        ("sensor.delay", s.sensor.delay),
-    ] {
-        if !(v.is_finite() && v >= 0.0) {
-            return Err(bad(key, format!("must be finite and >= 0, got {v}")));
-        }
-    }
     match &s.trajectory {
         TrajectoryConfig::Polyline { points, speed } => {
             positive("trajectory.speed", *speed)?;
@@ -762,29 +760,37 @@ pub fn validate(file: &str, s: &Scenario) -> Result<(), ScenarioError> {
         }
         TrajectoryConfig::Sinusoid { period, .. } => positive("trajectory.period", *period)?,
     }
-    if let PlantConfig::Dynamic { gravity, .. } = &s.plant {
-        if !(gravity.is_finite() && *gravity >= 0.0) {
-            return Err(bad(
-                "plant.gravity",
-                format!("must be finite and >= 0, got {}", crate::fmt_num(*gravity)),
-            ));
-        }
-        at_most("plant.gravity", *gravity, 1e3)?;
+    // Checks spanning tables, through what the blocks declare.
+    let plant = s.plant.declared();
+    // The model's dynamics take the plant's gravity before any block is built.
+    if !(plant.gravity.is_finite() && plant.gravity >= 0.0) {
+        return Err(bad(
+            "plant.gravity",
+            format!(
+                "must be finite and >= 0, got {}",
+                crate::fmt_num(plant.gravity)
+            ),
+        ));
     }
-    if s.plant.command_kind() != s.controller.motion.command_kind() {
+    at_most("plant.gravity", plant.gravity, limits::MAX_GRAVITY)?;
+    let motion = s.controller.motion.declared();
+    if plant.command != motion.command {
         return Err(bad(
             "controller.motion.kind",
-            match s.plant.command_kind() {
-                mm_core::CommandKind::Position => {
-                    "the servo plant takes position commands: use inverse_kinematics".to_string()
-                }
-                _ => "the dynamic plant takes torques: use inverse_dynamics (or joint_pd)"
-                    .to_string(),
+            match plant.command {
+                mm_core::CommandKind::Position => format!(
+                    "the {} plant takes position commands: use inverse_kinematics",
+                    s.plant.kind()
+                ),
+                _ => format!(
+                    "the {} plant takes torques: use inverse_dynamics (or joint_pd)",
+                    s.plant.kind()
+                ),
             },
         ));
     }
-    if s.controller.resolver.bypass_base().is_some()
-        && !matches!(s.controller.composer, ComposerConfig::Parallel {})
+    if s.controller.resolver.declared().bypass_base.is_some()
+        && !s.controller.composer.declared().passes_arm_target
     {
         return Err(bad(
             "controller.composer.kind",
@@ -797,6 +803,7 @@ pub fn validate(file: &str, s: &Scenario) -> Result<(), ScenarioError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::blocks::motion::{InverseDynamicsConfig, InverseDynamicsKind};
 
     const MINIMAL: &str = r#"
 description = "test"
@@ -826,17 +833,19 @@ kind = "inverse_dynamics"
         assert_eq!(s.physics_dt, None);
         assert_eq!(s.integrator, IntegratorName::Rk4);
         assert_eq!(s.plant, PlantConfig::default());
-        assert_eq!(s.controller.observer, ObserverConfig::None {});
-        assert_eq!(s.controller.composer, ComposerConfig::Parallel {});
+        assert_eq!(s.controller.observer.kind(), "none");
+        assert_eq!(s.controller.force_law.kind(), "none");
+        assert_eq!(s.controller.composer.kind(), "parallel");
+        assert_eq!(s.plant.kind(), "dynamic");
         assert_eq!(
-            s.controller.motion,
-            MotionConfig::InverseDynamics {
+            s.controller.motion.config::<InverseDynamicsKind>(),
+            Some(&InverseDynamicsConfig {
                 k_p: 1200.0,
                 k_d: 70.0,
                 base_k_p: None,
                 base_k_d: None,
                 damping: 1e-3
-            }
+            })
         );
         assert!(s.walls.is_empty());
     }
@@ -895,19 +904,14 @@ kind = "inverse_dynamics"
             "{MINIMAL}\n[controller.force_law]\nkind = \"pi_decay\"\nk_p = 0.001\nk_i = [0.0, 0.01, 0.0]\n"
         );
         let s = parse("x.toml", &text).unwrap();
-        match s.controller.force_law {
-            ForceLawConfig::PiDecay {
-                k_p,
-                k_i,
-                k_d,
-                limit,
-            } => {
-                assert_eq!(k_p.vector(), [0.001; 3]);
-                assert_eq!(k_i.vector(), [0.0, 0.01, 0.0]);
-                assert_eq!(k_d.vector(), [0.0; 3]);
-                assert_eq!(limit, None);
-            }
-            other => panic!("{other:?}"),
-        }
+        let c = s
+            .controller
+            .force_law
+            .config::<crate::blocks::force_law::PiDecayKind>()
+            .unwrap();
+        assert_eq!(c.k_p.vector(), [0.001; 3]);
+        assert_eq!(c.k_i.vector(), [0.0, 0.01, 0.0]);
+        assert_eq!(c.k_d.vector(), [0.0; 3]);
+        assert_eq!(c.limit, None);
     }
 }
