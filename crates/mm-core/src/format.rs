@@ -1,4 +1,4 @@
-//! Numbers in messages: [`fmt_num`].
+//! Numbers in messages: [`fmt_num`]; names close to a misspelt one: [`close_names`].
 
 /// A number for an error message in short form: plain decimal for `1e-4 ≤ |v| < 1e6` and
 /// for 0 (`0.25`, `-1200`), else scientific with the fewest digits that round-trip
@@ -14,9 +14,76 @@ pub fn fmt_num(v: f64) -> String {
     }
 }
 
+/// For "did you mean" in messages (a URDF frame, a block kind): up to five of `names` close
+/// to `wanted`: case-insensitive edit distance at most
+/// `max(2, len / 3)`, or one name containing the other; closest first.
+pub fn close_names<'a>(wanted: &str, names: impl Iterator<Item = &'a str>) -> Vec<String> {
+    let w = wanted.to_lowercase();
+    let limit = (w.chars().count() / 3).max(2);
+    let mut scored: Vec<(usize, &str)> = names
+        .filter_map(|n| {
+            let l = n.to_lowercase();
+            let d = edit_distance(&w, &l);
+            let contains = !w.is_empty() && (l.contains(&w) || w.contains(&l));
+            (d <= limit || contains).then_some((d, n))
+        })
+        .collect();
+    scored.sort_by(|a, b| a.0.cmp(&b.0).then_with(|| a.1.cmp(b.1)));
+    scored.dedup_by(|a, b| a.1 == b.1);
+    scored
+        .into_iter()
+        .take(5)
+        .map(|(_, n)| n.to_string())
+        .collect()
+}
+
+/// Levenshtein distance over chars (insertions, deletions, substitutions).
+pub fn edit_distance(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut row: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.chars().enumerate() {
+        let mut diag = row[0];
+        row[0] = i + 1;
+        for (j, cb) in b.iter().enumerate() {
+            let up = row[j + 1];
+            row[j + 1] = if ca == *cb {
+                diag
+            } else {
+                1 + diag.min(up).min(row[j])
+            };
+            diag = up;
+        }
+    }
+    row[b.len()]
+}
+
 #[cfg(test)]
 mod tests {
-    use super::fmt_num;
+    use super::{close_names, edit_distance, fmt_num};
+
+    #[test]
+    fn edit_distance_matches_hand_computed_values() {
+        assert_eq!(edit_distance("kitten", "sitting"), 3);
+        assert_eq!(edit_distance("", "abc"), 3);
+        assert_eq!(edit_distance("tool0", "tool0"), 0);
+        assert_eq!(edit_distance("tool", "tool0"), 1);
+    }
+
+    #[test]
+    fn close_names_are_sorted_by_distance_and_exclude_far_names() {
+        let names = [
+            "tool0",
+            "wrist_1_link",
+            "wrist_2_link",
+            "base_link",
+            "Tool1",
+        ];
+        let c = close_names("tool", names.iter().copied());
+        assert_eq!(c, ["Tool1", "tool0"]);
+        let c = close_names("wrist_3_link", names.iter().copied());
+        assert_eq!(c, ["wrist_1_link", "wrist_2_link"]);
+        assert!(close_names("gripper", names.iter().copied()).is_empty());
+    }
 
     #[test]
     fn huge_and_tiny_numbers_are_short_and_round_trip() {

@@ -10,7 +10,9 @@
 //!   sinusoid, circle, CSV waypoints);
 //! * [`integrator`] and [`plant`]: the rigid-body plant of Eq. 5.1 (RK4 / semi-implicit
 //!   Euler, physics substeps) and a kinematic servo plant;
-//! * [`scenario`]: the TOML schema (`docs/scenarios.md`); [`run`]: the closed loop;
+//! * [`scenario`]: the TOML schema (`docs/scenarios.md`); [`registry`]: the open registry of
+//!   block kinds (a user's own force law or resolver named in scenario files, registered
+//!   exactly as the shipped kinds of [`blocks`]); [`run`]: the closed loop;
 //!   [`output`]: trace, `trajectory.csv`, `summary.json`, SVG plots, `replay.html`;
 //! * [`controllers`]: ready-made thesis controllers for the planar, spatial and 9-DoF models;
 //!   [`latency`]: the real-time latency benchmark of their control steps;

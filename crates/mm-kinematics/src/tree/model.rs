@@ -22,7 +22,8 @@
 
 use crate::algebra::{rotation_from_sin_cos, Inertia, Motion, Transform};
 use crate::scalar::Real;
-use crate::tree::error::{close_names, ModelError};
+use crate::tree::error::ModelError;
+use mm_core::format::close_names;
 use nalgebra::{Matrix3, Vector3};
 
 /// Which coordinate axis a unit joint axis is, if any (a fast path for FK).

@@ -483,39 +483,10 @@ fn unknown_kind(kind: &str, names: &[&str]) -> String {
     } else {
         format!("unknown kind `{kind}`, expected one of {list}")
     };
-    if let Some(best) = closest(kind, names) {
+    if let Some(best) = mm_core::format::close_names(kind, names.iter().copied()).first() {
         m.push_str(&format!("; did you mean `{best}`?"));
     }
     m
-}
-
-/// The name closest to `kind` by edit distance, if it is close (at most a third of the
-/// longer name's characters differ).
-pub(crate) fn closest<'a>(kind: &str, names: &[&'a str]) -> Option<&'a str> {
-    names
-        .iter()
-        .map(|n| (edit_distance(kind, n), *n))
-        .filter(|(d, n)| 3 * d <= kind.chars().count().max(n.chars().count()))
-        .min_by_key(|(d, _)| *d)
-        .map(|(_, n)| n)
-}
-
-/// Levenshtein distance in characters.
-fn edit_distance(a: &str, b: &str) -> usize {
-    let b: Vec<char> = b.chars().collect();
-    let mut row: Vec<usize> = (0..=b.len()).collect();
-    for (i, ca) in a.chars().enumerate() {
-        let mut diag = row[0];
-        row[0] = i + 1;
-        for (j, cb) in b.iter().enumerate() {
-            let next = (row[j + 1] + 1)
-                .min(row[j] + 1)
-                .min(diag + usize::from(ca != *cb));
-            diag = row[j + 1];
-            row[j + 1] = next;
-        }
-    }
-    row[b.len()]
 }
 
 impl<'de, F: Family> Deserialize<'de> for BlockConfig<F> {
@@ -542,20 +513,10 @@ mod tests {
     use super::*;
 
     #[test]
-    fn edit_distance_counts_insertions_deletions_and_substitutions() {
-        assert_eq!(edit_distance("analytic", "analytic"), 0);
-        assert_eq!(edit_distance("anlytic", "analytic"), 1);
-        assert_eq!(edit_distance("threshhold", "threshold"), 1);
-        assert_eq!(edit_distance("", "abc"), 3);
-        assert_eq!(edit_distance("kitten", "sitting"), 3);
-    }
-
-    #[test]
     fn closest_kind_is_suggested_only_when_close() {
         let names = ["analytic", "smooth", "qp"];
-        assert_eq!(closest("anlytic", &names), Some("analytic"));
-        assert_eq!(closest("smoth", &names), Some("smooth"));
-        assert_eq!(closest("zzzzzzzz", &names), None);
+        assert!(unknown_kind("smoth", &names).ends_with("did you mean `smooth`?"));
+        assert!(!unknown_kind("zzzzzzzz", &names).contains("did you mean"));
         let m = unknown_kind("anlytic", &names);
         assert_eq!(
             m,
