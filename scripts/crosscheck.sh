@@ -8,5 +8,5 @@ cd "$(dirname "$0")/.."
 #   python3 -m venv .venv && .venv/bin/pip install pin
 if [ -x .venv/bin/python3 ]; then PATH="$PWD/.venv/bin:$PATH"; fi
 python3 -c "import pinocchio" 2>/dev/null || { echo "crosscheck: Pinocchio missing (pip install pin)" >&2; exit 2; }
-cargo build -q -p mm-sim --bin mm-sim
+cargo build -q -p mm-cli --bin mm-sim
 exec python3 scripts/crosscheck.py --bin target/debug/mm-sim "$@"

@@ -13,7 +13,7 @@ fi
 .venv/bin/python -m pip install --quiet --upgrade pip
 .venv/bin/python -m pip install --quiet "maturin>=1.9,<2" numpy pytest "dask[distributed]"
 .venv/bin/python -m pip install --quiet --force-reinstall --no-deps ./crates/mm-py
-cargo build --quiet -p mm-sim --bin mm-sim
+cargo build --quiet -p mm-cli --bin mm-sim
 target="${CARGO_TARGET_DIR:-$root/target}"
 export MM_SIM="$target/debug/mm-sim"
 cd crates/mm-py

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Tests of `mm-sim run --rerun` (cargo feature `rerun`, docs/rerun.md):
-#  1. the Rust tests behind the feature (crates/mm-sim/tests/rerun_cli.rs): a run with --rerun
+#  1. the Rust tests behind the feature (crates/mm-cli/tests/rerun_cli.rs): a run with --rerun
 #     writes a non-empty recording.rrd;
 #  2. the 9-DoF scenario is run with --rerun, and its recording.rrd is read back with the
 #     Rerun Python SDK (rerun-sdk, same version as the crate, in ./.venv): the end-effector
@@ -36,7 +36,7 @@ export CI="${CI:-1}"
 # 1. Rust: the feature's tests. They build the mm-sim binary with --features rerun in the
 #    profile `rerun-build` (Cargo.toml: the feature's dependencies unoptimised, without debug
 #    info; in target/rerun-build), which the next steps use.
-cargo test --profile rerun-build -p mm-sim --features rerun --test rerun_cli
+cargo test --profile rerun-build -p mm-cli --features rerun --test rerun_cli
 mm_sim="$target/rerun-build/mm-sim"
 
 # 2. The 9-DoF run and its recording read back in Python.

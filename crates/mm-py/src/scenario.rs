@@ -2,6 +2,7 @@
 //! (`mm_sim::sweep`) that `mm.sweep` drives on any executor.
 
 use crate::model::value_error;
+use mm_sim::registry::Registry;
 use mm_sim::sweep::{self, Axis, Override, Variant};
 use numpy::{PyArray2, PyArrayMethods};
 use pyo3::create_exception;
@@ -119,7 +120,9 @@ impl Scenario {
     /// The scenario of `path` with text `base` and `overrides`, validated (parsed and every
     /// block built).
     pub(crate) fn make(path: PathBuf, base: &str, overrides: &[Override]) -> PyResult<Self> {
-        let loaded = sweep::load_with_overrides(&path, base, overrides).map_err(scenario_error)?;
+        let registry = Registry::builtin();
+        let loaded =
+            sweep::load_with_overrides(&registry, &path, base, overrides).map_err(scenario_error)?;
         // Build every block once, as `mm-sim check` does: parameter errors show here.
         mm_sim::run::Simulation::build(&loaded).map_err(scenario_error)?;
         let text = if overrides.is_empty() {
@@ -425,7 +428,12 @@ pub fn sweep_record(
 ) -> PyResult<Vec<String>> {
     let variant = variant_of(index, values, seed)?;
     let axes = axes_keys(&keys, variant.values.len());
-    Ok(py.detach(|| sweep::run_record(&path, &text, &axes, &variant, keep.as_deref())))
+    let registry = Registry::builtin();
+    let job = sweep::Sweep {
+        keep: keep.as_deref(),
+        ..sweep::Sweep::new(&path, &text, &axes, &registry)
+    };
+    Ok(py.detach(|| job.record(&variant)))
 }
 
 /// All runs of a sweep on the cores of this machine (rayon), in plan order; `progress()`
@@ -455,7 +463,12 @@ pub fn sweep_local(
             });
         }
     };
-    Ok(py.detach(|| sweep::run_all(&path, &text, &axes, &variants, keep.as_deref(), &done)))
+    let registry = Registry::builtin();
+    let job = sweep::Sweep {
+        keep: keep.as_deref(),
+        ..sweep::Sweep::new(&path, &text, &axes, &registry)
+    };
+    Ok(py.detach(|| job.run_all(&variants, &done)))
 }
 
 /// The `sweep.csv` header for the varied `keys`.

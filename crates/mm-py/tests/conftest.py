@@ -20,7 +20,7 @@ def _mm_sim() -> str:
         p = target / profile / "mm-sim"
         if p.is_file():
             return str(p)
-    raise RuntimeError("mm-sim not found: set MM_SIM or run `cargo build -p mm-sim` (scripts/test_python.sh does)")
+    raise RuntimeError("mm-sim not found: set MM_SIM or run `cargo build -p mm-cli` (scripts/test_python.sh does)")
 
 
 @pytest.fixture(scope="session")

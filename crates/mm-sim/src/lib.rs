@@ -1,7 +1,9 @@
 //! # mm-sim
 //!
-//! The closed-loop simulator of `mm`, the thesis' scenarios as TOML files and the `mm-sim`
-//! CLI (`run`, `scenarios`, `check`, `models`, `inspect`, `bench`, `sweep`, `replay`).
+//! The closed-loop simulator of `mm` and the thesis' scenarios as TOML files. The `mm-sim`
+//! command-line tool (`run`, `scenarios`, `check`, `models`, `inspect`, `bench`, `sweep`,
+//! `replay`) is the crate `mm-cli`, which builds on this library (and so this library has no
+//! command-line dependencies).
 //!
 //! Simulator building blocks:
 //! * [`environment`]: compliant walls (soft contact, Eq. 3.12); [`sensor`]: a force sensor

@@ -770,10 +770,10 @@ pub fn run_to_dir_with(
     let staging = ResultDir::begin(out, &sim.name).map_err(io)?;
     let dir = staging.path().to_path_buf();
     // The source only if it is what runs (not a scenario changed in code after loading).
-    let source = loaded
-        .source
-        .as_ref()
-        .filter(|text| crate::scenario::parse(&target, text).is_ok_and(|s| s == loaded.scenario));
+    let source = loaded.source.as_ref().filter(|text| {
+        crate::scenario::parse_with(&loaded.registry, &target, text)
+            .is_ok_and(|s| s == loaded.scenario)
+    });
     if let Some(text) = source {
         let p = dir.join(replay::SCENARIO_FILE);
         std::fs::write(&p, text).map_err(|e| io(format!("{}: {e}", p.display())))?;

@@ -17,6 +17,7 @@
 
 use crate::output::summary::Summary;
 use crate::output::Trace;
+use crate::registry::Registry;
 use crate::run::OutputOptions;
 use crate::scenario::{self, error::from_toml, LoadedScenario, ScenarioError};
 use mm_core::CommandKind;
@@ -168,21 +169,25 @@ fn index(seg: &str, len: usize, at: &str) -> Result<usize, String> {
 /// file's own line numbers); with overrides a schema error names the key it is at.
 ///
 /// # Errors
-/// As [`apply_overrides`] and [`scenario::parse`].
+/// As [`apply_overrides`] and [`scenario::parse_with`] (the block kinds of `registry`).
 pub fn load_with_overrides(
+    registry: &Registry,
     path: &Path,
     text: &str,
     overrides: &[Override],
 ) -> Result<LoadedScenario, ScenarioError> {
     let file = path.display().to_string();
     let (scenario, source) = if overrides.is_empty() {
-        (scenario::parse(&file, text)?, text.to_string())
+        (
+            scenario::parse_with(registry, &file, text)?,
+            text.to_string(),
+        )
     } else {
         // Errors of the file itself keep the file's line numbers.
         text.parse::<Table>()
             .map_err(|e| from_toml(&file, text, &e))?;
         let edited = apply_overrides(&file, text, overrides)?;
-        let s = scenario::parse(&file, &edited).map_err(|e| match e {
+        let s = scenario::parse_with(registry, &file, &edited).map_err(|e| match e {
             ScenarioError::Parse { line, message, .. } => ScenarioError::Invalid {
                 file: file.clone(),
                 key: key_at_line(&edited, line),
@@ -206,6 +211,7 @@ pub fn load_with_overrides(
         path: path.to_path_buf(),
         scenario,
         source: Some(source),
+        registry: registry.clone(),
     })
 }
 
@@ -444,99 +450,86 @@ pub fn csv_header(keys: &[String]) -> Vec<String> {
     h
 }
 
-/// Runs one variant of the scenario `path` (text `text`) and returns its `sweep.csv`
-/// record (see [`csv_header`]): the varied values, the seed used, an empty error and the
-/// summary; or, if the variant fails, the error message (one line, as `mm-sim run` prints
-/// it) and empty summary cells. With `keep` the run's own folder is written to
-/// `keep/runs/INDEX/NAME/` as `mm-sim run` writes it (the replay page included; see
-/// [`run_record_with`]).
-pub fn run_record(
-    path: &Path,
-    text: &str,
-    axes: &[Axis],
-    variant: &Variant,
-    keep: Option<&Path>,
-) -> Vec<String> {
-    run_record_with(path, text, axes, variant, keep, &OutputOptions::default())
+/// One sweep: the scenario file `path` (text `text`), the varied `axes`, the block kinds
+/// (`registry`), and where the runs go.
+#[derive(Debug, Clone, Copy)]
+pub struct Sweep<'a> {
+    /// The scenario file (relative paths inside it are resolved from its folder).
+    pub path: &'a Path,
+    /// Its text.
+    pub text: &'a str,
+    /// The varied keys.
+    pub axes: &'a [Axis],
+    /// The block kinds the scenario and its variants may name.
+    pub registry: &'a Registry,
+    /// With `Some(dir)`, each run's own folder is written to `dir/runs/INDEX/NAME/` as
+    /// `mm-sim run` writes it.
+    pub keep: Option<&'a Path>,
+    /// What a kept run folder holds (default: the replay page, no recording).
+    pub opts: OutputOptions,
 }
 
-/// [`run_record`] whose kept run folder holds the outputs `opts` asks for.
-pub fn run_record_with(
-    path: &Path,
-    text: &str,
-    axes: &[Axis],
-    variant: &Variant,
-    keep: Option<&Path>,
-    opts: &OutputOptions,
-) -> Vec<String> {
-    let mut rec = vec![variant.index.to_string()];
-    rec.extend(variant.values.iter().map(cell));
-    let ncols = summary_columns().len();
-    let outcome = load_with_overrides(path, text, &variant.overrides(axes)).and_then(|l| {
-        let seed = l.scenario.seed;
-        let summary = match keep {
-            Some(dir) => {
-                let out = dir.join("runs").join(format!("{:04}", variant.index));
-                crate::run::run_to_dir_with(&l, &out, opts, &mut |_| {})?
-            }
-            None => run_trace(&l, &mut |_| {})?.0,
-        };
-        Ok((seed, summary))
-    });
-    match outcome {
-        Ok((seed, summary)) => {
-            rec.push(seed.to_string());
-            rec.push(String::new());
-            rec.extend(summary_cells(&summary).into_iter().map(|(_, c)| c));
-        }
-        Err(e) => {
-            rec.push(variant.seed.map_or_else(String::new, |s| s.to_string()));
-            rec.push(e.to_string().replace('\n', " "));
-            rec.extend(std::iter::repeat_n(String::new(), ncols));
+impl<'a> Sweep<'a> {
+    /// A sweep of `path` (text `text`) over `axes` with the kinds of `registry`, keeping no
+    /// run folder.
+    pub fn new(path: &'a Path, text: &'a str, axes: &'a [Axis], registry: &'a Registry) -> Self {
+        Self {
+            path,
+            text,
+            axes,
+            registry,
+            keep: None,
+            opts: OutputOptions::default(),
         }
     }
-    rec
-}
 
-/// Runs every variant in parallel (rayon: one run per core) and returns the records in
-/// variant order; `done()` is called after each run.
-pub fn run_all(
-    path: &Path,
-    text: &str,
-    axes: &[Axis],
-    variants: &[Variant],
-    keep: Option<&Path>,
-    done: &(dyn Fn() + Sync),
-) -> Vec<Vec<String>> {
-    run_all_with(
-        path,
-        text,
-        axes,
-        variants,
-        keep,
-        &OutputOptions::default(),
-        done,
-    )
-}
+    /// Runs one variant and returns its `sweep.csv` record (see [`csv_header`]): the varied
+    /// values, the seed used, an empty error and the summary; or, if the variant fails, the
+    /// error message (one line, as `mm-sim run` prints it) and empty summary cells.
+    pub fn record(&self, variant: &Variant) -> Vec<String> {
+        let mut rec = vec![variant.index.to_string()];
+        rec.extend(variant.values.iter().map(cell));
+        let ncols = summary_columns().len();
+        let overrides = variant.overrides(self.axes);
+        let outcome = load_with_overrides(self.registry, self.path, self.text, &overrides)
+            .and_then(|l| {
+                let seed = l.scenario.seed;
+                let summary = match self.keep {
+                    Some(dir) => {
+                        let out = dir.join("runs").join(format!("{:04}", variant.index));
+                        crate::run::run_to_dir_with(&l, &out, &self.opts, &mut |_| {})?
+                    }
+                    None => run_trace(&l, &mut |_| {})?.0,
+                };
+                Ok((seed, summary))
+            });
+        match outcome {
+            Ok((seed, summary)) => {
+                rec.push(seed.to_string());
+                rec.push(String::new());
+                rec.extend(summary_cells(&summary).into_iter().map(|(_, c)| c));
+            }
+            Err(e) => {
+                rec.push(variant.seed.map_or_else(String::new, |s| s.to_string()));
+                rec.push(e.to_string().replace('\n', " "));
+                rec.extend(std::iter::repeat_n(String::new(), ncols));
+            }
+        }
+        rec
+    }
 
-/// [`run_all`] whose kept run folders hold the outputs `opts` asks for.
-pub fn run_all_with(
-    path: &Path,
-    text: &str,
-    axes: &[Axis],
-    variants: &[Variant],
-    keep: Option<&Path>,
-    opts: &OutputOptions,
-    done: &(dyn Fn() + Sync),
-) -> Vec<Vec<String>> {
-    variants
-        .par_iter()
-        .map(|v| {
-            let r = run_record_with(path, text, axes, v, keep, opts);
-            done();
-            r
-        })
-        .collect()
+    /// Runs every variant in parallel (rayon: one run per core) and returns the records in
+    /// variant order; `done()` is called after each run.
+    pub fn run_all(&self, variants: &[Variant], done: &(dyn Fn() + Sync)) -> Vec<Vec<String>> {
+        variants
+            .par_iter()
+            .map(|v| {
+                let r = self.record(v);
+                done();
+                r
+            })
+            .collect()
+    }
 }
 
 /// `sweep.csv` as text: `header`, then the records (RFC 4180 quoting where needed).

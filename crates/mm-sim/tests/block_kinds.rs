@@ -203,6 +203,7 @@ fn the_readme_scenario_snippet_is_a_valid_scenario() {
         path: root().join("README.md"),
         scenario: s,
         source: None,
+        registry: Registry::builtin(),
     };
     Simulation::build(&loaded).unwrap_or_else(|e| panic!("{e}"));
 }

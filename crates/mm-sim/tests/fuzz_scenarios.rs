@@ -330,6 +330,7 @@ fn shortened(path: &Path, mut s: scenario::Scenario) -> LoadedScenario {
         path: path.to_path_buf(),
         scenario: s,
         source: None,
+        registry: mm_sim::registry::Registry::builtin(),
     }
 }
 

@@ -182,6 +182,7 @@ fn a_user_force_law_and_resolver_run_from_scenario_text_to_their_closed_form_for
         path: PathBuf::from("user.toml"),
         scenario: s,
         source: Some(text),
+        registry: registry(),
     };
     let mut sim = Simulation::build(&loaded).unwrap();
     let before = CALLS.get_or_init(Default::default).load(Ordering::Relaxed);

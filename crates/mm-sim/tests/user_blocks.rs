@@ -21,6 +21,7 @@ fn fig5_14() -> LoadedScenario {
         path: PathBuf::from("fig5_14_short.toml"),
         scenario: scenario::parse("fig5_14_short.toml", &text).unwrap(),
         source: Some(text),
+        registry: mm_sim::registry::Registry::builtin(),
     }
 }
 

@@ -508,11 +508,11 @@ pub fn model_of(s: &Scenario, file: &str, dir: &Path) -> Result<ModelCtx, String
 
 /// `mm-sim replay DIR`: rebuilds `DIR/replay.html` from the run folder `DIR`
 /// (`scenario.toml`, `summary.json`, `trajectory.csv`, and `robot.urdf` for a URDF model);
-/// returns the page's path.
+/// returns the page's path. `registry` holds the block kinds `scenario.toml` may name.
 ///
 /// # Errors
 /// A message naming the folder (not a run folder) or the missing or corrupt file.
-pub fn rebuild(dir: &Path) -> Result<PathBuf, String> {
+pub fn rebuild(dir: &Path, registry: &crate::registry::Registry) -> Result<PathBuf, String> {
     let d = dir.display();
     if !dir.is_dir() {
         return Err(format!("{d}: no such folder"));
@@ -534,7 +534,8 @@ pub fn rebuild(dir: &Path) -> Result<PathBuf, String> {
     let scenario_path = dir.join(SCENARIO_FILE);
     let scenario_file = scenario_path.display().to_string();
     let text = read(SCENARIO_FILE, crate::scenario::limits::MAX_SCENARIO_BYTES)?;
-    let mut s = crate::scenario::parse(&scenario_file, &text).map_err(|e| e.to_string())?;
+    let mut s =
+        crate::scenario::parse_with(registry, &scenario_file, &text).map_err(|e| e.to_string())?;
     let summary_path = dir.join("summary.json");
     let summary_text = read("summary.json", 1 << 20)?;
     let summary: serde_json::Value = serde_json::from_str(&summary_text)

@@ -365,6 +365,15 @@ pub struct Registry {
     pub(crate) plant: Kinds<PlantFamily>,
 }
 
+impl PartialEq for Registry {
+    /// The same kind names in every family, in the same order.
+    fn eq(&self, other: &Self) -> bool {
+        Self::FAMILY_KEYS
+            .iter()
+            .all(|k| self.kinds_of(k) == other.kinds_of(k))
+    }
+}
+
 impl Default for Registry {
     /// The shipped kinds ([`Registry::builtin`]).
     fn default() -> Self {

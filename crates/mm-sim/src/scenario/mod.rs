@@ -323,6 +323,9 @@ pub struct LoadedScenario {
     /// The TOML text `scenario` was parsed from (with any sweep overrides applied); `None`
     /// for a scenario built or changed in code. A run folder keeps it as `scenario.toml`.
     pub source: Option<String>,
+    /// The block kinds the text was parsed with (sweeps parse their variants, and runs check
+    /// their source, with the same kinds).
+    pub registry: Registry,
 }
 
 impl LoadedScenario {
@@ -417,6 +420,7 @@ pub fn load_with(registry: &Registry, path: &Path) -> Result<LoadedScenario, Sce
         path: path.to_path_buf(),
         scenario,
         source: Some(text),
+        registry: registry.clone(),
     })
 }
 

@@ -3,6 +3,7 @@
 //! [`mm_sim::output::replay::rebuild`]) and prints the page's path.
 
 use super::CliError;
+use mm_sim::registry::Registry;
 use std::path::PathBuf;
 
 /// Arguments of `mm-sim replay`.
@@ -16,8 +17,8 @@ pub struct ReplayArgs {
 ///
 /// # Errors
 /// Not a run folder, or a missing or corrupt file (the message names it).
-pub fn run(args: &ReplayArgs) -> Result<(), CliError> {
-    let page = mm_sim::output::replay::rebuild(&args.dir).map_err(CliError::new)?;
+pub fn run(args: &ReplayArgs, registry: &Registry) -> Result<(), CliError> {
+    let page = mm_sim::output::replay::rebuild(&args.dir, registry).map_err(CliError::new)?;
     println!("{}", page.display());
     Ok(())
 }

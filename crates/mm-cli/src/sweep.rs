@@ -9,6 +9,7 @@
 
 use super::CliError;
 use indicatif::{ProgressBar, ProgressStyle};
+use mm_sim::registry::Registry;
 use mm_sim::sweep;
 use std::path::PathBuf;
 
@@ -46,7 +47,7 @@ pub struct SweepArgs {
 /// # Errors
 /// Bad arguments, an unreadable or invalid scenario file (checked before anything runs),
 /// an unwritable output folder, or every run failing.
-pub fn run(args: &SweepArgs) -> Result<(), CliError> {
+pub fn run(args: &SweepArgs, registry: &Registry) -> Result<(), CliError> {
     let err = |e: String| CliError::new(e);
     let axes: Vec<sweep::Axis> = args
         .vary
@@ -63,7 +64,8 @@ pub fn run(args: &SweepArgs) -> Result<(), CliError> {
     let variants = sweep::grid(&axes, seeds.as_deref()).map_err(err)?;
     let text = sweep::read_scenario(&args.file).map_err(|e| CliError::new(e.to_string()))?;
     // The file itself must be valid: a typo there is no failing variant but a bad input.
-    sweep::load_with_overrides(&args.file, &text, &[]).map_err(|e| CliError::new(e.to_string()))?;
+    sweep::load_with_overrides(registry, &args.file, &text, &[])
+        .map_err(|e| CliError::new(e.to_string()))?;
     std::fs::create_dir_all(&args.out)
         .map_err(|e| CliError::new(format!("{}: {e}", args.out.display())))?;
     let bar = ProgressBar::new(variants.len() as u64);
@@ -71,14 +73,15 @@ pub fn run(args: &SweepArgs) -> Result<(), CliError> {
         ProgressStyle::with_template("{bar:40} {pos}/{len} runs {elapsed_precise}")
             .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
-    let keep = args.keep_runs.then_some(args.out.as_path());
-    let opts = mm_sim::run::OutputOptions {
-        replay: !args.no_replay,
-        ..Default::default()
+    let job = sweep::Sweep {
+        keep: args.keep_runs.then_some(args.out.as_path()),
+        opts: mm_sim::run::OutputOptions {
+            replay: !args.no_replay,
+            ..Default::default()
+        },
+        ..sweep::Sweep::new(&args.file, &text, &axes, registry)
     };
-    let records = sweep::run_all_with(&args.file, &text, &axes, &variants, keep, &opts, &|| {
-        bar.inc(1)
-    });
+    let records = job.run_all(&variants, &|| bar.inc(1));
     bar.finish_and_clear();
     let keys: Vec<String> = axes.iter().map(|a| a.key.clone()).collect();
     let header = sweep::csv_header(&keys);

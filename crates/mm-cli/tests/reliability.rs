@@ -423,6 +423,7 @@ fn build_err(text: &str) -> String {
                 path: "x.toml".into(),
                 scenario: s,
                 source: None,
+                registry: mm_sim::registry::Registry::builtin(),
             };
             Simulation::build(&loaded).unwrap_err().to_string()
         }

@@ -6,6 +6,7 @@
 
 use super::CliError;
 use indicatif::{ProgressBar, ProgressStyle};
+use mm_sim::registry::Registry;
 use mm_sim::scenario::{self, LoadedScenario};
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
@@ -65,10 +66,10 @@ pub fn scenario_files(path: &Path) -> Result<Vec<PathBuf>, CliError> {
 ///
 /// # Errors
 /// The first scenario error, one line naming file and line or key.
-pub fn load_all(files: &[PathBuf]) -> Result<Vec<LoadedScenario>, CliError> {
+pub fn load_all(files: &[PathBuf], registry: &Registry) -> Result<Vec<LoadedScenario>, CliError> {
     files
         .iter()
-        .map(|f| scenario::load(f).map_err(|e| CliError::new(e.to_string())))
+        .map(|f| scenario::load_with(registry, f).map_err(|e| CliError::new(e.to_string())))
         .collect()
 }
 
@@ -80,7 +81,7 @@ pub fn load_all(files: &[PathBuf]) -> Result<Vec<LoadedScenario>, CliError> {
 ///
 /// # Errors
 /// Bad input (exit code 2): the failures, one line each.
-pub fn run(args: &RunArgs) -> Result<(), CliError> {
+pub fn run(args: &RunArgs, registry: &Registry) -> Result<(), CliError> {
     if args.rerun && !cfg!(feature = "rerun") {
         return Err(CliError::new(format!(
             "--rerun: {}",
@@ -92,7 +93,7 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
     let mut failures: Vec<String> = Vec::new();
     let mut loaded = Vec::with_capacity(files.len());
     for f in &files {
-        match scenario::load(f) {
+        match scenario::load_with(registry, f) {
             Ok(l) => loaded.push(l),
             Err(e) => failures.push(e.to_string()),
         }
@@ -176,8 +177,8 @@ pub fn shipped_dir() -> PathBuf {
 ///
 /// # Errors
 /// As [`load_all`].
-pub fn scenario_lines(dir: &Path) -> Result<Vec<String>, CliError> {
-    let loaded = load_all(&scenario_files(dir)?)?;
+pub fn scenario_lines(dir: &Path, registry: &Registry) -> Result<Vec<String>, CliError> {
+    let loaded = load_all(&scenario_files(dir)?, registry)?;
     let width = loaded.iter().map(|l| l.name().len()).max().unwrap_or(0);
     Ok(loaded
         .iter()
@@ -189,9 +190,9 @@ pub fn scenario_lines(dir: &Path) -> Result<Vec<String>, CliError> {
 ///
 /// # Errors
 /// As [`scenario_lines`].
-pub fn list(args: &ScenariosArgs) -> Result<(), CliError> {
+pub fn list(args: &ScenariosArgs, registry: &Registry) -> Result<(), CliError> {
     let dir = args.dir.clone().unwrap_or_else(shipped_dir);
-    for l in scenario_lines(&dir)? {
+    for l in scenario_lines(&dir, registry)? {
         println!("{l}");
     }
     Ok(())
@@ -208,8 +209,8 @@ pub struct CheckArgs {
 ///
 /// # Errors
 /// The first invalid scenario, one line naming file and line or key.
-pub fn check(args: &CheckArgs) -> Result<(), CliError> {
-    for l in load_all(&scenario_files(&args.path)?)? {
+pub fn check(args: &CheckArgs, registry: &Registry) -> Result<(), CliError> {
+    for l in load_all(&scenario_files(&args.path)?, registry)? {
         mm_sim::run::Simulation::build(&l).map_err(|e| CliError::new(e.to_string()))?;
         println!("{}: ok", l.file());
     }

@@ -1,8 +1,25 @@
-//! The subcommands of the `mm-sim` binary, one module each, sharing the model loader
-//! ([`subject`]) and the argument parsers ([`args`]).
+//! # mm-cli
 //!
-//! Adding a subcommand: a variant of [`Command`] with its `clap::Args` struct, a module
-//! with a `run(&Args) -> Result<(), CliError>`, and one arm in [`dispatch`].
+//! The `mm-sim` command-line tool (`run`, `scenarios`, `check`, `sweep`, `replay`, `models`,
+//! `inspect`, `bench`; `mm-sim --help`), and the same tool for a program's own block kinds:
+//!
+//! ```no_run
+//! fn main() -> std::process::ExitCode {
+//!     let mut registry = mm_sim::registry::Registry::builtin();
+//!     // registry.add::<MyForceLawKind>();   // the program's own kinds
+//!     mm_cli::main_with(registry)
+//! }
+//! ```
+//!
+//! Every subcommand that reads scenario files (`run`, `scenarios`, `check`, `sweep`,
+//! `replay`) parses them with that registry, so the program's kinds are named in scenario
+//! files, run, checked, swept and replayed exactly like the shipped ones. The simulator
+//! library `mm-sim` stays free of command-line dependencies (clap, indicatif).
+//!
+//! The subcommands are one module each, sharing the model loader ([`subject`]) and the
+//! argument parsers ([`args`]). Adding a subcommand: a variant of [`Command`] with its
+//! `clap::Args` struct, a module with a `run(&Args) -> Result<(), CliError>`, and one arm
+//! in [`dispatch`].
 
 pub mod args;
 pub mod bench;
@@ -15,6 +32,7 @@ pub mod subject;
 pub mod sweep;
 
 use clap::{Parser, Subcommand};
+use mm_sim::registry::Registry;
 use std::fmt;
 use std::process::ExitCode;
 
@@ -81,25 +99,32 @@ impl CliError {
     }
 }
 
-/// Runs one parsed command.
-pub fn dispatch(cli: &Cli) -> Result<(), CliError> {
+/// Runs one parsed command; scenario files may name the kinds of `registry`.
+pub fn dispatch(cli: &Cli, registry: &Registry) -> Result<(), CliError> {
     match &cli.command {
         Command::Models => models::run(),
         Command::Inspect(a) => inspect::run(a),
         Command::Bench(a) => bench::run(a),
-        Command::Run(a) => run_scenarios::run(a),
-        Command::Scenarios(a) => run_scenarios::list(a),
-        Command::Check(a) => run_scenarios::check(a),
-        Command::Sweep(a) => sweep::run(a),
-        Command::Replay(a) => replay::run(a),
+        Command::Run(a) => run_scenarios::run(a, registry),
+        Command::Scenarios(a) => run_scenarios::list(a, registry),
+        Command::Check(a) => run_scenarios::check(a, registry),
+        Command::Sweep(a) => sweep::run(a, registry),
+        Command::Replay(a) => replay::run(a, registry),
     }
 }
 
-/// Parses the command line (clap exits with code 2 on usage errors), runs the command and
-/// turns an error into one line on stderr and exit code 2.
+/// The `mm-sim` tool with the shipped block kinds ([`main_with`] of
+/// [`Registry::builtin`]).
 pub fn main() -> ExitCode {
+    main_with(Registry::builtin())
+}
+
+/// The `mm-sim` tool whose scenario files may name the kinds of `registry`: parses the
+/// command line (clap exits with code 2 on usage errors), runs the command and turns an
+/// error into one line on stderr and exit code 2.
+pub fn main_with(registry: Registry) -> ExitCode {
     let cli = Cli::parse();
-    match dispatch(&cli) {
+    match dispatch(&cli, &registry) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             // One line, whatever the message holds.

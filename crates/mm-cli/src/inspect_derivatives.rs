@@ -109,7 +109,7 @@ pub fn derivative_fields(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::cli::inspect::inspect;
+    use crate::inspect::inspect;
 
     #[test]
     fn permuted_builtin_derivatives_equal_the_urdf_tree_ones_reordered() {
