@@ -1,7 +1,8 @@
 //! # mm-cli
 //!
-//! The `mm-sim` command-line tool (`run`, `scenarios`, `check`, `sweep`, `replay`, `models`,
-//! `inspect`, `bench`; `mm-sim --help`), and the same tool for a program's own block kinds:
+//! The `mm-sim` command-line tool (`run`, `scenarios`, `check`, `sweep`, `replay`, `schema`,
+//! `models`, `inspect`, `bench`; `mm-sim --help`), and the same tool for a program's own
+//! block kinds:
 //!
 //! ```no_run
 //! fn main() -> std::process::ExitCode {
@@ -12,7 +13,7 @@
 //! ```
 //!
 //! Every subcommand that reads scenario files (`run`, `scenarios`, `check`, `sweep`,
-//! `replay`) parses them with that registry, so the program's kinds are named in scenario
+//! `replay`) parses them with that registry, `schema` describes its kinds, so the program's kinds are named in scenario
 //! files, run, checked, swept and replayed exactly like the shipped ones. The simulator
 //! library `mm-sim` stays free of command-line dependencies (clap, indicatif).
 //!
@@ -26,8 +27,10 @@ pub mod bench;
 pub mod inspect;
 pub mod inspect_derivatives;
 pub mod models;
+pub mod render;
 pub mod replay;
 pub mod run_scenarios;
+pub mod schema;
 pub mod subject;
 pub mod sweep;
 
@@ -68,6 +71,8 @@ pub enum Command {
     Sweep(sweep::SweepArgs),
     /// Rebuild `replay.html` of a run folder (OUT/NAME) from its files.
     Replay(replay::ReplayArgs),
+    /// Print the JSON Schema of a scenario file (the registered block kinds included).
+    Schema(schema::SchemaArgs),
 }
 
 /// An error of a subcommand: printed as one line on stderr, exit code 2.
@@ -110,6 +115,7 @@ pub fn dispatch(cli: &Cli, registry: &Registry) -> Result<(), CliError> {
         Command::Check(a) => run_scenarios::check(a, registry),
         Command::Sweep(a) => sweep::run(a, registry),
         Command::Replay(a) => replay::run(a, registry),
+        Command::Schema(a) => schema::run(a, registry),
     }
 }
 

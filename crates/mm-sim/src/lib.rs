@@ -27,6 +27,7 @@ pub use mm_force;
 pub use mm_kinematics;
 pub use mm_redundancy;
 pub use nalgebra;
+pub use schemars;
 
 /// The simulator's main types in one `use mm_sim::prelude::*;`.
 pub mod prelude {

@@ -43,7 +43,7 @@ impl ForceLaw for LeakyIntegral {
 }
 
 /// The keys of `kind = "leaky_integral"`.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 struct LeakyIntegralConfig {
     /// Integral gain, m/(N·s).
@@ -102,7 +102,7 @@ impl RedundancyResolver for Counting {
 static CALLS: std::sync::OnceLock<Arc<AtomicUsize>> = std::sync::OnceLock::new();
 
 /// The keys of `kind = "counting"`.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 struct CountingConfig {
     /// ρ_min, m (default: the model's).

@@ -30,7 +30,7 @@ impl Default for ForceLawConfig {
 }
 
 /// A kind without keys.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize, serde::Serialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct NoKeys {}
 
@@ -49,6 +49,7 @@ pub struct NoForceLaw;
 impl BlockKind for NoForceLaw {
     type Family = ForceLawFamily;
     const KIND: &'static str = "none";
+    const DESCRIPTION: &'static str = "No force law: p_f = 0.";
     type Config = NoKeys;
     fn build(
         _: &NoKeys,
@@ -61,7 +62,7 @@ impl BlockKind for NoForceLaw {
 
 /// Keys of `kind = "pi_decay"`: PI with integral decay, Eq. (4.10)/(4.12) as a leaky
 /// integrator: `I_k = I_{k−1} + Δf dt − K_d I_{k−1}`, `p_f = K_P Δf + K_I I_k`.
-#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize, serde::Serialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct PiDecayConfig {
     /// K_P, m/N.
@@ -104,7 +105,7 @@ impl BlockKind for PiDecayKind {
 /// discretisation). Against a wall of stiffness k_s with `K_S = 0` the steady force is
 /// f_d; with `K_S > 0` it is `k_s (K_S d0 + f_d) / (K_S + k_s)` (d0: the reference's
 /// penetration).
-#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize, serde::Serialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct AdmittanceConfig {
     /// Virtual mass K_A, N·s²/m (> 0).
@@ -146,7 +147,7 @@ impl BlockKind for AdmittanceKind {
 /// Keys of `kind = "impedance"`: Eq. (2.22)-(2.23) `K_M p̈_f + K_D ṗ_f + K_P p_f = −f`; the
 /// steady force against a wall of stiffness k_s is `k_s K_P d0 / (K_P + k_s)`; f_d is not
 /// used.
-#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize, serde::Serialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ImpedanceConfig {
     /// Desired inertia K_M, kg (> 0).
@@ -186,7 +187,7 @@ impl BlockKind for ImpedanceKind {
 
 /// Keys of `kind = "hybrid"`: hybrid position/force selection, Eq. (2.24): the inner law
 /// acts on the axes with `selection = true`; the others are position-controlled (p_f = 0).
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct HybridConfig {
     /// Force-controlled axes of W.

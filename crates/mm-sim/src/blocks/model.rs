@@ -17,7 +17,7 @@ use serde::Deserialize;
 use std::path::Path;
 
 /// Built-in models (the `model` key).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum ModelName {
     /// The thesis' planar 3-DoF model, q = [q1, q2, x_b] (parameters in `[planar]`).
@@ -33,7 +33,7 @@ pub enum ModelName {
 
 /// `[planar]`: parameters of the thesis' planar model (§3.1, Eq. 3.1-3.11). Defaults are the
 /// thesis simulation's.
-#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct PlanarParams {
     /// Link 1 length l1, m (default 3.5).
@@ -116,7 +116,7 @@ impl PlanarParams {
 
 /// `[spatial]`: geometry of the thesis' spatial model (§3.2, Eq. 3.13), defaults the UR10
 /// on the Ridgeback.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct SpatialParams {
     /// Shoulder height above the ground l1, m (default 0.7803).
@@ -160,7 +160,7 @@ impl SpatialParams {
 /// The spatial resolvers and composers of the thesis (§3.2) split the end-effector task with
 /// the arm geometry `l1, l2, l3, d`; the motion controller then tracks
 /// `[EE in the arm frame; base pose]` on the full tree (`mm_kinematics::MobileTree`).
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct RobotConfig {
     /// URDF file, relative to the scenario file (required for `model = "urdf"`; ignored

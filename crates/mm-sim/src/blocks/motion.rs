@@ -26,14 +26,16 @@ pub fn register(r: &mut Registry) {
 
 /// Keys of `kind = "inverse_dynamics"`: task-space inverse dynamics, Eq. (4.8), (2.11),
 /// (4.2) (torque commands).
-#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize, serde::Serialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct InverseDynamicsConfig {
     /// K_P of the arm rows, 1/s² (default 1200, thesis §5).
     #[serde(default = "default_kp")]
+    #[schemars(extend("exclusiveMinimum" = 0))]
     pub k_p: f64,
     /// K_D of the arm rows, 1/s (default 70).
     #[serde(default = "default_kd")]
+    #[schemars(range(min = 0))]
     pub k_d: f64,
     /// K_P of the base rows, 1/s² (default `k_p`).
     #[serde(default)]
@@ -62,7 +64,7 @@ impl Default for InverseDynamicsConfig {
 /// Keys of `kind = "joint_pd"`: the joint-space PD law, Eq. (2.20)
 /// `α = q̈_d + K_P (q_d − q) + K_D (q̇_d − q̇)` with the inverse-dynamics torque of
 /// Eq. (2.18); the joint targets solve the split task.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Deserialize, serde::Serialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct JointPdConfig {
     /// K_P per coordinate (or one for all), 1/s² (default 400).
@@ -78,7 +80,7 @@ pub struct JointPdConfig {
 
 /// Keys of `kind = "inverse_kinematics"`: closed-loop inverse kinematics (thesis §6,
 /// Fig. 6.2): position/velocity commands.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Deserialize, serde::Serialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct InverseKinematicsConfig {
     /// Task-error gain, 1/s (default 10).

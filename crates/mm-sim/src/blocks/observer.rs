@@ -37,6 +37,7 @@ pub struct NoObserver;
 impl BlockKind for NoObserver {
     type Family = ObserverFamily;
     const KIND: &'static str = "none";
+    const DESCRIPTION: &'static str = "No force control: no contact is ever reported; the measured force is passed on for the Jᵀ f feed-forward.";
     type Config = NoKeys;
     fn build(
         _: &NoKeys,
@@ -48,7 +49,7 @@ impl BlockKind for NoObserver {
 }
 
 /// Keys of `kind = "threshold"`: Eq. (4.11) with a per-axis threshold on |f|.
-#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize, serde::Serialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ThresholdConfig {
     /// Desired contact force per axis while in contact, N (signed: the direction the
@@ -100,7 +101,7 @@ impl BlockKind for ThresholdKind {
 
 /// Keys of `kind = "robust"`: hysteresis, debounce, bias estimation and low-pass (robust to
 /// a drifting sensor).
-#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize, serde::Serialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct RobustConfig {
     /// Desired contact force per axis while in contact, N (signed).

@@ -17,7 +17,7 @@ use mm_core::{BaseCoordinates, CommandKind, Dynamics, Kinematics, MmError, Split
 use serde::Deserialize;
 
 /// A scalar for every coordinate or one value per coordinate.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Deserialize, serde::Serialize, schemars::JsonSchema)]
 #[serde(untagged)]
 pub enum PerCoordinate {
     /// The same value on every coordinate.
@@ -64,7 +64,7 @@ impl Default for PlantConfig {
 /// Keys of `kind = "dynamic"`: rigid-body dynamics with contact, Eq. (5.1) (torque
 /// commands); planar3: Eq. 3.7-3.11, spatial6: `models/spatial6.urdf`, URDF robots: the
 /// tree.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Deserialize, serde::Serialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct DynamicConfig {
     /// Gravity magnitude, m/s² (planar: along −y, spatial: along −z; default 9.81).
@@ -102,7 +102,7 @@ impl Default for DynamicConfig {
 
 /// Keys of `kind = "servo"`: the kinematic servo plant (position/velocity commands, thesis
 /// §6, Fig. 6.2).
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Deserialize, serde::Serialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ServoConfig {
     /// Velocity limits per coordinate (default: the UR10/Ridgeback limits for spatial6

@@ -31,7 +31,7 @@ use mm_redundancy::{
 use serde::Deserialize;
 
 /// How the spatial resolvers choose the base heading θ (`heading` key).
-#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize, serde::Serialize, schemars::JsonSchema)]
 #[serde(untagged)]
 pub enum HeadingConfig {
     /// θ fixed at this angle, rad (`heading = 0.0` is the thesis' Definition 6).
@@ -42,7 +42,7 @@ pub enum HeadingConfig {
 }
 
 /// Named heading policies.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, serde::Serialize, schemars::JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum HeadingName {
     /// θ fixed at its initial value.
@@ -58,7 +58,7 @@ impl Default for HeadingConfig {
 }
 
 /// One term of the ρ-level QP objective (`objectives = [{ kind = …, weight = … }]`).
-#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize, serde::Serialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, tag = "kind", rename_all = "snake_case")]
 #[non_exhaustive]
 pub enum RhoObjectiveConfig {
@@ -134,7 +134,7 @@ impl RhoObjectiveConfig {
 
 /// A linear constraint `lo ≤ aᵀ x ≤ hi` on the QP variables (planar `x = [ρ]`, m; spatial
 /// `x = (r_x, r_y)`, the horizontal arm reach vector in W, m).
-#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize, serde::Serialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct RhoConstraintConfig {
     /// Row a (planar: only `a[0]`).
@@ -146,7 +146,7 @@ pub struct RhoConstraintConfig {
 }
 
 /// A secondary objective of the joint-space resolvers (to maximise; thesis §2.1.2).
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Deserialize, serde::Serialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, tag = "kind", rename_all = "snake_case")]
 #[non_exhaustive]
 pub enum JointObjectiveConfig {
@@ -195,7 +195,7 @@ pub fn register(r: &mut Registry) {
 }
 
 /// Keys of `kind = "analytic"`: the thesis' analytic resolver, Eq. (4.7) (errata fixed).
-#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize, serde::Serialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct AnalyticConfig {
     /// Keep ρ in the manipulability band (true, the thesis' choice) or only in the
@@ -234,7 +234,7 @@ impl Default for AnalyticConfig {
 }
 
 /// Keys of `kind = "smooth"`: smooth base/arm handover (beyond the thesis, §7.1).
-#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize, serde::Serialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct SmoothConfig {
     /// Keep ρ1 in the manipulability band (default true).
@@ -277,7 +277,7 @@ impl Default for SmoothConfig {
 
 /// Keys of `kind = "qp"`: Listing 5.1, the resolution as a QP on ρ with weighted objectives
 /// and constraints.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Deserialize, serde::Serialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct QpConfig {
     /// Keep ρ in the manipulability band (default true).
@@ -308,7 +308,7 @@ pub struct QpConfig {
 
 /// Keys of `kind = "weighted_pinv"`: weighted pseudo-inverse / damped least squares
 /// (Eq. 2.5-2.6) + CLIK.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Deserialize, serde::Serialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct WeightedPinvConfig {
     /// CLIK gain K, 1/s (default 10).
@@ -323,7 +323,7 @@ pub struct WeightedPinvConfig {
 }
 
 /// Keys of `kind = "projected_gradient"`: projected gradient (Eq. 2.7-2.9) + CLIK.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Deserialize, serde::Serialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ProjectedGradientConfig {
     /// CLIK gain, 1/s (default 10).
@@ -344,7 +344,7 @@ pub struct ProjectedGradientConfig {
 }
 
 /// Keys of `kind = "reduced_gradient"`: reduced gradient (Eq. 2.10, sign fixed) + CLIK.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Deserialize, serde::Serialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ReducedGradientConfig {
     /// CLIK gain, 1/s (default 10).
@@ -364,7 +364,7 @@ pub struct ReducedGradientConfig {
 
 /// Keys of `kind = "acceleration"`: acceleration-level null-space resolution
 /// (Eq. 2.11-2.13) + second-order CLIK.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Deserialize, serde::Serialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct AccelerationConfig {
     /// CLIK stiffness K_P, 1/s² (default 100).
@@ -391,7 +391,7 @@ pub struct AccelerationConfig {
 }
 
 /// Keys of `kind = "velocity_qp"`: velocity-level QP with joint limits + CLIK.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Deserialize, serde::Serialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct VelocityQpKeys {
     /// CLIK gain, 1/s (default 10).
@@ -422,7 +422,7 @@ pub struct VelocityQpKeys {
 
 /// Keys of `kind = "bypass"`: resolver bypass (§4.4): arm and base references given
 /// separately.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Deserialize, serde::Serialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct BypassConfig {
     /// The base pose reference (x_b, y_b, θ as the trajectory's x, y, z; m, m, rad).
@@ -430,7 +430,7 @@ pub struct BypassConfig {
 }
 
 /// QP backends (`backend` key).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize, serde::Serialize, schemars::JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum BackendName {
     /// clarabel (interior point; allocates per call).

@@ -28,7 +28,7 @@
 //! }
 //!
 //! /// The keys of `kind = "proportional"`.
-//! #[derive(Debug, Clone, PartialEq, serde::Deserialize)]
+//! #[derive(Debug, Clone, PartialEq, serde::Deserialize, schemars::JsonSchema)]
 //! #[serde(deny_unknown_fields)]
 //! struct ProportionalConfig {
 //!     /// Gain, m/N.
@@ -80,9 +80,11 @@ pub use families::{
 
 use crate::blocks::BuildCtx;
 use crate::scenario::ScenarioError;
+use schemars::{JsonSchema, Schema, SchemaGenerator};
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Deserializer};
 use std::any::Any;
+use std::borrow::Cow;
 use std::cell::RefCell;
 use std::fmt;
 use std::marker::PhantomData;
@@ -164,7 +166,21 @@ pub trait BlockKind: 'static {
     /// The kind's keys: the single source of their names, types, defaults and docs.
     /// Derive `Deserialize` with `#[serde(deny_unknown_fields)]` so that a misspelt key is an
     /// error; the `kind` key itself is consumed by the registry.
-    type Config: DeserializeOwned + Clone + PartialEq + fmt::Debug + Send + Sync + 'static;
+    /// Derive `schemars::JsonSchema` too: its schema (with the doc comments as
+    /// descriptions) is the kind's part of `mm-sim schema`.
+    type Config: DeserializeOwned
+        + JsonSchema
+        + Clone
+        + PartialEq
+        + fmt::Debug
+        + Send
+        + Sync
+        + 'static;
+
+    /// The kind's description in the schema (and the docs tables rendered from it); empty:
+    /// the doc comment of [`BlockKind::Config`] (for a kind whose configuration type is
+    /// shared, e.g. one without keys, say here what the kind does).
+    const DESCRIPTION: &'static str = "";
 
     /// What the configuration declares before anything is built (default: the family's
     /// default declaration).
@@ -309,6 +325,33 @@ impl<F: Family> fmt::Debug for BlockConfig<F> {
 }
 
 type ParseFn<F> = fn(toml::Value) -> Result<BlockConfig<F>, toml::de::Error>;
+type SchemaFn = fn(&mut SchemaGenerator) -> Schema;
+
+/// One registered kind: its name, parse and schema.
+struct Entry<F: Family> {
+    kind: &'static str,
+    parse: ParseFn<F>,
+    schema: SchemaFn,
+}
+
+impl<F: Family> Clone for Entry<F> {
+    fn clone(&self) -> Self {
+        Self {
+            kind: self.kind,
+            parse: self.parse,
+            schema: self.schema,
+        }
+    }
+}
+
+fn schema_of<K: BlockKind>(generator: &mut SchemaGenerator) -> Schema {
+    let mut s = <K::Config as JsonSchema>::json_schema(generator);
+    if !K::DESCRIPTION.is_empty() {
+        s.ensure_object()
+            .insert("description".into(), K::DESCRIPTION.into());
+    }
+    s
+}
 
 fn parse_as<K: BlockKind>(value: toml::Value) -> Result<BlockConfig<K::Family>, toml::de::Error> {
     let config = K::Config::deserialize(value)?;
@@ -317,7 +360,7 @@ fn parse_as<K: BlockKind>(value: toml::Value) -> Result<BlockConfig<K::Family>, 
 
 /// The kinds of one family, in registration order.
 pub struct Kinds<F: Family> {
-    entries: Vec<(&'static str, ParseFn<F>)>,
+    entries: Vec<Entry<F>>,
 }
 
 impl<F: Family> Kinds<F> {
@@ -329,14 +372,14 @@ impl<F: Family> Kinds<F> {
 
     /// The kind names, in registration order.
     pub fn names(&self) -> impl Iterator<Item = &'static str> + '_ {
-        self.entries.iter().map(|(k, _)| *k)
+        self.entries.iter().map(|e| e.kind)
     }
 
     fn find(&self, kind: &str) -> Option<ParseFn<F>> {
         self.entries
             .iter()
-            .find(|(k, _)| *k == kind)
-            .map(|(_, p)| *p)
+            .find(|e| e.kind == kind)
+            .map(|e| e.parse)
     }
 }
 
@@ -404,8 +447,12 @@ impl Registry {
     /// Registers the kind `K` (replacing a kind of the same name in its family).
     pub fn add<K: BlockKind>(&mut self) -> &mut Self {
         let kinds = <K::Family as Family>::kinds_mut(self);
-        let entry: (&'static str, ParseFn<K::Family>) = (K::KIND, parse_as::<K>);
-        match kinds.entries.iter_mut().find(|(k, _)| *k == K::KIND) {
+        let entry = Entry {
+            kind: K::KIND,
+            parse: parse_as::<K>,
+            schema: schema_of::<K>,
+        };
+        match kinds.entries.iter_mut().find(|e| e.kind == K::KIND) {
             Some(e) => *e = entry,
             None => kinds.entries.push(entry),
         }
@@ -441,6 +488,44 @@ impl Registry {
         PlantFamily::KEY,
     ];
 
+    /// The JSON Schema (draft 2020-12) of a scenario file whose block tables may name the
+    /// kinds of this registry: the scenario's tables as the parser reads them (unknown keys
+    /// are not allowed anywhere), each block table a `kind` among the registered ones with
+    /// that kind's keys, and every number within the magnitude bound of scenario files
+    /// (±1e12). Cross-table rules (lengths per coordinate, model-dependent kinds, files) stay
+    /// `mm-sim check`'s. `mm-sim schema` prints it.
+    pub fn scenario_schema(&self) -> serde_json::Value {
+        let bound = crate::scenario::limits::MAX_MAGNITUDE;
+        let magnitude = schemars::transform::RecursiveTransform(move |s: &mut Schema| {
+            let numeric = match s.get("type") {
+                Some(serde_json::Value::String(t)) => t == "number" || t == "integer",
+                Some(serde_json::Value::Array(ts)) => {
+                    ts.iter().any(|t| t == "number" || t == "integer")
+                }
+                _ => false,
+            };
+            if numeric {
+                if let Some(obj) = s.as_object_mut() {
+                    obj.entry("minimum").or_insert(serde_json::json!(-bound));
+                    obj.entry("maximum").or_insert(serde_json::json!(bound));
+                }
+            }
+        });
+        let generator = schemars::generate::SchemaSettings::draft2020_12()
+            .for_deserialize()
+            .with_transform(magnitude)
+            .into_generator();
+        let mut schema =
+            self.scope(|| generator.into_root_schema_for::<crate::scenario::Scenario>());
+        if let Some(obj) = schema.as_object_mut() {
+            obj.insert(
+                "title".into(),
+                serde_json::json!("mm scenario file (docs/scenarios.md)"),
+            );
+        }
+        schema.to_value()
+    }
+
     /// Runs `f` (a parse) with this registry as the parse's registry on this thread.
     pub(crate) fn scope<T>(&self, f: impl FnOnce() -> T) -> T {
         struct Pop;
@@ -464,20 +549,80 @@ thread_local! {
 
 static BUILTIN: std::sync::OnceLock<Registry> = std::sync::OnceLock::new();
 
-/// The parse function of `kind` in family `F` of the current parse's registry (the shipped
-/// kinds outside a parse), or the message for an unknown kind.
-fn lookup<F: Family>(kind: &str) -> Result<ParseFn<F>, String> {
-    let found = PARSING.with(|p| {
+/// `f` of the current parse's registry (the shipped kinds outside a parse).
+fn with_current<T>(f: impl FnOnce(&Registry) -> T) -> T {
+    PARSING.with(|p| {
         let stack = p.borrow();
-        let reg = stack
+        f(stack
             .last()
-            .unwrap_or_else(|| BUILTIN.get_or_init(Registry::builtin));
+            .unwrap_or_else(|| BUILTIN.get_or_init(Registry::builtin)))
+    })
+}
+
+/// The parse function of `kind` in family `F` of the current parse's registry, or the
+/// message for an unknown kind.
+fn lookup<F: Family>(kind: &str) -> Result<ParseFn<F>, String> {
+    with_current(|reg| {
         F::kinds(reg).find(kind).ok_or_else(|| {
             let names: Vec<&str> = F::kinds(reg).names().collect();
             unknown_kind(kind, &names)
         })
-    });
-    found
+    })
+}
+
+impl<F: Family> JsonSchema for BlockConfig<F> {
+    // Not inlined: a definition per family, referenced where the table appears, so that a
+    // nested block of the same family (`hybrid.inner`) refers back to it.
+    fn inline_schema() -> bool {
+        false
+    }
+
+    fn schema_name() -> Cow<'static, str> {
+        Cow::Borrowed(F::KEY)
+    }
+
+    /// A table with a `kind` among the registered kinds of `F` (of the registry whose
+    /// [`Registry::scenario_schema`] is being written), and for each kind its configuration's
+    /// schema with `kind` as a constant property (`if kind = … then …`, so that a validator
+    /// names the offending key inside the kind's table, not only "no kind matched").
+    fn json_schema(generator: &mut SchemaGenerator) -> Schema {
+        let kinds: Vec<(&'static str, SchemaFn)> = with_current(|reg| {
+            F::kinds(reg)
+                .entries
+                .iter()
+                .map(|e| (e.kind, e.schema))
+                .collect()
+        });
+        let mut branches = Vec::with_capacity(kinds.len());
+        for (kind, schema) in &kinds {
+            let mut s = schema(generator);
+            let obj = s.ensure_object();
+            let props = obj
+                .entry("properties")
+                .or_insert_with(|| serde_json::Value::Object(Default::default()));
+            if let Some(props) = props.as_object_mut() {
+                props.insert("kind".into(), serde_json::json!({ "const": kind }));
+            }
+            let required = obj
+                .entry("required")
+                .or_insert_with(|| serde_json::Value::Array(Vec::new()));
+            if let Some(r) = required.as_array_mut() {
+                r.insert(0, serde_json::json!("kind"));
+            }
+            branches.push(serde_json::json!({
+                "if": { "properties": { "kind": { "const": kind } }, "required": ["kind"] },
+                "then": s,
+            }));
+        }
+        let names: Vec<&str> = kinds.iter().map(|(k, _)| *k).collect();
+        schemars::json_schema!({
+            "type": "object",
+            "description": format!("The block of `[{}]`: its `kind` and that kind's keys.", F::KEY),
+            "required": ["kind"],
+            "properties": { "kind": { "type": "string", "enum": names } },
+            "allOf": branches,
+        })
+    }
 }
 
 /// `unknown kind `x`, expected one of `a`, `b`; did you mean `a`?`

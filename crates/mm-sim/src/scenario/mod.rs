@@ -27,7 +27,7 @@ use serde::Deserialize;
 use std::path::{Path, PathBuf};
 
 /// One scenario file.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Scenario {
     /// Name (output folder `OUT/NAME/`); default: the file stem.
@@ -85,7 +85,7 @@ fn default_control_dt() -> f64 {
 }
 
 /// Integration scheme.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum IntegratorName {
     /// Classical Runge-Kutta 4.
@@ -96,7 +96,7 @@ pub enum IntegratorName {
 }
 
 /// Initial joint state.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Initial {
     /// Configuration q (len nq; rad, m).
@@ -107,7 +107,7 @@ pub struct Initial {
 }
 
 /// The end-effector reference, in W.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Deserialize, serde::Serialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, tag = "kind", rename_all = "snake_case")]
 pub enum TrajectoryConfig {
     /// Straight lines through `points`, stopping at each (minimum-jerk timing).
@@ -228,7 +228,7 @@ fn ey() -> [f64; 3] {
 }
 
 /// One compliant wall, Eq. (3.12).
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct WallConfig {
     /// A point of the surface, m.
@@ -250,7 +250,7 @@ fn default_stiffness() -> f64 {
 }
 
 /// The force sensor.
-#[derive(Debug, Clone, PartialEq, Default, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Default, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct SensorConfig {
     /// White-noise std per axis, N (default 0).
@@ -274,7 +274,7 @@ pub struct SensorConfig {
 }
 
 /// A scalar (all axes) or a per-axis 3-vector.
-#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize, serde::Serialize, schemars::JsonSchema)]
 #[serde(untagged)]
 pub enum Axes {
     /// The same value on x, y, z.
@@ -295,7 +295,7 @@ impl Axes {
 
 /// The controller blocks (thesis Fig. 4.6): each table names a registered kind
 /// ([`crate::registry`]).
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ControllerConfig {
     /// Redundancy resolution.

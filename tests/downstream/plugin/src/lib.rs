@@ -75,7 +75,7 @@ impl ForceLaw for LeakyIntegral {
 }
 
 /// The keys of `kind = "leaky_integral"`.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct LeakyIntegralConfig {
     /// Integral gain, m/(N·s).
@@ -127,7 +127,7 @@ impl RedundancyResolver for ReachBand {
 }
 
 /// The keys of `kind = "reach_band"`.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ReachBandConfig {
     /// Lower reach limit ρ_min, m.

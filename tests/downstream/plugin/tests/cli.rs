@@ -149,3 +149,27 @@ fn the_shipped_tool_does_not_know_the_users_kinds_but_this_one_lists_them() {
     assert!(err.contains("did you mean `leaky_integral`?"), "{err}");
     std::fs::remove_file(bad).unwrap();
 }
+
+#[test]
+fn schema_describes_the_users_kinds_with_their_keys() {
+    let (code, out, err) = my_mm_sim(&["schema"]);
+    assert_eq!(code, 0, "{err}");
+    let schema: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let defs = &schema["$defs"];
+    let laws = defs["controller.force_law"]["properties"]["kind"]["enum"]
+        .as_array()
+        .unwrap();
+    assert!(laws.iter().any(|k| k == "leaky_integral"), "{laws:?}");
+    assert!(laws.iter().any(|k| k == "pi_decay"), "{laws:?}");
+    let resolvers = defs["controller.resolver"]["properties"]["kind"]["enum"]
+        .as_array()
+        .unwrap();
+    assert!(resolvers.iter().any(|k| k == "reach_band"), "{resolvers:?}");
+    // The user's keys and their docs are in the kind's branch.
+    let text = out.as_str();
+    assert!(text.contains("Integral gain, m/(N·s)."), "k_i's doc");
+    assert!(
+        text.contains("Lower reach limit ρ_min, m."),
+        "rho_min's doc"
+    );
+}

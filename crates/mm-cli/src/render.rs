@@ -1,0 +1,185 @@
+//! Renderings of the scenario schema ([`mm_sim::registry::Registry::scenario_schema`]) that
+//! the repository commits: the block-kind tables of `docs/scenarios.md`. One command writes
+//! them all, `cargo run -p mm-cli --example regenerate`; a test fails when a committed
+//! rendering is stale, so a new kind's docs are its doc comments and nothing else.
+
+use serde_json::Value;
+
+/// The first line of a generated table in a Markdown file; `{key}` is the family's table.
+pub fn begin_marker(key: &str) -> String {
+    format!("<!-- kinds of [{key}]: generated from the schema by `cargo run -p mm-cli --example regenerate` -->")
+}
+
+/// The line after a generated table.
+pub const END_MARKER: &str = "<!-- end of generated kinds -->";
+
+fn one_line(text: &str) -> String {
+    text.split_whitespace()
+        .collect::<Vec<_>>()
+        .join(" ")
+        .replace('|', "\\|")
+}
+
+/// The kind's description without the `Keys of `kind = "…"`: ` lead of the config docs.
+fn kind_description(text: &str) -> String {
+    let t = one_line(text);
+    match t.strip_prefix("Keys of `kind = \"") {
+        Some(rest) => match rest.split_once("\"`: ") {
+            Some((_, d)) => upper_first(d),
+            None => t,
+        },
+        None => t,
+    }
+}
+
+fn upper_first(s: &str) -> String {
+    let mut c = s.chars();
+    match c.next() {
+        Some(f) => f.to_uppercase().chain(c).collect(),
+        None => String::new(),
+    }
+}
+
+/// The Markdown table of the kinds of the family `key` (`"controller.force_law"`) in
+/// `schema`; `default_kind` is marked "(default)".
+///
+/// # Errors
+/// A message if the schema has no such family or a kind has no schema object.
+pub fn kinds_table(schema: &Value, key: &str, default_kind: Option<&str>) -> Result<String, String> {
+    let family = &schema["$defs"][key];
+    let branches = family["allOf"]
+        .as_array()
+        .ok_or_else(|| format!("the schema has no block family `{key}`"))?;
+    let mut out = String::from("| `kind` | keys | meaning |\n|---|---|---|\n");
+    for b in branches {
+        let then = &b["then"];
+        let kind = then["properties"]["kind"]["const"]
+            .as_str()
+            .ok_or_else(|| format!("{key}: a kind without a `kind` constant"))?;
+        let required: Vec<&str> = then["required"]
+            .as_array()
+            .map(|r| r.iter().filter_map(Value::as_str).collect())
+            .unwrap_or_default();
+        let props = then["properties"].as_object();
+        let mut names: Vec<&String> = props
+            .map(|p| p.keys().filter(|k| *k != "kind").collect())
+            .unwrap_or_default();
+        // Required keys first (in the type's order), then the optional ones by name.
+        names.sort_by_key(|n| {
+            (
+                required
+                    .iter()
+                    .position(|r| r == n)
+                    .unwrap_or(usize::MAX),
+                n.to_string(),
+            )
+        });
+        let keys: Vec<String> = names
+            .iter()
+            .map(|n| {
+                let d = props
+                    .and_then(|p| p[n.as_str()]["description"].as_str())
+                    .map(one_line)
+                    .unwrap_or_default();
+                let req = if required.contains(&n.as_str()) {
+                    " (required)"
+                } else {
+                    ""
+                };
+                format!("`{n}`{req}: {d}")
+            })
+            .collect();
+        let mark = if Some(kind) == default_kind {
+            " (default)"
+        } else {
+            ""
+        };
+        out.push_str(&format!(
+            "| `\"{kind}\"`{mark} | {} | {} |\n",
+            keys.join("<br>"),
+            then["description"]
+                .as_str()
+                .map(kind_description)
+                .unwrap_or_default()
+        ));
+    }
+    Ok(out)
+}
+
+/// `doc` with every generated table (between [`begin_marker`] and [`END_MARKER`]) replaced
+/// by the table of its family in `schema`; `defaults` gives each family's default kind.
+///
+/// # Errors
+/// A message for an unterminated table or a family the schema lacks.
+pub fn with_tables(
+    doc: &str,
+    schema: &Value,
+    defaults: &dyn Fn(&str) -> Option<&'static str>,
+) -> Result<String, String> {
+    let mut out = String::with_capacity(doc.len());
+    let mut rest = doc;
+    let lead = "<!-- kinds of [";
+    while let Some(i) = rest.find(lead) {
+        let after = &rest[i + lead.len()..];
+        let key = after
+            .split_once(']')
+            .map(|(k, _)| k)
+            .ok_or("a generated-table marker without `]`")?;
+        let line_end = rest[i..].find('\n').map_or(rest.len(), |e| i + e + 1);
+        let end = rest[line_end..]
+            .find(END_MARKER)
+            .ok_or_else(|| format!("the table of [{key}] has no `{END_MARKER}`"))?;
+        out.push_str(&rest[..i]);
+        out.push_str(&begin_marker(key));
+        out.push('\n');
+        out.push_str(&kinds_table(schema, key, defaults(key))?);
+        out.push_str(END_MARKER);
+        rest = &rest[line_end + end + END_MARKER.len()..];
+    }
+    out.push_str(rest);
+    Ok(out)
+}
+
+/// The default kind of each shipped family (the kind a scenario gets without the table).
+pub fn shipped_default(key: &str) -> Option<&'static str> {
+    use mm_sim::scenario::{ComposerConfig, ForceLawConfig, ObserverConfig, PlantConfig};
+    match key {
+        "controller.observer" => Some(ObserverConfig::default().kind()),
+        "controller.force_law" => Some(ForceLawConfig::default().kind()),
+        "controller.composer" => Some(ComposerConfig::default().kind()),
+        "plant" => Some(PlantConfig::default().kind()),
+        _ => None,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_kinds_table_lists_every_kind_with_its_keys_and_description() {
+        let schema = mm_sim::registry::Registry::builtin().scenario_schema();
+        let t = kinds_table(&schema, "controller.force_law", Some("none")).unwrap();
+        assert!(t.contains("| `\"none\"` (default) |  | No force law: p_f = 0. |"), "{t}");
+        assert!(t.contains("`k_p` (required): K_P, m/N."), "{t}");
+        assert!(t.contains("| `\"hybrid\"` |"), "{t}");
+        assert!(t.contains("\\|p_f\\| limit per axis"), "pipes escaped: {t}");
+        assert_eq!(t.lines().count(), 2 + 5);
+    }
+
+    #[test]
+    fn tables_between_markers_are_replaced_and_the_rest_kept() {
+        let schema = mm_sim::registry::Registry::builtin().scenario_schema();
+        let doc = format!(
+            "intro\n{}\nstale\n{END_MARKER}\noutro\n",
+            begin_marker("controller.composer")
+        );
+        let new = with_tables(&doc, &schema, &shipped_default).unwrap();
+        assert!(new.starts_with("intro\n<!-- kinds of [controller.composer]"), "{new}");
+        assert!(!new.contains("stale"));
+        assert!(new.contains("| `\"parallel\"` (default) |"), "{new}");
+        assert!(new.ends_with(&format!("{END_MARKER}\noutro\n")), "{new}");
+        assert!(with_tables("x <!-- kinds of [plant]: y\n", &schema, &shipped_default).is_err());
+        assert!(with_tables(&doc.replace("composer", "nothing"), &schema, &shipped_default).is_err());
+    }
+}
