@@ -17,7 +17,8 @@ fn main() -> ExitCode {
     let run = || -> Result<(), String> {
         let schema_path = root.join("docs/scenario.schema.json");
         let text = mm_cli::schema::schema_text(&registry).map_err(|e| e.to_string())?;
-        std::fs::write(&schema_path, text).map_err(|e| format!("{}: {e}", schema_path.display()))?;
+        std::fs::write(&schema_path, text)
+            .map_err(|e| format!("{}: {e}", schema_path.display()))?;
         let doc_path = root.join("docs/scenarios.md");
         let doc = std::fs::read_to_string(&doc_path)
             .map_err(|e| format!("{}: {e}", doc_path.display()))?;

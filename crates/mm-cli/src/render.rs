@@ -45,7 +45,11 @@ fn upper_first(s: &str) -> String {
 ///
 /// # Errors
 /// A message if the schema has no such family or a kind has no schema object.
-pub fn kinds_table(schema: &Value, key: &str, default_kind: Option<&str>) -> Result<String, String> {
+pub fn kinds_table(
+    schema: &Value,
+    key: &str,
+    default_kind: Option<&str>,
+) -> Result<String, String> {
     let family = &schema["$defs"][key];
     let branches = family["allOf"]
         .as_array()
@@ -67,10 +71,7 @@ pub fn kinds_table(schema: &Value, key: &str, default_kind: Option<&str>) -> Res
         // Required keys first (in the type's order), then the optional ones by name.
         names.sort_by_key(|n| {
             (
-                required
-                    .iter()
-                    .position(|r| r == n)
-                    .unwrap_or(usize::MAX),
+                required.iter().position(|r| r == n).unwrap_or(usize::MAX),
                 n.to_string(),
             )
         });
@@ -160,7 +161,10 @@ mod tests {
     fn a_kinds_table_lists_every_kind_with_its_keys_and_description() {
         let schema = mm_sim::registry::Registry::builtin().scenario_schema();
         let t = kinds_table(&schema, "controller.force_law", Some("none")).unwrap();
-        assert!(t.contains("| `\"none\"` (default) |  | No force law: p_f = 0. |"), "{t}");
+        assert!(
+            t.contains("| `\"none\"` (default) |  | No force law: p_f = 0. |"),
+            "{t}"
+        );
         assert!(t.contains("`k_p` (required): K_P, m/N."), "{t}");
         assert!(t.contains("| `\"hybrid\"` |"), "{t}");
         assert!(t.contains("\\|p_f\\| limit per axis"), "pipes escaped: {t}");
@@ -175,11 +179,19 @@ mod tests {
             begin_marker("controller.composer")
         );
         let new = with_tables(&doc, &schema, &shipped_default).unwrap();
-        assert!(new.starts_with("intro\n<!-- kinds of [controller.composer]"), "{new}");
+        assert!(
+            new.starts_with("intro\n<!-- kinds of [controller.composer]"),
+            "{new}"
+        );
         assert!(!new.contains("stale"));
         assert!(new.contains("| `\"parallel\"` (default) |"), "{new}");
         assert!(new.ends_with(&format!("{END_MARKER}\noutro\n")), "{new}");
         assert!(with_tables("x <!-- kinds of [plant]: y\n", &schema, &shipped_default).is_err());
-        assert!(with_tables(&doc.replace("composer", "nothing"), &schema, &shipped_default).is_err());
+        assert!(with_tables(
+            &doc.replace("composer", "nothing"),
+            &schema,
+            &shipped_default
+        )
+        .is_err());
     }
 }

@@ -31,7 +31,7 @@ impl BlockKind for ParallelKind {
     type Family = ComposerFamily;
     const KIND: &'static str = "parallel";
     const DESCRIPTION: &'static str =
-        "Parallel composition with both ρ limits (Eq. 4.13-4.15): the arm absorbs p_f.";
+        "Eq. 4.13-4.15: the arm absorbs p_f, with both ρ limits (the thesis implemented only the lower one).";
     type Config = NoKeys;
     fn declare(_: &NoKeys) -> ComposerDeclared {
         ComposerDeclared {
@@ -56,7 +56,7 @@ pub struct PreResolutionKind;
 impl BlockKind for PreResolutionKind {
     type Family = ComposerFamily;
     const KIND: &'static str = "pre_resolution";
-    const DESCRIPTION: &'static str = "The offset shifts the reference before the resolver (§7.1), so the resolver distributes it (the base takes it where the arm is at its band edge).";
+    const DESCRIPTION: &'static str = "§7.1: p_f shifts the EE reference before the resolver, which distributes it between arm and base (the base takes it where the arm is at its band edge).";
     type Config = NoKeys;
     fn build(
         _: &NoKeys,

@@ -30,7 +30,9 @@ impl Default for ForceLawConfig {
 }
 
 /// A kind without keys.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize, serde::Serialize, schemars::JsonSchema)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize, serde::Serialize, schemars::JsonSchema,
+)]
 #[serde(deny_unknown_fields)]
 pub struct NoKeys {}
 
@@ -101,10 +103,9 @@ impl BlockKind for PiDecayKind {
     }
 }
 
-/// Keys of `kind = "admittance"`: Eq. (2.29) `K_A p̈_f + K_V ṗ_f + K_S p_f = Δf` (exact ZOH
-/// discretisation). Against a wall of stiffness k_s with `K_S = 0` the steady force is
-/// f_d; with `K_S > 0` it is `k_s (K_S d0 + f_d) / (K_S + k_s)` (d0: the reference's
-/// penetration).
+/// Keys of `kind = "admittance"`: Eq. (2.29) `K_A p̈_f + K_V ṗ_f + K_S p_f = Δf`, exact
+/// zero-order-hold discretisation; against a wall of stiffness k_s with the reference d0
+/// inside it, the steady force is f_d (`K_S = 0`) or `k_s (K_S d0 + f_d) / (K_S + k_s)`.
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize, serde::Serialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct AdmittanceConfig {
@@ -190,7 +191,7 @@ impl BlockKind for ImpedanceKind {
 #[derive(Debug, Clone, PartialEq, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct HybridConfig {
-    /// Force-controlled axes of W.
+    /// Force-controlled axes of W (true: force-controlled).
     pub selection: [bool; 3],
     /// The inner force law (an inline table with its own `kind`: any registered force law
     /// but another hybrid).

@@ -24,8 +24,8 @@ pub fn register(r: &mut Registry) {
         .add::<InverseKinematicsKind>();
 }
 
-/// Keys of `kind = "inverse_dynamics"`: task-space inverse dynamics, Eq. (4.8), (2.11),
-/// (4.2) (torque commands).
+/// Keys of `kind = "inverse_dynamics"`: task-space inverse dynamics, Eq. (4.8), (2.11), (4.2)
+/// on the split task (torque commands); the thesis' gains.
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize, serde::Serialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct InverseDynamicsConfig {
@@ -61,9 +61,10 @@ impl Default for InverseDynamicsConfig {
     }
 }
 
-/// Keys of `kind = "joint_pd"`: the joint-space PD law, Eq. (2.20)
-/// `α = q̈_d + K_P (q_d − q) + K_D (q̇_d − q̇)` with the inverse-dynamics torque of
-/// Eq. (2.18); the joint targets solve the split task.
+/// Keys of `kind = "joint_pd"`: the joint-space PD law of Eq. (2.20),
+/// `α = q̈_d + K_P (q_d − q) + K_D (q̇_d − q̇)`, with the torque of Eq. (2.18)
+/// `τ = M α + C + G + Jᵀ f`; the joint targets solve the split task by Newton steps from the
+/// previous target.
 #[derive(Debug, Clone, PartialEq, Deserialize, serde::Serialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct JointPdConfig {
@@ -78,8 +79,8 @@ pub struct JointPdConfig {
     pub damping: f64,
 }
 
-/// Keys of `kind = "inverse_kinematics"`: closed-loop inverse kinematics (thesis §6,
-/// Fig. 6.2): position/velocity commands.
+/// Keys of `kind = "inverse_kinematics"`: closed-loop IK with velocity/acceleration limits
+/// (thesis §6, Fig. 6.2): position/velocity commands for the servo plant.
 #[derive(Debug, Clone, PartialEq, Deserialize, serde::Serialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct InverseKinematicsConfig {

@@ -48,7 +48,9 @@ impl BlockKind for NoObserver {
     }
 }
 
-/// Keys of `kind = "threshold"`: Eq. (4.11) with a per-axis threshold on |f|.
+/// Keys of `kind = "threshold"`: Eq. (4.11): `f_d,i = f_desired,i` while `|f_i| > threshold_i`
+/// (and, with `position_error`, while the EE position error `|p_d,i − p_WE,i|` exceeds it: both
+/// conditions of Eq. 4.11).
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize, serde::Serialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ThresholdConfig {
@@ -99,8 +101,9 @@ impl BlockKind for ThresholdKind {
     }
 }
 
-/// Keys of `kind = "robust"`: hysteresis, debounce, bias estimation and low-pass (robust to
-/// a drifting sensor).
+/// Keys of `kind = "robust"`: hysteresis, debounce, bias zeroing (10 initial samples, then
+/// tracked in free space), low-pass; the force passed on is zero on axes not in contact, so a
+/// drifting free-space reading moves nothing.
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize, serde::Serialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct RobustConfig {

@@ -61,9 +61,10 @@ impl Default for PlantConfig {
     }
 }
 
-/// Keys of `kind = "dynamic"`: rigid-body dynamics with contact, Eq. (5.1) (torque
-/// commands); planar3: Eq. 3.7-3.11, spatial6: `models/spatial6.urdf`, URDF robots: the
-/// tree.
+/// Keys of `kind = "dynamic"`: rigid-body dynamics with contact,
+/// `M q̈ + C + G = τ − J_WEᵀ f` (thesis Eq. 2.17 / 5.1), gravity along −y (planar) or −z;
+/// planar3: Eq. 3.7-3.11 with `[planar]`; spatial6: `models/spatial6.urdf`; URDF robots: the
+/// tree. Needs a torque controller (`inverse_dynamics`, `joint_pd`).
 #[derive(Debug, Clone, PartialEq, Deserialize, serde::Serialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct DynamicConfig {
@@ -100,8 +101,10 @@ impl Default for DynamicConfig {
     }
 }
 
-/// Keys of `kind = "servo"`: the kinematic servo plant (position/velocity commands, thesis
-/// §6, Fig. 6.2).
+/// Keys of `kind = "servo"`: kinematic servo plant of position-controlled joints and a
+/// velocity-commanded base (thesis §6, Fig. 6.2): each coordinate follows
+/// `v_ref = v_cmd + k_p (q_cmd − q)` through a first-order lag with velocity and acceleration
+/// limits. Needs `inverse_kinematics`.
 #[derive(Debug, Clone, PartialEq, Deserialize, serde::Serialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ServoConfig {

@@ -42,7 +42,9 @@ pub enum HeadingConfig {
 }
 
 /// Named heading policies.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, serde::Serialize, schemars::JsonSchema)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Deserialize, serde::Serialize, schemars::JsonSchema,
+)]
 #[serde(rename_all = "snake_case")]
 pub enum HeadingName {
     /// θ fixed at its initial value.
@@ -194,7 +196,10 @@ pub fn register(r: &mut Registry) {
         .add::<BypassKind>();
 }
 
-/// Keys of `kind = "analytic"`: the thesis' analytic resolver, Eq. (4.7) (errata fixed).
+/// Keys of `kind = "analytic"`: the thesis' resolver, Eq. (4.7) with its sign typo fixed:
+/// ρ = clamp(x_WE − d − x̄_b, band); `band = false` uses only the workspace limits (Fig. 5.10
+/// "without"); `measured_base` measures base motion from the measured base instead of the
+/// last planned one.
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize, serde::Serialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct AnalyticConfig {
@@ -233,7 +238,9 @@ impl Default for AnalyticConfig {
     }
 }
 
-/// Keys of `kind = "smooth"`: smooth base/arm handover (beyond the thesis, §7.1).
+/// Keys of `kind = "smooth"`: smooth base/arm handover (beyond the thesis, §7.1): within
+/// `width` of a band edge the base takes over gradually; `v_eps` is the speed scale of the
+/// outward/inward blend.
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize, serde::Serialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct SmoothConfig {
@@ -275,8 +282,9 @@ impl Default for SmoothConfig {
     }
 }
 
-/// Keys of `kind = "qp"`: Listing 5.1, the resolution as a QP on ρ with weighted objectives
-/// and constraints.
+/// Keys of `kind = "qp"`: Listing 5.1, the split as a QP on ρ (planar) or the horizontal
+/// reach vector r (spatial) with weighted objectives and constraints, solved exactly; with
+/// only `base_motion` it equals `analytic`.
 #[derive(Debug, Clone, PartialEq, Deserialize, serde::Serialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct QpConfig {
@@ -306,8 +314,8 @@ pub struct QpConfig {
     pub heading: HeadingConfig,
 }
 
-/// Keys of `kind = "weighted_pinv"`: weighted pseudo-inverse / damped least squares
-/// (Eq. 2.5-2.6) + CLIK.
+/// Keys of `kind = "weighted_pinv"`: weighted pseudo-inverse, Eq. (2.5)-(2.6) (`damping > 0`:
+/// damped least squares), integrated by closed-loop IK.
 #[derive(Debug, Clone, PartialEq, Deserialize, serde::Serialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct WeightedPinvConfig {
@@ -322,7 +330,8 @@ pub struct WeightedPinvConfig {
     pub damping: f64,
 }
 
-/// Keys of `kind = "projected_gradient"`: projected gradient (Eq. 2.7-2.9) + CLIK.
+/// Keys of `kind = "projected_gradient"`: gradient projection on the null space,
+/// Eq. (2.7)-(2.9), integrated by closed-loop IK.
 #[derive(Debug, Clone, PartialEq, Deserialize, serde::Serialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ProjectedGradientConfig {
@@ -343,7 +352,8 @@ pub struct ProjectedGradientConfig {
     pub k0: f64,
 }
 
-/// Keys of `kind = "reduced_gradient"`: reduced gradient (Eq. 2.10, sign fixed) + CLIK.
+/// Keys of `kind = "reduced_gradient"`: reduced gradient, Eq. (2.10) (its sign typo fixed),
+/// integrated by closed-loop IK.
 #[derive(Debug, Clone, PartialEq, Deserialize, serde::Serialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ReducedGradientConfig {
@@ -362,8 +372,9 @@ pub struct ReducedGradientConfig {
     pub k0: f64,
 }
 
-/// Keys of `kind = "acceleration"`: acceleration-level null-space resolution
-/// (Eq. 2.11-2.13) + second-order CLIK.
+/// Keys of `kind = "acceleration"`: acceleration-level resolution, Eq. (2.11)-(2.13)
+/// (null-space term projected), integrated by second-order closed-loop IK
+/// `ẍ = p̈_d + k_d (ṗ_d − ṗ) + k_p (p_d − p)`; the split carries accelerations.
 #[derive(Debug, Clone, PartialEq, Deserialize, serde::Serialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct AccelerationConfig {
@@ -390,7 +401,8 @@ pub struct AccelerationConfig {
     pub null_damping: f64,
 }
 
-/// Keys of `kind = "velocity_qp"`: velocity-level QP with joint limits + CLIK.
+/// Keys of `kind = "velocity_qp"`: velocity-level QP with joint velocity and acceleration
+/// limits, integrated by closed-loop IK.
 #[derive(Debug, Clone, PartialEq, Deserialize, serde::Serialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct VelocityQpKeys {
@@ -420,8 +432,9 @@ pub struct VelocityQpKeys {
     pub objectives: Vec<JointObjectiveConfig>,
 }
 
-/// Keys of `kind = "bypass"`: resolver bypass (§4.4): arm and base references given
-/// separately.
+/// Keys of `kind = "bypass"`: resolver bypass (§4.4): the base follows `base`, the top-level
+/// `[trajectory]` is the arm target p_AE in the arm frame; the EE reference recorded is their
+/// composition `p_WA(base) + R_z(θ) p_AE`.
 #[derive(Debug, Clone, PartialEq, Deserialize, serde::Serialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct BypassConfig {
@@ -430,7 +443,9 @@ pub struct BypassConfig {
 }
 
 /// QP backends (`backend` key).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize, serde::Serialize, schemars::JsonSchema)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize, serde::Serialize, schemars::JsonSchema,
+)]
 #[serde(rename_all = "snake_case")]
 pub enum BackendName {
     /// clarabel (interior point; allocates per call).
