@@ -1,6 +1,7 @@
 //! Writes every rendering of the scenario schema that the repository commits, for the
-//! shipped block kinds: `docs/scenario.schema.json` (`mm-sim schema`) and the block-kind
-//! tables of `docs/scenarios.md`. Run it after adding or changing a kind:
+//! shipped block kinds: `docs/scenario.schema.json` (`mm-sim schema`), the block-kind
+//! tables of `docs/scenarios.md` and the keyword overloads of the Python classes of
+//! `mm.blocks` (`crates/mm-py/python/mm/blocks.py`). Run it after adding or changing a kind:
 //!
 //! ```sh
 //! cargo run -p mm-cli --example regenerate
@@ -29,7 +30,15 @@ fn main() -> ExitCode {
         )
         .map_err(|e| format!("{}: {e}", doc_path.display()))?;
         std::fs::write(&doc_path, new).map_err(|e| format!("{}: {e}", doc_path.display()))?;
-        println!("wrote {} and {}", schema_path.display(), doc_path.display());
+        let py_path = root.join("crates/mm-py/python/mm/blocks.py");
+        let py =
+            std::fs::read_to_string(&py_path).map_err(|e| format!("{}: {e}", py_path.display()))?;
+        let new = mm_cli::render::with_python_overloads(&py, &registry.scenario_schema())
+            .map_err(|e| format!("{}: {e}", py_path.display()))?;
+        std::fs::write(&py_path, new).map_err(|e| format!("{}: {e}", py_path.display()))?;
+        println!(
+            "wrote docs/scenario.schema.json, docs/scenarios.md, crates/mm-py/python/mm/blocks.py"
+        );
         Ok(())
     };
     match run() {

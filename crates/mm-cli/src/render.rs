@@ -1,5 +1,6 @@
 //! Renderings of the scenario schema ([`mm_sim::registry::Registry::scenario_schema`]) that
-//! the repository commits: the block-kind tables of `docs/scenarios.md`. One command writes
+//! the repository commits: the block-kind tables of `docs/scenarios.md` and the keyword
+//! overloads of the Python classes of `mm.blocks` (`crates/mm-py/python/mm/blocks.py`). One command writes
 //! them all, `cargo run -p mm-cli --example regenerate`; a test fails when a committed
 //! rendering is stale, so a new kind's docs are its doc comments and nothing else.
 
@@ -151,6 +152,193 @@ pub fn shipped_default(key: &str) -> Option<&'static str> {
         "plant" => Some(PlantConfig::default().kind()),
         _ => None,
     }
+}
+
+/// The first line of generated overloads in a Python class body.
+pub fn python_begin_marker(key: &str) -> String {
+    format!("    # kinds of [{key}]: generated from the schema by `cargo run -p mm-cli --example regenerate`")
+}
+
+/// The line after generated overloads.
+pub const PYTHON_END_MARKER: &str = "    # end of generated kinds";
+
+/// The Python type of a property schema (`Axes`, `float`, `Sequence[float]`, …), as the
+/// keyword arguments of `mm.blocks` take it.
+fn python_type(schema: &Value, p: &Value) -> String {
+    if let Some(r) = p["$ref"].as_str() {
+        let name = r.rsplit('/').next().unwrap_or("");
+        return match name {
+            "Axes" => "Axes".into(),
+            "PerCoordinate" => "PerCoordinate".into(),
+            "HeadingConfig" => "Heading".into(),
+            "controller.force_law" => "ForceLaw | dict[str, Any]".into(),
+            "controller.resolver" => "Resolver | dict[str, Any]".into(),
+            "controller.observer" => "Observer | dict[str, Any]".into(),
+            _ => {
+                let def = &schema["$defs"][name];
+                let consts: Option<Vec<Value>> = def["oneOf"]
+                    .as_array()
+                    .and_then(|o| o.iter().map(|v| v.get("const").cloned()).collect());
+                match def["enum"].as_array().cloned().or(consts) {
+                    Some(values) if values.iter().all(Value::is_string) => literal(&values),
+                    _ if def["oneOf"].is_array() || def["type"] == "object" => {
+                        "dict[str, Any]".into()
+                    }
+                    _ => "Any".into(),
+                }
+            }
+        };
+    }
+    if let Some(any) = p["anyOf"].as_array() {
+        let kinds: Vec<String> = any
+            .iter()
+            .filter(|a| a["type"] != "null")
+            .map(|a| python_type(schema, a))
+            .collect();
+        return kinds.join(" | ");
+    }
+    if let Some(values) = p["enum"].as_array() {
+        return literal(values);
+    }
+    let ty = match &p["type"] {
+        Value::String(t) => t.as_str(),
+        Value::Array(ts) => ts
+            .iter()
+            .filter_map(Value::as_str)
+            .find(|t| *t != "null")
+            .unwrap_or(""),
+        _ => "",
+    };
+    match ty {
+        "number" => "float".into(),
+        "integer" => "int".into(),
+        "boolean" => "bool".into(),
+        "string" => "str".into(),
+        "object" => "dict[str, Any]".into(),
+        "array" => format!("Sequence[{}]", python_type(schema, &p["items"])),
+        _ => "Any".into(),
+    }
+}
+
+fn literal(values: &[Value]) -> String {
+    let v: Vec<String> = values.iter().map(|v| v.to_string()).collect();
+    format!("Literal[{}]", v.join(", "))
+}
+
+/// `text` wrapped at `width` columns, each line prefixed by `indent`.
+fn wrap(text: &str, indent: &str, width: usize) -> String {
+    let mut out = String::new();
+    let mut line = String::new();
+    for word in text.split_whitespace() {
+        if !line.is_empty()
+            && indent.len() + line.chars().count() + 1 + word.chars().count() > width
+        {
+            out.push_str(indent);
+            out.push_str(&line);
+            out.push('\n');
+            line.clear();
+        }
+        if !line.is_empty() {
+            line.push(' ');
+        }
+        line.push_str(word);
+    }
+    if !line.is_empty() {
+        out.push_str(indent);
+        out.push_str(&line);
+        out.push('\n');
+    }
+    out
+}
+
+/// The `@overload`s of `__init__` of the `mm.blocks` class of family `key`: one per kind, its
+/// keys as keyword arguments (required ones without a default), its docs as the docstring.
+///
+/// # Errors
+/// A message if the schema has no such family.
+pub fn python_overloads(schema: &Value, key: &str) -> Result<String, String> {
+    let branches = schema["$defs"][key]["allOf"]
+        .as_array()
+        .ok_or_else(|| format!("the schema has no block family `{key}`"))?;
+    let mut out = String::new();
+    for b in branches {
+        let then = &b["then"];
+        let kind = then["properties"]["kind"]["const"]
+            .as_str()
+            .ok_or_else(|| format!("{key}: a kind without a `kind` constant"))?;
+        let required: Vec<&str> = then["required"]
+            .as_array()
+            .map(|r| r.iter().filter_map(Value::as_str).collect())
+            .unwrap_or_default();
+        let props = then["properties"].as_object();
+        let mut names: Vec<&String> = props
+            .map(|p| p.keys().filter(|k| *k != "kind").collect())
+            .unwrap_or_default();
+        names.sort_by_key(|n| {
+            (
+                required.iter().position(|r| r == n).unwrap_or(usize::MAX),
+                n.to_string(),
+            )
+        });
+        out.push_str("    @overload\n");
+        out.push_str("    def __init__(\n        self,\n");
+        out.push_str(&format!("        kind: Literal[\"{kind}\"],\n"));
+        if !names.is_empty() {
+            out.push_str("        *,\n");
+        }
+        let mut doc = then["description"]
+            .as_str()
+            .map(kind_description)
+            .unwrap_or_default()
+            .replace("\\|", "|");
+        for n in &names {
+            let p = props.map(|p| &p[n.as_str()]).unwrap_or(&Value::Null);
+            let ty = python_type(schema, p);
+            if required.contains(&n.as_str()) {
+                out.push_str(&format!("        {n}: {ty},\n"));
+            } else {
+                out.push_str(&format!("        {n}: {ty} | None = None,\n"));
+            }
+            if let Some(d) = p["description"].as_str() {
+                doc.push_str(&format!(" {n}: {}", one_line(d).replace("\\|", "|")));
+            }
+        }
+        out.push_str("    ) -> None:\n");
+        let doc = doc.replace('\\', "\\\\").replace("\"\"\"", "\\\"\"\"");
+        let body = wrap(&doc, "        ", 96);
+        out.push_str(&format!("        \"\"\"{}\"\"\"\n\n", body.trim()));
+    }
+    Ok(out)
+}
+
+/// `text` (Python source) with the generated overloads of every family (between
+/// [`python_begin_marker`] and [`PYTHON_END_MARKER`]) rendered from `schema`.
+///
+/// # Errors
+/// A message for an unterminated block or a family the schema lacks.
+pub fn with_python_overloads(text: &str, schema: &Value) -> Result<String, String> {
+    let mut out = String::with_capacity(text.len());
+    let mut rest = text;
+    let lead = "    # kinds of [";
+    while let Some(i) = rest.find(lead) {
+        let after = &rest[i + lead.len()..];
+        let key = after
+            .split_once(']')
+            .map(|(k, _)| k)
+            .ok_or("a generated-overloads marker without `]`")?;
+        let line_end = rest[i..].find('\n').map_or(rest.len(), |e| i + e + 1);
+        let end = rest[line_end..]
+            .find(PYTHON_END_MARKER)
+            .ok_or_else(|| format!("the overloads of [{key}] have no end marker"))?;
+        out.push_str(&rest[..i]);
+        out.push_str(&python_begin_marker(key));
+        out.push('\n');
+        out.push_str(&python_overloads(schema, key)?);
+        out.push_str(PYTHON_END_MARKER);
+        rest = &rest[line_end + end + PYTHON_END_MARKER.len()..];
+    }
+    out.push_str(rest);
+    Ok(out)
 }
 
 #[cfg(test)]

@@ -89,3 +89,21 @@ fn the_block_tables_of_the_scenario_docs_are_rendered_from_the_schema() {
         );
     }
 }
+
+#[test]
+fn the_python_block_overloads_are_rendered_from_the_schema() {
+    let path = root().join("crates/mm-py/python/mm/blocks.py");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let schema = mm_sim::registry::Registry::builtin().scenario_schema();
+    let rendered = mm_cli::render::with_python_overloads(&text, &schema).unwrap();
+    assert!(
+        rendered == text,
+        "crates/mm-py/python/mm/blocks.py's overloads are stale: run `cargo run -p mm-cli --example regenerate`"
+    );
+    for key in mm_sim::registry::Registry::FAMILY_KEYS {
+        assert!(
+            text.contains(&mm_cli::render::python_begin_marker(key)),
+            "blocks.py has no generated overloads of [{key}]"
+        );
+    }
+}

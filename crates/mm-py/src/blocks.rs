@@ -1151,45 +1151,11 @@ pub fn block_kinds(key: &str) -> PyResult<Vec<String>> {
         .ok_or_else(|| PyValueError::new_err(format!("{key}: no block table of that name")))
 }
 
-/// The fields of a block table of kind `kind` accepted by the scenario parser (from its
-/// error message for an unknown field); `mm.blocks.fields`.
+/// The keys (besides `kind`) of a block table of kind `kind`, from the scenario schema of
+/// the registry; `mm.blocks.fields`.
 #[pyfunction]
 pub fn block_fields(key: &str, kind: &str) -> PyResult<Vec<String>> {
-    let mut t = Table::new();
-    t.insert("kind".into(), Value::String(kind.into()));
-    t.insert("\u{1}".into(), Value::Boolean(true));
-    let sc = kwargs_scenario(
-        None,
-        "planar3",
-        vec![0.0; 3],
-        0.01,
-        vec![Override::new(key, Value::Table(t))],
-    );
-    let msg = match sc {
-        Ok(_) => {
-            return Err(PyValueError::new_err(format!(
-                "{key}: no unknown-field error"
-            )))
-        }
-        Err(e) => e.to_string(),
-    };
-    let mut f = expected_names(&msg);
-    f.retain(|x| x != "kind");
-    Ok(f)
-}
-
-/// The names a serde message lists after `, expected` (`one of `a`, `b`` / ``a` or `b``
-/// / ``a``; none for "there are no fields"), without the `(key …)` the scenario errors add.
-fn expected_names(msg: &str) -> Vec<String> {
-    let rest = msg.split_once(", expected").map_or("", |(_, r)| r);
-    let rest = rest.split(" (key `").next().unwrap_or(rest);
-    backticked(rest)
-}
-
-fn backticked(s: &str) -> Vec<String> {
-    s.split('`')
-        .skip(1)
-        .step_by(2)
-        .map(str::to_string)
-        .collect()
+    mm_sim::registry::Registry::builtin()
+        .keys_of(key, kind)
+        .ok_or_else(|| PyValueError::new_err(format!("{key}: no kind `{kind}`")))
 }

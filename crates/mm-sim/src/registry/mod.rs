@@ -478,6 +478,23 @@ impl Registry {
         })
     }
 
+    /// The keys (besides `kind`) of `kind` in the family whose table is `key`, from the
+    /// scenario schema (sorted); `None` if there is no such family or kind.
+    pub fn keys_of(&self, key: &str, kind: &str) -> Option<Vec<String>> {
+        let schema = self.scenario_schema();
+        let branches = schema["$defs"][key]["allOf"].as_array()?;
+        let then = branches
+            .iter()
+            .map(|b| &b["then"])
+            .find(|t| t["properties"]["kind"]["const"] == kind)?;
+        let mut keys: Vec<String> = then["properties"]
+            .as_object()
+            .map(|p| p.keys().filter(|k| *k != "kind").cloned().collect())
+            .unwrap_or_default();
+        keys.sort();
+        Some(keys)
+    }
+
     /// The table keys of the families.
     pub const FAMILY_KEYS: [&'static str; 6] = [
         ResolverFamily::KEY,
