@@ -29,6 +29,8 @@ pub use mm_core;
 pub use nalgebra;
 
 pub mod admittance;
+#[cfg(feature = "config")]
+pub mod config;
 pub mod gate;
 pub mod geometry;
 pub mod hybrid;
@@ -43,6 +45,8 @@ pub mod threshold;
 mod util;
 
 pub use admittance::{Admittance, AdmittanceParams};
+#[cfg(feature = "config")]
+pub use config::ConfiguredForceLaw;
 pub use gate::ContactGate;
 pub use geometry::ArmGeometry;
 pub use hybrid::Hybrid;

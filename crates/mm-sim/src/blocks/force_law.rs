@@ -44,6 +44,24 @@ fn limit_of(limit: Option<Axes>) -> Vector3<f64> {
     limit.map_or(Vector3::repeat(f64::INFINITY), |l| v3(l.vector()))
 }
 
+/// The block kind of a [`mm_force::ConfiguredForceLaw`]: its `KIND`, its `Config`, built by
+/// its `from_config` (an error names `controller.force_law`, or the nested key).
+#[derive(Debug, Clone, Copy)]
+pub struct ForceLawOf<L>(std::marker::PhantomData<fn() -> L>);
+
+impl<L: mm_force::ConfiguredForceLaw + Send + 'static> BlockKind for ForceLawOf<L> {
+    type Family = ForceLawFamily;
+    const KIND: &'static str = L::KIND;
+    type Config = L::Config;
+    fn build(
+        c: &L::Config,
+        ctx: &BuildCtx<'_>,
+        key: &str,
+    ) -> Result<Built<ForceLawFamily>, ScenarioError> {
+        Ok(Built::new(L::from_config(c).map_err(ctx.block(key))?))
+    }
+}
+
 /// `kind = "none"`: no force law, p_f = 0.
 #[derive(Debug, Clone, Copy)]
 pub struct NoForceLaw;
