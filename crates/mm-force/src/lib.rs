@@ -28,6 +28,7 @@
 pub use mm_core;
 pub use nalgebra;
 
+pub mod adaptive;
 pub mod admittance;
 #[cfg(feature = "config")]
 pub mod config;
@@ -44,6 +45,7 @@ pub mod steady_state;
 pub mod threshold;
 mod util;
 
+pub use adaptive::{AdaptiveIntegral, AdaptiveIntegralParams};
 pub use admittance::{Admittance, AdmittanceParams};
 #[cfg(feature = "config")]
 pub use config::ConfiguredForceLaw;

@@ -395,6 +395,28 @@ class ForceLaw(Block):
         Force-controlled axes of W (true: force-controlled). inner: The inner force law (an
         inline table with its own `kind`: any registered force law but another hybrid)."""
 
+    @overload
+    def __init__(
+        self,
+        kind: Literal["adaptive_integral"],
+        *,
+        forgetting: float | None = None,
+        k_initial: float | None = None,
+        k_max: float | None = None,
+        k_min: float | None = None,
+        lag: float | None = None,
+        limit: float | None = None,
+        rate: float | None = None,
+    ) -> None:
+        """Parameters of [`AdaptiveIntegral`] (also the keys of `kind = "adaptive_integral"` in a
+        scenario's `[controller.force_law]`). forgetting: Forgetting factor of the estimator per
+        update, in (0, 1] (default 0.98). k_initial: Stiffness estimate before any data, N/m (>
+        0; default 1e4). k_max: Upper bound of the estimate, N/m (≥ k_min; default 1e6). k_min:
+        Lower bound of the estimate, N/m (> 0; default 10). lag: Delay from an offset to the
+        end-effector's motion compensated by the estimator, s (≥ 0; default 0.07; at most 62
+        control periods). limit: |p_f| limit per axis, m (> 0; default none). rate: Desired
+        decay rate of the force error, 1/s (> 0; default 1: settled to 2 % in ≈ 4 s)."""
+
     # end of generated kinds
 
     def __init__(self, kind: str, **params: Any) -> None:

@@ -19,7 +19,8 @@ pub fn register(r: &mut Registry) {
         .add::<PiDecayKind>()
         .add::<AdmittanceKind>()
         .add::<ImpedanceKind>()
-        .add::<HybridKind>();
+        .add::<HybridKind>()
+        .add::<ForceLawOf<mm_force::AdaptiveIntegral>>();
 }
 
 impl Default for ForceLawConfig {
