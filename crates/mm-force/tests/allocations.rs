@@ -59,6 +59,9 @@ fn force_laws_allocate_nothing_per_update() {
         &mut Impedance::new(ImpedanceParams::uniform(1.0, 20.0, 500.0, 0.05)).unwrap(),
     );
     assert_law_allocates_nothing(
+        &mut AdaptiveIntegral::new(AdaptiveIntegralParams::default()).unwrap(),
+    );
+    assert_law_allocates_nothing(
         &mut Hybrid::new(
             [true, false, true],
             PiDecay::new(PiDecayParams::uniform(0.001, 0.01, 0.0, 0.05)).unwrap(),
