@@ -22,6 +22,9 @@
 //! `clap::Args` struct, a module with a `run(&Args) -> Result<(), CliError>`, and one arm
 //! in [`dispatch`].
 
+pub use clap;
+pub use mm_sim;
+
 pub mod args;
 pub mod bench;
 pub mod inspect;
@@ -34,7 +37,7 @@ pub mod schema;
 pub mod subject;
 pub mod sweep;
 
-use clap::{Parser, Subcommand};
+use clap::Parser;
 use mm_sim::registry::Registry;
 use std::fmt;
 use std::process::ExitCode;
@@ -53,7 +56,7 @@ pub struct Cli {
 }
 
 /// The subcommands.
-#[derive(Debug, Subcommand)]
+#[derive(Debug, clap::Subcommand)]
 pub enum Command {
     /// List the built-in models, one line each.
     Models,
@@ -129,8 +132,43 @@ pub fn main() -> ExitCode {
 /// command line (clap exits with code 2 on usage errors), runs the command and turns an
 /// error into one line on stderr and exit code 2.
 pub fn main_with(registry: Registry) -> ExitCode {
-    let cli = Cli::parse();
-    match dispatch(&cli, &registry) {
+    main_with_subcommands(registry, Vec::new())
+}
+
+/// A subcommand a program adds to the tool (e.g. `node` of a robot bridge): its clap
+/// command (name, arguments, help) and what it does with the parsed arguments and the
+/// program's registry.
+#[derive(Debug, Clone)]
+pub struct Subcommand {
+    /// The clap command; its name must differ from the shipped subcommands'.
+    pub command: clap::Command,
+    /// Runs it.
+    pub run: fn(&clap::ArgMatches, &Registry) -> Result<(), CliError>,
+}
+
+/// [`main_with`] with the program's own `subcommands` beside the shipped ones (listed by
+/// `--help`, parsed by clap, errors reported like the shipped subcommands').
+pub fn main_with_subcommands(registry: Registry, subcommands: Vec<Subcommand>) -> ExitCode {
+    use clap::{CommandFactory, FromArgMatches};
+    let mut command = Cli::command();
+    for s in &subcommands {
+        command = command.subcommand(s.command.clone());
+    }
+    let matches = command.get_matches();
+    let own = matches.subcommand().and_then(|(name, sub)| {
+        subcommands
+            .iter()
+            .find(|s| s.command.get_name() == name)
+            .map(|s| (s.run, sub))
+    });
+    let result = match own {
+        Some((run, sub)) => run(sub, &registry),
+        None => match Cli::from_arg_matches(&matches) {
+            Ok(cli) => dispatch(&cli, &registry),
+            Err(e) => e.exit(),
+        },
+    };
+    match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             // One line, whatever the message holds.

@@ -289,3 +289,63 @@ fn a_later_registration_replaces_a_kind_of_the_same_name() {
         "the shipped `none` has no keys"
     );
 }
+
+/// `[logging]`: a top-level table a program adds.
+#[derive(Debug, Clone, PartialEq, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+struct Logging {
+    /// Log file.
+    file: String,
+    /// Lines per flush (default 1).
+    #[serde(default = "one")]
+    every: u32,
+}
+
+fn one() -> u32 {
+    1
+}
+
+struct LoggingTable;
+
+impl mm_sim::registry::TableKind for LoggingTable {
+    const NAME: &'static str = "logging";
+    type Config = Logging;
+}
+
+#[test]
+fn a_registered_top_level_table_is_parsed_checked_and_in_the_schema() {
+    let mut r = registry();
+    r.add_table::<LoggingTable>();
+    let text = format!("{}\n[logging]\nfile = \"run.log\"\n", user_text());
+    let s = scenario::parse_with(&r, "t.toml", &text).unwrap();
+    assert_eq!(
+        s.extensions.get::<LoggingTable>(),
+        Some(&Logging {
+            file: "run.log".into(),
+            every: 1
+        })
+    );
+    // The core tables are unchanged by it.
+    let core = scenario::parse_with(&registry(), "t.toml", &user_text()).unwrap();
+    assert_eq!(s.controller, core.controller);
+    assert!(core.extensions.get::<LoggingTable>().is_none());
+    // Its unknown keys are errors with the file's line, as in every table.
+    let bad = text.replace("file = \"run.log\"", "file = \"run.log\"\nevery_ = 2");
+    let e = scenario::parse_with(&r, "t.toml", &bad).unwrap_err();
+    let line = bad.lines().position(|l| l.starts_with("every_")).unwrap() + 1;
+    assert!(
+        e.to_string().starts_with(&format!("t.toml:{line}:"))
+            && e.to_string().contains("unknown field `every_`"),
+        "{e}"
+    );
+    // Without the registration it is an unknown top-level key.
+    let e = scenario::parse_with(&registry(), "t.toml", &text).unwrap_err();
+    assert!(e.to_string().contains("unknown field `logging`"), "{e}");
+    // The schema of that registry describes it.
+    let schema = r.scenario_schema();
+    assert_eq!(
+        schema["properties"]["logging"]["properties"]["file"]["description"],
+        "Log file."
+    );
+    assert_eq!(r.table_names(), ["logging"]);
+}

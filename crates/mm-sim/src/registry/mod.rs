@@ -71,12 +71,14 @@
 //! shipped kinds apply.
 
 pub mod families;
+pub mod tables;
 
 pub use families::{
     ComposerDeclared, ComposerFamily, ForceLawFamily, MotionDeclared, MotionFamily,
     ObserverDeclared, ObserverFamily, PlantDeclared, PlantFamily, PlantProvided, ResolverDeclared,
     ResolverFamily,
 };
+pub use tables::{Extensions, TableKind};
 
 use crate::blocks::BuildCtx;
 use crate::scenario::ScenarioError;
@@ -325,7 +327,7 @@ impl<F: Family> fmt::Debug for BlockConfig<F> {
 }
 
 type ParseFn<F> = fn(toml::Value) -> Result<BlockConfig<F>, toml::de::Error>;
-type SchemaFn = fn(&mut SchemaGenerator) -> Schema;
+pub(crate) type SchemaFn = fn(&mut SchemaGenerator) -> Schema;
 
 /// One registered kind: its name, parse and schema.
 struct Entry<F: Family> {
@@ -406,6 +408,7 @@ pub struct Registry {
     pub(crate) composer: Kinds<ComposerFamily>,
     pub(crate) motion: Kinds<MotionFamily>,
     pub(crate) plant: Kinds<PlantFamily>,
+    pub(crate) tables: Vec<tables::TableEntry>,
 }
 
 impl PartialEq for Registry {
@@ -414,6 +417,7 @@ impl PartialEq for Registry {
         Self::FAMILY_KEYS
             .iter()
             .all(|k| self.kinds_of(k) == other.kinds_of(k))
+            && self.table_names() == other.table_names()
     }
 }
 
@@ -434,6 +438,7 @@ impl Registry {
             composer: Kinds::empty(),
             motion: Kinds::empty(),
             plant: Kinds::empty(),
+            tables: Vec::new(),
         }
     }
 
@@ -528,12 +533,30 @@ impl Registry {
                 }
             }
         });
-        let generator = schemars::generate::SchemaSettings::draft2020_12()
+        let mut generator = schemars::generate::SchemaSettings::draft2020_12()
             .for_deserialize()
             .with_transform(magnitude)
             .into_generator();
-        let mut schema =
-            self.scope(|| generator.into_root_schema_for::<crate::scenario::Scenario>());
+        let (mut schema, tables) = self.scope(|| {
+            let tables: Vec<(&str, Schema)> = self
+                .tables
+                .iter()
+                .map(|t| (t.name, (t.schema)(&mut generator)))
+                .collect();
+            (
+                generator.into_root_schema_for::<crate::scenario::Scenario>(),
+                tables,
+            )
+        });
+        if let Some(props) = schema
+            .as_object_mut()
+            .and_then(|o| o.get_mut("properties"))
+            .and_then(|p| p.as_object_mut())
+        {
+            for (name, s) in tables {
+                props.insert(name.to_string(), s.to_value());
+            }
+        }
         if let Some(obj) = schema.as_object_mut() {
             obj.insert(
                 "title".into(),

@@ -78,6 +78,11 @@ pub struct Scenario {
     pub sensor: SensorConfig,
     /// The controller blocks.
     pub controller: ControllerConfig,
+    /// The top-level tables a registration added (`[ros2]`, …), by type
+    /// ([`crate::registry::TableKind`]); empty for the core tables alone.
+    #[serde(skip)]
+    #[schemars(skip)]
+    pub extensions: crate::registry::Extensions,
 }
 
 fn default_control_dt() -> f64 {
@@ -366,8 +371,9 @@ pub fn parse(file: &str, text: &str) -> Result<Scenario, ScenarioError> {
 /// and the closest), then [`validate`]'s errors.
 pub fn parse_with(registry: &Registry, file: &str, text: &str) -> Result<Scenario, ScenarioError> {
     let s: Scenario = registry
-        .scope(|| toml::from_str(text))
-        .map_err(|e| error::from_toml(file, text, &e))?;
+        .scope(|| toml::from_str::<crate::registry::tables::WithTables>(text))
+        .map_err(|e| error::from_toml(file, text, &e))?
+        .0;
     // Any number beyond the magnitude bound would overflow somewhere downstream.
     let v: toml::Value = toml::from_str(text).map_err(|e| error::from_toml(file, text, &e))?;
     if let Some((key, x)) = limits::first_huge_number(&v, &mut String::new()) {

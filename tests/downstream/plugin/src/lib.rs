@@ -12,6 +12,29 @@ use mm_sim::registry::{
 use mm_sim::scenario::ScenarioError;
 use serde::Deserialize;
 
+/// `my-mm-sim kinds TABLE`: the registered kinds of a block table, one per line (a
+/// subcommand of the program's own beside the shipped ones).
+pub fn kinds_command() -> mm_cli::Subcommand {
+    mm_cli::Subcommand {
+        command: mm_cli::clap::Command::new("kinds")
+            .about("List the registered kinds of a block table (e.g. controller.force_law)")
+            .arg(mm_cli::clap::Arg::new("table").required(true)),
+        run: |args, registry| {
+            let table = args
+                .get_one::<String>("table")
+                .map(String::as_str)
+                .unwrap_or_default();
+            let kinds = registry.kinds_of(table).ok_or_else(|| {
+                mm_cli::CliError::new(format!("{table}: no block table of that name"))
+            })?;
+            for k in kinds {
+                println!("{k}");
+            }
+            Ok(())
+        },
+    }
+}
+
 /// The shipped kinds and this crate's two.
 pub fn registry() -> Registry {
     let mut r = Registry::builtin();

@@ -1,4 +1,7 @@
-//! The whole `mm-sim` tool, with this crate's block kinds registered.
+//! The whole `mm-sim` tool, with this crate's block kinds and its `kinds` subcommand.
 fn main() -> std::process::ExitCode {
-    mm_cli::main_with(mm_downstream_plugin::registry())
+    mm_cli::main_with_subcommands(
+        mm_downstream_plugin::registry(),
+        vec![mm_downstream_plugin::kinds_command()],
+    )
 }

@@ -173,3 +173,19 @@ fn schema_describes_the_users_kinds_with_their_keys() {
         "rho_min's doc"
     );
 }
+
+#[test]
+fn the_programs_own_subcommand_runs_beside_the_shipped_ones() {
+    let (code, out, err) = my_mm_sim(&["kinds", "controller.force_law"]);
+    assert_eq!(code, 0, "{err}");
+    let kinds: Vec<&str> = out.lines().collect();
+    assert!(
+        kinds.contains(&"leaky_integral") && kinds.contains(&"pi_decay"),
+        "{out}"
+    );
+    let (code, _, err) = my_mm_sim(&["kinds", "controller.nothing"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("controller.nothing: no block table"), "{err}");
+    let (_, help, _) = my_mm_sim(&["--help"]);
+    assert!(help.contains("kinds") && help.contains("sweep"), "{help}");
+}
