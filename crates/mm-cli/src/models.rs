@@ -1,7 +1,7 @@
 //! `mm-sim models`: the built-in models, one line each (`NAME  description`).
 
-use super::subject::BUILT_INS;
 use super::CliError;
+use mm_sim::models::BUILT_IN_MODELS as BUILT_INS;
 
 /// The lines `mm-sim models` prints.
 pub fn lines() -> Vec<String> {

@@ -356,7 +356,10 @@ mod tests {
         assert!(t.contains("`k_p` (required): K_P, m/N."), "{t}");
         assert!(t.contains("| `\"hybrid\"` |"), "{t}");
         assert!(t.contains("\\|p_f\\| limit per axis"), "pipes escaped: {t}");
-        assert_eq!(t.lines().count(), 2 + 5);
+        let kinds = mm_sim::registry::Registry::builtin()
+            .kinds_of("controller.force_law")
+            .unwrap();
+        assert_eq!(t.lines().count(), 2 + kinds.len());
     }
 
     #[test]

@@ -2,12 +2,7 @@
 //! a built-in model or a URDF file, its end-effector frame, coordinate order and gravity.
 //!
 //! # Built-in models
-//! | name | coordinates (user order) | gravity | kinematics | dynamics |
-//! |---|---|---|---|---|
-//! | `planar3` | `[q1, q2, x_b]` (thesis Eq. 3.11) | `(0, −9.81, 0)` | closed form, Eq. (3.1)-(3.3) | tree `models/planar3.urdf`, permuted |
-//! | `spatial6` | `[q1, q2, q3, x_b, y_b, θ]` | `(0, 0, −9.81)` | closed form, Eq. (3.13)-(3.15) | tree `models/spatial6.urdf`, permuted |
-//! | `ur10` | the URDF's | `(0, 0, −9.81)` | tree | tree |
-//! | `ridgeback_ur10` | `[x_b, y_b, θ, q1 … q6]` | `(0, 0, −9.81)` | tree | tree |
+//! The table of [`mm_sim::models`] (name, URDF, coordinate order, gravity, closed forms).
 //!
 //! The thesis models' closed-form kinematics are used for their documented EE (`ee_link`);
 //! any other `--ee` link is computed on the tree with the same permutation (the two agree
@@ -21,96 +16,12 @@
 use super::CliError;
 use mm_core::Kinematics;
 use mm_dynamics::{DynamicsModelError, TreeDynamics};
-use mm_kinematics::planar::PLANAR3_URDF;
-use mm_kinematics::robots::{RIDGEBACK_UR10_URDF, UR10_URDF};
-use mm_kinematics::spatial::SPATIAL6_URDF;
 use mm_kinematics::tree::{fk_frame, frame_jacobian, frame_jdot_v, Data, FrameId, Model};
 use mm_kinematics::{PlanarModel, SpatialModel};
 use nalgebra::{DMatrix, Isometry3, Matrix3, Vector3, Vector6};
 use std::path::Path;
 
-/// Which closed-form kinematics a built-in has.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum ClosedForm {
-    /// None: the tree is the model.
-    None,
-    /// [`PlanarModel::default`] (thesis §3.1.1).
-    Planar,
-    /// [`SpatialModel::default`] (thesis §3.2.1).
-    Spatial,
-}
-
-/// A built-in model: its URDF tree, coordinate order and gravity.
-#[derive(Debug, Clone, Copy)]
-pub struct BuiltIn {
-    /// The name on the command line.
-    pub name: &'static str,
-    /// One line for `mm-sim models`.
-    pub summary: &'static str,
-    /// URDF text of the tree.
-    pub urdf: &'static str,
-    /// Source name of the URDF (for messages).
-    pub source: &'static str,
-    /// User coordinate `k` is tree coordinate `perm[k]`; empty: the tree's order.
-    pub perm: &'static [usize],
-    /// Default free-fall acceleration in W, m/s².
-    pub gravity: [f64; 3],
-    /// Closed-form kinematics of the default EE, if any.
-    pub closed_form: ClosedForm,
-}
-
-/// The built-in models, in the order `mm-sim models` lists them.
-pub const BUILT_INS: [BuiltIn; 4] = [
-    BuiltIn {
-        name: "planar3",
-        summary: "thesis planar 3-DoF mobile manipulator (§3.1): q = [q1, q2, x_b], \
-                  l1 = l2 = 3.5 m, gravity -y (0,-9.81,0), EE ee_link",
-        urdf: PLANAR3_URDF,
-        source: "models/planar3.urdf",
-        perm: &[1, 2, 0],
-        gravity: [0.0, -9.81, 0.0],
-        closed_form: ClosedForm::Planar,
-    },
-    BuiltIn {
-        name: "spatial6",
-        summary: "thesis spatial 6-DoF model (§3.2, UR10 joints 1-3 on an omnidirectional \
-                  base): q = [q1, q2, q3, x_b, y_b, theta], gravity -z, EE ee_link",
-        urdf: SPATIAL6_URDF,
-        source: "models/spatial6.urdf",
-        perm: &[3, 4, 5, 0, 1, 2],
-        gravity: [0.0, 0.0, -9.81],
-        closed_form: ClosedForm::Spatial,
-    },
-    BuiltIn {
-        name: "ur10",
-        summary: "fixed-base UR10 (published kinematics and inertials): \
-                  q = [shoulder_pan, shoulder_lift, elbow, wrist_1, wrist_2, wrist_3], \
-                  gravity -z, EE tool0",
-        urdf: UR10_URDF,
-        source: "models/ur10.urdf",
-        perm: &[],
-        gravity: [0.0, 0.0, -9.81],
-        closed_form: ClosedForm::None,
-    },
-    BuiltIn {
-        name: "ridgeback_ur10",
-        summary: "UR10 on a Ridgeback omnidirectional base, 9 DoF: \
-                  q = [x_b, y_b, theta, q1 .. q6], gravity -z, EE tool0",
-        urdf: RIDGEBACK_UR10_URDF,
-        source: "models/ridgeback_ur10.urdf",
-        perm: &[],
-        gravity: [0.0, 0.0, -9.81],
-        closed_form: ClosedForm::None,
-    },
-];
-
-/// Gravity of URDF files without `--gravity`, m/s² in W.
-pub const URDF_GRAVITY: [f64; 3] = [0.0, 0.0, -9.81];
-
-/// The built-in called `name`, if any.
-pub fn built_in(name: &str) -> Option<&'static BuiltIn> {
-    BUILT_INS.iter().find(|b| b.name == name)
-}
+pub use mm_sim::models::{built_in, BuiltInModel, ClosedForm, BUILT_IN_MODELS, URDF_GRAVITY_W};
 
 /// How the EE pose, Jacobian and J̇v are computed.
 #[derive(Debug, Clone)]
@@ -189,11 +100,11 @@ impl Subject {
             } else {
                 b.perm.to_vec()
             };
-            (tree, perm, Vector3::from(b.gravity), b.closed_form)
+            (tree, perm, Vector3::from(b.gravity_W), b.closed_form)
         } else {
             let path = Path::new(model);
             if !path.exists() && !looks_like_path(model) {
-                let names: Vec<&str> = BUILT_INS.iter().map(|b| b.name).collect();
+                let names: Vec<&str> = BUILT_IN_MODELS.iter().map(|b| b.name).collect();
                 return Err(CliError::new(format!(
                     "unknown model `{model}`: not a built-in ({}) and no such file",
                     names.join(", ")
@@ -204,7 +115,7 @@ impl Subject {
             (
                 tree,
                 (0..n).collect(),
-                Vector3::from(URDF_GRAVITY),
+                Vector3::from(URDF_GRAVITY_W),
                 ClosedForm::None,
             )
         };
@@ -355,13 +266,13 @@ mod tests {
 
     #[test]
     fn every_built_in_loads_with_a_permutation_of_its_coordinates() {
-        for b in BUILT_INS {
+        for b in BUILT_IN_MODELS {
             let s = Subject::load(b.name, None, None).unwrap();
             let mut p = s.perm.clone();
             p.sort_unstable();
             assert_eq!(p, (0..s.nv()).collect::<Vec<_>>(), "{}", b.name);
             assert_eq!(s.joints.len(), s.nv());
-            assert_eq!(s.gravity, Vector3::from(b.gravity));
+            assert_eq!(s.gravity, Vector3::from(b.gravity_W));
         }
     }
 

@@ -648,12 +648,9 @@ impl<'py> BlockArgs<'_, 'py> {
 
 /// Number of coordinates of a built-in model (`None`: a URDF model, or no model).
 fn coordinates_of(model: &str) -> Option<usize> {
-    match model {
-        "planar3" => Some(3),
-        "spatial6" => Some(6),
-        "ridgeback_ur10" => Some(9),
-        _ => None,
-    }
+    mm_sim::models::built_in(model)
+        .filter(|b| b.scenario.is_some())
+        .map(|b| b.nv)
 }
 
 /// A two-point polyline: the trajectory slot of a scenario whose controller is stepped from

@@ -9,7 +9,6 @@
 
 use crate::arrays::{mat_out, vec_in, vec_out};
 use mm_dynamics::DynamicsData;
-use mm_kinematics::robots::{RIDGEBACK_UR10_URDF, UR10_URDF};
 use mm_kinematics::tree::{self, FrameId, Model as TreeModel};
 use nalgebra::{DVector, Vector3};
 use pyo3::exceptions::PyValueError;
@@ -21,26 +20,6 @@ use std::sync::Arc;
 pub fn value_error(e: impl std::fmt::Display) -> PyErr {
     PyValueError::new_err(e.to_string())
 }
-
-/// The built-in robots: name, URDF text, source name.
-const BUILT_INS: [(&str, &str, &str); 4] = [
-    ("ur10", UR10_URDF, "models/ur10.urdf"),
-    (
-        "ridgeback_ur10",
-        RIDGEBACK_UR10_URDF,
-        "models/ridgeback_ur10.urdf",
-    ),
-    (
-        "planar3",
-        mm_kinematics::planar::PLANAR3_URDF,
-        "models/planar3.urdf",
-    ),
-    (
-        "spatial6",
-        mm_kinematics::spatial::SPATIAL6_URDF,
-        "models/spatial6.urdf",
-    ),
-];
 
 /// A kinematic tree with inertials, loaded from a URDF file or a built-in robot (immutable).
 #[pyclass(module = "mm", frozen)]
@@ -84,27 +63,24 @@ impl Model {
         Ok(Self { inner: Arc::new(m) })
     }
 
-    /// A built-in robot: `ur10`, `ridgeback_ur10`, `planar3`, `spatial6` (tree order).
+    /// A built-in robot of `mm_sim::models` (`planar3`, `spatial6`, `ur10`,
+    /// `ridgeback_ur10`), in tree order.
     #[staticmethod]
     fn built_in(name: &str) -> PyResult<Self> {
-        let (_, urdf, source) = BUILT_INS
-            .iter()
-            .find(|(n, _, _)| *n == name)
-            .ok_or_else(|| {
-                let names: Vec<&str> = BUILT_INS.iter().map(|b| b.0).collect();
-                PyValueError::new_err(format!(
-                    "unknown built-in model `{name}` (built-ins: {})",
-                    names.join(", ")
-                ))
-            })?;
-        let m = TreeModel::from_urdf_str(urdf, source).map_err(value_error)?;
+        let b = mm_sim::models::built_in(name).ok_or_else(|| {
+            PyValueError::new_err(format!(
+                "unknown built-in model `{name}` (built-ins: {})",
+                mm_sim::models::names().join(", ")
+            ))
+        })?;
+        let m = TreeModel::from_urdf_str(b.urdf, b.source).map_err(value_error)?;
         Ok(Self { inner: Arc::new(m) })
     }
 
     /// The names of the built-in robots.
     #[staticmethod]
     fn built_ins() -> Vec<&'static str> {
-        BUILT_INS.iter().map(|b| b.0).collect()
+        mm_sim::models::names()
     }
 
     /// The robot name (URDF `<robot name>`).

@@ -121,8 +121,8 @@ impl Scenario {
     /// block built).
     pub(crate) fn make(path: PathBuf, base: &str, overrides: &[Override]) -> PyResult<Self> {
         let registry = Registry::builtin();
-        let loaded =
-            sweep::load_with_overrides(&registry, &path, base, overrides).map_err(scenario_error)?;
+        let loaded = sweep::load_with_overrides(&registry, &path, base, overrides)
+            .map_err(scenario_error)?;
         // Build every block once, as `mm-sim check` does: parameter errors show here.
         mm_sim::run::Simulation::build(&loaded).map_err(scenario_error)?;
         let text = if overrides.is_empty() {

@@ -110,7 +110,7 @@ pub fn thesis_spatial_controller(
         "models/spatial6.urdf",
     )
     .map_err(|_| MmError::Unsupported("built-in spatial6.urdf failed to load"))?;
-    let dynamics = TreeDynamics::new(tree, Vector3::new(0.0, 0.0, -9.81))?
+    let dynamics = TreeDynamics::new(tree, mm_dynamics::DEFAULT_GRAVITY_W)?
         .with_permutation(&[3, 4, 5, 0, 1, 2])?;
     let motion = InverseDynamicsController::new(
         SpatialModel::default(),
@@ -133,7 +133,7 @@ pub fn thesis_9dof_controller(
     let (r, o, f, c) = spatial_blocks(f_desired)?;
     let dynamics = TreeDynamics::new(
         mm_kinematics::robots::ridgeback_ur10(),
-        Vector3::new(0.0, 0.0, -9.81),
+        mm_dynamics::DEFAULT_GRAVITY_W,
     )?;
     let motion = InverseDynamicsController::new(
         MobileTree::ridgeback_ur10_spatial_convention()?,

@@ -143,7 +143,7 @@ pub fn latency(model: &str, steps: usize) -> Result<LatencyReport, MmError> {
         });
     }
     let f_d = Vector3::new(10.0, 0.0, 0.0);
-    let g = Vector3::new(0.0, 0.0, -9.81);
+    let g = mm_dynamics::DEFAULT_GRAVITY_W;
     let mut samples = vec![0u64; steps];
     let nv = match model {
         "planar3" => {

@@ -46,6 +46,7 @@ pub mod controllers;
 pub mod environment;
 pub mod integrator;
 pub mod latency;
+pub mod models;
 pub mod output;
 pub mod plant;
 pub mod registry;

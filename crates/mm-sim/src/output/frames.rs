@@ -478,7 +478,14 @@ mod tests {
         let s = crate::scenario::parse("t.toml", text).unwrap();
         let planar = s.model == crate::scenario::ModelName::Planar3;
         let limits = s.controller.resolver.declared().rho_limits(planar).unwrap();
-        ModelCtx::build(&s, "t.toml", std::path::Path::new("."), limits, 9.81).unwrap()
+        ModelCtx::build(
+            &s,
+            "t.toml",
+            std::path::Path::new("."),
+            limits,
+            mm_dynamics::STANDARD_GRAVITY,
+        )
+        .unwrap()
     }
 
     fn shipped(name: &str) -> ModelCtx {
