@@ -57,6 +57,10 @@ pub enum MmError {
     /// An iterative solver did not converge or reported failure.
     #[error("solver failed: {0}")]
     Solver(&'static str),
+    /// A block implemented outside Rust (e.g. a Python callback) failed; its caller holds
+    /// the original error (e.g. the Python exception) and re-raises it.
+    #[error("external block failed: {0}")]
+    External(&'static str),
 }
 
 #[cfg(test)]

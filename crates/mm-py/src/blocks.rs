@@ -42,7 +42,7 @@ use toml::{Table, Value};
 /// The error a Python block returns to the Rust pipeline when its callback raised; the
 /// exception itself waits in the block's [`Pending`] slot and replaces this error.
 const RAISED: MmError =
-    MmError::Unsupported("a block written in Python raised an exception (re-raised by mm)");
+    MmError::External("a block written in Python raised an exception (re-raised by mm)");
 
 /// Where a Python block leaves the exception of its callback for the caller to raise.
 pub(crate) type Pending = Rc<RefCell<Option<PyErr>>>;
@@ -1121,8 +1121,11 @@ pub(crate) fn run_with_python(
         sim.run(&mut cb)
     };
     if let Some(e) = pending.borrow_mut().take() {
-        if let Err(mm_sim::scenario::ScenarioError::Invalid { file, key, .. }) = &result {
-            let note = PyString::new(py, &format!("raised by a Python block, {key} of {file}"));
+        if let Err(mm_sim::scenario::ScenarioError::Run { file, t, stage, .. }) = &result {
+            let note = PyString::new(
+                py,
+                &format!("raised by a Python block, run at t = {t:.3} s ({stage}) of {file}"),
+            );
             // `add_note` exists from Python 3.11 (the package's minimum).
             e.value(py).call_method1("add_note", (note,))?;
         }

@@ -19,7 +19,9 @@ use crate::integrator::Method;
 use crate::output::stream::Recorder;
 use crate::output::{Row, Trace};
 use crate::plant::Plant;
-use crate::scenario::{IntegratorName, LoadedScenario, Scenario, ScenarioError, TrajectoryConfig};
+use crate::scenario::{
+    IntegratorName, LoadedScenario, RunStage, Scenario, ScenarioError, TrajectoryConfig,
+};
 use crate::sensor::{ForceSensor, ForceSensorParams};
 use crate::trajectory::{
     csv::waypoints_from_csv, letters, Curve, Path, Periodic, PhaseTiming, Trajectory,
@@ -577,23 +579,30 @@ impl Simulation {
         self.controller.reset();
         self.sensor.reset(self.seed);
         let file = self.file.clone();
-        let err = |error: MmError| ScenarioError::Model {
-            file: file.clone(),
-            key: "run".into(),
-            error,
-        };
         let dt = self.dt;
         for k in 0..steps {
             let t = k as f64 * dt;
             *t_now = t;
-            let traj_ref = self.trajectory.sample(t).map_err(err)?;
+            let err = |stage: RunStage| {
+                let file = &file;
+                move |error: MmError| ScenarioError::Run {
+                    file: file.clone(),
+                    t,
+                    stage,
+                    error,
+                }
+            };
+            let traj_ref = self
+                .trajectory
+                .sample(t)
+                .map_err(err(RunStage::Reference))?;
             let (reference, p_ref) = match &mut self.base_trajectory {
                 Some(bt) => {
-                    let base: TaskReference = bt.sample(t).map_err(err)?;
+                    let base: TaskReference = bt.sample(t).map_err(err(RunStage::Reference))?;
                     let p = self
                         .rho_of_state
                         .ee_of_split(&traj_ref.p, &base.p)
-                        .map_err(err)?;
+                        .map_err(err(RunStage::Reference))?;
                     (
                         Reference::Separate {
                             arm: traj_ref,
@@ -605,7 +614,10 @@ impl Simulation {
                 None => (Reference::EndEffector(traj_ref), traj_ref.p),
             };
             let contact = self.plant.contact();
-            meas.force = self.sensor.measure(t, &contact.f_WE).map_err(err)?;
+            meas.force = self
+                .sensor
+                .measure(t, &contact.f_WE)
+                .map_err(err(RunStage::Sensor))?;
             meas.joints.q.copy_from(&self.plant.state().q);
             meas.joints.v.copy_from(&self.plant.state().v);
             for (j, idx) in self.base.as_array().into_iter().enumerate() {
@@ -622,18 +634,14 @@ impl Simulation {
                     .observer
                     .set_position_error(&(p_ref - p_WE_now));
             }
-            if let Err(e) = self.controller.update(t, dt, &input, &mut out) {
-                return Err(ScenarioError::Invalid {
-                    file: self.file.clone(),
-                    key: format!("run at t = {t:.3} s"),
-                    message: e.to_string(),
-                });
-            }
+            self.controller
+                .update(t, dt, &input, &mut out)
+                .map_err(err(RunStage::Controller))?;
             let (p_WE, _) = self.plant.ee();
             let rho = self
                 .rho_of_state
                 .rho(meas.joints.q.as_slice(), &p_WE)
-                .map_err(err)?;
+                .map_err(err(RunStage::State))?;
             let io = |message: String| ScenarioError::Io {
                 file: file.clone(),
                 message,
@@ -663,13 +671,9 @@ impl Simulation {
                 ref_depth: self.env.contact(&p_ref, &Vector3::zeros()).max_depth,
             })
             .map_err(io)?;
-            if let Err(e) = self.plant.step(t, dt, &out.command) {
-                return Err(ScenarioError::Invalid {
-                    file: self.file.clone(),
-                    key: format!("plant at t = {t:.3} s"),
-                    message: e.to_string(),
-                });
-            }
+            self.plant
+                .step(t, dt, &out.command)
+                .map_err(err(RunStage::Plant))?;
             if (k + 1) % 1000 == 0 {
                 progress(k + 1);
             }

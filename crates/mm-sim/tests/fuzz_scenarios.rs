@@ -319,6 +319,10 @@ fn check_rejection(
                 "`{key}` edited, but a file error: {msg}"
             );
         }
+        // A value that builds but makes the run fail should have been rejected by name.
+        ScenarioError::Run { .. } => {
+            prop_assert!(false, "`{key}` edited, but the run failed: {msg}");
+        }
     }
     Ok(())
 }

@@ -156,9 +156,19 @@ impl ForceLaw for FailsAt {
 fn an_error_of_a_user_block_stops_the_run_at_its_step() {
     let mut sim = Simulation::build(&fig5_14()).unwrap();
     sim.controller_mut().force_law = Box::new(FailsAt(150));
-    let e = sim.run(&mut |_| {}).unwrap_err().to_string();
-    assert!(e.contains("run at t = 1.500 s"), "{e}");
+    let err = sim.run(&mut |_| {}).unwrap_err();
+    let e = err.to_string();
+    assert!(e.contains("run at t = 1.500 s: controller:"), "{e}");
     assert!(e.contains("the user law gave up"), "{e}");
+    // A run-time failure has its own error variant: the time, the stage, the block's error.
+    match err {
+        scenario::ScenarioError::Run { t, stage, error, .. } => {
+            assert!((t - 1.5).abs() < 1e-12);
+            assert_eq!(stage, scenario::RunStage::Controller);
+            assert_eq!(error, MmError::Unsupported("the user law gave up"));
+        }
+        other => panic!("{other:?}"),
+    }
 }
 
 /// A resolver that counts its calls and delegates to the scenario's own.

@@ -33,7 +33,7 @@ pub enum ScenarioError {
         /// What is wrong.
         message: String,
     },
-    /// A block rejected its parameters or failed while running.
+    /// A block rejected its parameters when the scenario was built.
     Model {
         /// File name.
         file: String,
@@ -42,6 +42,47 @@ pub enum ScenarioError {
         /// The block's error.
         error: mm_core::MmError,
     },
+    /// A built scenario failed while running: which stage of the control step failed at
+    /// which simulated time.
+    Run {
+        /// File name.
+        file: String,
+        /// Simulated time of the failing step, s.
+        t: f64,
+        /// What failed.
+        stage: RunStage,
+        /// Its error ([`mm_core::MmError::External`] for a block written outside Rust, e.g.
+        /// in Python, whose exception its caller holds).
+        error: mm_core::MmError,
+    },
+}
+
+/// The stage of a control step that failed ([`ScenarioError::Run`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum RunStage {
+    /// Sampling the end-effector (or base) reference.
+    Reference,
+    /// The force sensor.
+    Sensor,
+    /// The controller's update (resolver, observer, force law, composer, motion).
+    Controller,
+    /// Evaluating the state for the record (ρ of the configuration).
+    State,
+    /// The plant's step.
+    Plant,
+}
+
+impl fmt::Display for RunStage {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            RunStage::Reference => "reference",
+            RunStage::Sensor => "sensor",
+            RunStage::Controller => "controller",
+            RunStage::State => "state",
+            RunStage::Plant => "plant",
+        })
+    }
 }
 
 impl fmt::Display for ScenarioError {
@@ -56,6 +97,12 @@ impl fmt::Display for ScenarioError {
             } => write!(f, "{file}:{line}:{column}: {message}"),
             ScenarioError::Invalid { file, key, message } => write!(f, "{file}: {key}: {message}"),
             ScenarioError::Model { file, key, error } => write!(f, "{file}: {key}: {error}"),
+            ScenarioError::Run {
+                file,
+                t,
+                stage,
+                error,
+            } => write!(f, "{file}: run at t = {t:.3} s: {stage}: {error}"),
         }
     }
 }

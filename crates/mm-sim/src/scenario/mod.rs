@@ -9,7 +9,7 @@ pub mod error;
 pub mod exact;
 pub mod limits;
 
-pub use error::ScenarioError;
+pub use error::{RunStage, ScenarioError};
 
 pub use crate::blocks::composer::ComposerConfig;
 pub use crate::blocks::force_law::ForceLawConfig;
