@@ -570,115 +570,162 @@ impl Simulation {
         progress: &mut dyn FnMut(usize),
         t_now: &mut f64,
     ) -> Result<(), ScenarioError> {
-        let nq = self.plant.nq();
-        let nv = self.plant.nv();
-        let steps = self.steps();
-        let mut meas = Measurement::zeros(nq, nv);
-        let mut out = ControllerOutput::new(mm_core::CommandKind::Torque, nq, nv);
-        out.command = mm_core::ActuatorCommand::zeros(self.command_kind, nq, nv);
-        self.controller.reset();
-        self.sensor.reset(self.seed);
-        let file = self.file.clone();
-        let dt = self.dt;
-        for k in 0..steps {
-            let t = k as f64 * dt;
-            *t_now = t;
-            let err = |stage: RunStage| {
-                let file = &file;
-                move |error: MmError| ScenarioError::Run {
-                    file: file.clone(),
-                    t,
-                    stage,
-                    error,
-                }
-            };
-            let traj_ref = self
-                .trajectory
-                .sample(t)
-                .map_err(err(RunStage::Reference))?;
-            let (reference, p_ref) = match &mut self.base_trajectory {
-                Some(bt) => {
-                    let base: TaskReference = bt.sample(t).map_err(err(RunStage::Reference))?;
-                    let p = self
-                        .rho_of_state
-                        .ee_of_split(&traj_ref.p, &base.p)
-                        .map_err(err(RunStage::Reference))?;
-                    (
-                        Reference::Separate {
-                            arm: traj_ref,
-                            base,
-                        },
-                        p,
-                    )
-                }
-                None => (Reference::EndEffector(traj_ref), traj_ref.p),
-            };
-            let contact = self.plant.contact();
-            meas.force = self
-                .sensor
-                .measure(t, &contact.f_WE)
-                .map_err(err(RunStage::Sensor))?;
-            meas.joints.q.copy_from(&self.plant.state().q);
-            meas.joints.v.copy_from(&self.plant.state().v);
-            for (j, idx) in self.base.as_array().into_iter().enumerate() {
-                meas.base_pose[j] = idx.map_or(0.0, |i| meas.joints.q[i]);
-            }
-            let input = ControllerInput {
-                reference: &reference,
-                measurement: &meas,
-            };
-            // Eq. (4.11)'s position condition: e = p_d − p_WE (observers that use it).
-            if self.observer_uses_position_error {
-                let (p_WE_now, _) = self.plant.ee();
-                self.controller
-                    .observer
-                    .set_position_error(&(p_ref - p_WE_now));
-            }
-            self.controller
-                .update(t, dt, &input, &mut out)
-                .map_err(err(RunStage::Controller))?;
-            let (p_WE, _) = self.plant.ee();
-            let rho = self
-                .rho_of_state
-                .rho(meas.joints.q.as_slice(), &p_WE)
-                .map_err(err(RunStage::State))?;
-            let io = |message: String| ScenarioError::Io {
-                file: file.clone(),
-                message,
-            };
-            rec.push(&Row {
-                t,
-                q: meas.joints.q.as_slice(),
-                v: meas.joints.v.as_slice(),
-                u: if out.command.kind == CommandKind::Torque {
-                    out.command.tau.as_slice()
-                } else {
-                    out.command.v.as_slice()
-                },
-                p_WE,
-                p_ref,
-                base: meas.base_pose,
-                rho,
-                rho_cmd: out.split.rho.value[0],
-                band: out.split.rho.band,
-                limits: out.split.rho.limits,
-                f_meas: meas.force,
-                f_true: contact.f_WE,
-                f_desired: out.contact.f_desired,
-                p_f: out.p_f,
-                depth: contact.max_depth,
-                in_contact: contact.active > 0,
-                ref_depth: self.env.contact(&p_ref, &Vector3::zeros()).max_depth,
-            })
-            .map_err(io)?;
-            self.plant
-                .step(t, dt, &out.command)
-                .map_err(err(RunStage::Plant))?;
+        let mut buffers = self.begin();
+        for k in 0..self.steps() {
+            *t_now = k as f64 * self.dt;
+            self.step(k, &mut buffers, rec)?;
             if (k + 1) % 1000 == 0 {
                 progress(k + 1);
             }
         }
         Ok(())
+    }
+
+    /// Prepares a run: resets every block and the sensor (seeded), and returns the loop's
+    /// buffers (allocated here, once). Then [`Simulation::step`] for k = 0, 1, … advances
+    /// the closed loop; [`Simulation::run_with`] is exactly that loop.
+    pub fn begin(&mut self) -> StepBuffers {
+        let nq = self.plant.nq();
+        let nv = self.plant.nv();
+        let mut out = ControllerOutput::new(mm_core::CommandKind::Torque, nq, nv);
+        out.command = mm_core::ActuatorCommand::zeros(self.command_kind, nq, nv);
+        self.controller.reset();
+        self.sensor.reset(self.seed);
+        StepBuffers {
+            meas: Measurement::zeros(nq, nv),
+            out,
+        }
+    }
+
+    /// Control step `k` (t = k · control_dt, s) of the closed loop of the module docs:
+    /// reference, measured force, controller update, the row of the step into `rec`, plant
+    /// step. Allocation-free (`tests/loop_allocations.rs`). A caller with its own loop (a
+    /// cancellable run, a bridge) calls it after [`Simulation::begin`], for increasing `k`.
+    ///
+    /// # Errors
+    /// [`ScenarioError::Run`] naming the time and the stage that failed;
+    /// [`ScenarioError::Io`] if `rec`'s sink fails.
+    pub fn step(
+        &mut self,
+        k: usize,
+        buffers: &mut StepBuffers,
+        rec: &mut Recorder<'_>,
+    ) -> Result<(), ScenarioError> {
+        let StepBuffers { meas, out } = buffers;
+        let dt = self.dt;
+        let t = k as f64 * dt;
+        let file = &self.file;
+        let err = |stage: RunStage| {
+            move |error: MmError| ScenarioError::Run {
+                file: file.clone(),
+                t,
+                stage,
+                error,
+            }
+        };
+        let traj_ref = self
+            .trajectory
+            .sample(t)
+            .map_err(err(RunStage::Reference))?;
+        let (reference, p_ref) = match &mut self.base_trajectory {
+            Some(bt) => {
+                let base: TaskReference = bt.sample(t).map_err(err(RunStage::Reference))?;
+                let p = self
+                    .rho_of_state
+                    .ee_of_split(&traj_ref.p, &base.p)
+                    .map_err(err(RunStage::Reference))?;
+                (
+                    Reference::Separate {
+                        arm: traj_ref,
+                        base,
+                    },
+                    p,
+                )
+            }
+            None => (Reference::EndEffector(traj_ref), traj_ref.p),
+        };
+        let contact = self.plant.contact();
+        meas.force = self
+            .sensor
+            .measure(t, &contact.f_WE)
+            .map_err(err(RunStage::Sensor))?;
+        meas.joints.q.copy_from(&self.plant.state().q);
+        meas.joints.v.copy_from(&self.plant.state().v);
+        for (j, idx) in self.base.as_array().into_iter().enumerate() {
+            meas.base_pose[j] = idx.map_or(0.0, |i| meas.joints.q[i]);
+        }
+        let input = ControllerInput {
+            reference: &reference,
+            measurement: &meas,
+        };
+        // Eq. (4.11)'s position condition: e = p_d − p_WE (observers that use it).
+        if self.observer_uses_position_error {
+            let (p_WE_now, _) = self.plant.ee();
+            self.controller
+                .observer
+                .set_position_error(&(p_ref - p_WE_now));
+        }
+        self.controller
+            .update(t, dt, &input, out)
+            .map_err(err(RunStage::Controller))?;
+        let (p_WE, _) = self.plant.ee();
+        let rho = self
+            .rho_of_state
+            .rho(meas.joints.q.as_slice(), &p_WE)
+            .map_err(err(RunStage::State))?;
+        let io = |message: String| ScenarioError::Io {
+            file: file.clone(),
+            message,
+        };
+        rec.push(&Row {
+            t,
+            q: meas.joints.q.as_slice(),
+            v: meas.joints.v.as_slice(),
+            u: if out.command.kind == CommandKind::Torque {
+                out.command.tau.as_slice()
+            } else {
+                out.command.v.as_slice()
+            },
+            p_WE,
+            p_ref,
+            base: meas.base_pose,
+            rho,
+            rho_cmd: out.split.rho.value[0],
+            band: out.split.rho.band,
+            limits: out.split.rho.limits,
+            f_meas: meas.force,
+            f_true: contact.f_WE,
+            f_desired: out.contact.f_desired,
+            p_f: out.p_f,
+            depth: contact.max_depth,
+            in_contact: contact.active > 0,
+            ref_depth: self.env.contact(&p_ref, &Vector3::zeros()).max_depth,
+        })
+        .map_err(io)?;
+        self.plant
+            .step(t, dt, &out.command)
+            .map_err(err(RunStage::Plant))?;
+        Ok(())
+    }
+}
+
+/// The buffers of a running loop ([`Simulation::begin`], [`Simulation::step`]): the
+/// measurement and the controller output, allocated once per run.
+#[derive(Debug, Clone)]
+pub struct StepBuffers {
+    meas: Measurement,
+    out: ControllerOutput,
+}
+
+impl StepBuffers {
+    /// The measurement of the last step (joint state, base pose, measured force).
+    pub fn measurement(&self) -> &Measurement {
+        &self.meas
+    }
+
+    /// The controller's output of the last step (split, contact, offset, command).
+    pub fn output(&self) -> &ControllerOutput {
+        &self.out
     }
 }
 

@@ -162,7 +162,9 @@ fn an_error_of_a_user_block_stops_the_run_at_its_step() {
     assert!(e.contains("the user law gave up"), "{e}");
     // A run-time failure has its own error variant: the time, the stage, the block's error.
     match err {
-        scenario::ScenarioError::Run { t, stage, error, .. } => {
+        scenario::ScenarioError::Run {
+            t, stage, error, ..
+        } => {
             assert!((t - 1.5).abs() < 1e-12);
             assert_eq!(stage, scenario::RunStage::Controller);
             assert_eq!(error, MmError::Unsupported("the user law gave up"));
@@ -226,4 +228,30 @@ fn the_accessors_describe_the_loop() {
     let base = sim.base_coordinates();
     assert_eq!((base.x, base.y, base.theta), (Some(2), None, None));
     assert!(!sim.observer_uses_position_error());
+}
+
+#[test]
+fn a_loop_of_its_own_over_begin_and_step_gives_the_trace_of_run() {
+    let loaded = fig5_14();
+    let reference = Simulation::build(&loaded)
+        .unwrap()
+        .run(&mut |_| {})
+        .unwrap();
+    let mut sim = Simulation::build(&loaded).unwrap();
+    let mut rec = mm_sim::output::stream::Recorder::keep_all(mm_sim::output::Trace::new(
+        sim.nq(),
+        sim.nv(),
+        sim.steps(),
+    ));
+    let mut buffers = sim.begin();
+    for k in 0..sim.steps() {
+        sim.step(k, &mut buffers, &mut rec).unwrap();
+        // The caller sees the step's measurement and output (e.g. to stop early).
+        assert!(buffers.measurement().force.iter().all(|f| f.is_finite()));
+    }
+    let trace = rec.into_trace();
+    assert_eq!(trace.len(), reference.len());
+    for k in 0..trace.len() {
+        assert_eq!(trace.row(k), reference.row(k), "row {k}");
+    }
 }
