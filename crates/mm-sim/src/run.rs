@@ -656,7 +656,7 @@ impl Simulation {
         }
         let input = ControllerInput {
             reference: &reference,
-            measurement: &meas,
+            measurement: meas,
         };
         // Eq. (4.11)'s position condition: e = p_d − p_WE (observers that use it).
         if self.observer_uses_position_error {
