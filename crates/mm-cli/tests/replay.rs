@@ -430,3 +430,156 @@ fn sweep_keep_runs_writes_pages_unless_no_replay() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A short fig5_13 run in `dir/out`; returns its run folder.
+fn short_run(dir: &Path) -> PathBuf {
+    let f = short_copy("fig5_13_wall_block", dir, 0.3);
+    let out = dir.join("out");
+    ok(&["run", f.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    out.join("fig5_13_wall_block")
+}
+
+#[test]
+fn hostile_strings_cannot_leave_the_data_element_and_only_the_pages_script_may_run() {
+    let dir = tmp("hostile");
+    let run = short_run(&dir);
+    let hostile = "<!--<script>alert(1)</script>\u{202E}&amp;";
+    let summary = std::fs::read_to_string(run.join("summary.json")).unwrap();
+    let mut v: serde_json::Value = serde_json::from_str(&summary).unwrap();
+    v["name"] = serde_json::Value::String(hostile.into());
+    std::fs::write(run.join("summary.json"), v.to_string()).unwrap();
+    ok(&["replay", run.to_str().unwrap()]);
+    let page = std::fs::read_to_string(run.join("replay.html")).unwrap();
+    let start = page.find("<script id=\"mm-data\"").unwrap();
+    let data_text = &page[start..][page[start..].find('>').unwrap() + 1..];
+    let data_text = &data_text[..data_text.find("</script>").unwrap()];
+    assert!(
+        !data_text.contains('<') && !data_text.contains('>') && !data_text.contains('&'),
+        "raw markup characters in the data element"
+    );
+    let d = data_of(&page);
+    // The name arrives intact but for the bidirectional override, neutralised.
+    assert_eq!(
+        d["summary"]["name"].as_str().unwrap(),
+        hostile.replace('\u{202E}', "\u{FFFD}")
+    );
+    assert_eq!(
+        page.matches("<script").count(),
+        2,
+        "the data element and the page's script"
+    );
+    assert!(
+        page.contains("http-equiv=\"Content-Security-Policy\" content=\"default-src 'none'; script-src 'sha256-"),
+        "no CSP"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_description_with_bidi_controls_or_over_1000_characters_is_rejected() {
+    let dir = tmp("desc");
+    let f = short_copy("fig5_13_wall_block", &dir, 0.3);
+    let text = std::fs::read_to_string(&f).unwrap();
+    let start = text.find("description = ").unwrap();
+    let end = start + text[start..].find('\n').unwrap();
+    for (bad, why) in [
+        ("description = \"abc\u{202E}def\"".to_string(), "U+202E"),
+        (
+            format!("description = \"{}\"", "x".repeat(1001)),
+            "more than 1000",
+        ),
+    ] {
+        let t = format!("{}{bad}{}", &text[..start], &text[end..]);
+        std::fs::write(&f, t).unwrap();
+        let e = err_line(&["check", f.to_str().unwrap()]);
+        assert!(e.contains("description") && e.contains(why), "{e}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn replay_writes_no_symbolic_link_and_reads_only_a_regular_csv() {
+    let dir = tmp("links");
+    let run = short_run(&dir);
+    let run_s = run.to_str().unwrap();
+    // replay.html a link to another file: the link is replaced, its target untouched.
+    let target = dir.join("precious.txt");
+    std::fs::write(&target, "keep me").unwrap();
+    std::fs::remove_file(run.join("replay.html")).unwrap();
+    std::os::unix::fs::symlink(&target, run.join("replay.html")).unwrap();
+    ok(&["replay", run_s]);
+    assert_eq!(std::fs::read_to_string(&target).unwrap(), "keep me");
+    let meta = std::fs::symlink_metadata(run.join("replay.html")).unwrap();
+    assert!(meta.is_file() && !meta.file_type().is_symlink());
+    // trajectory.csv a FIFO (a reader would wait forever) or a device: refused at once.
+    let csv = std::fs::read_to_string(run.join("trajectory.csv")).unwrap();
+    std::fs::remove_file(run.join("trajectory.csv")).unwrap();
+    let fifo = Command::new("mkfifo")
+        .arg(run.join("trajectory.csv"))
+        .status()
+        .unwrap();
+    assert!(fifo.success());
+    let e = err_line(&["replay", run_s]);
+    assert!(
+        e.contains("trajectory.csv") && e.contains("not a regular file"),
+        "{e}"
+    );
+    std::fs::remove_file(run.join("trajectory.csv")).unwrap();
+    std::os::unix::fs::symlink("/dev/zero", run.join("trajectory.csv")).unwrap();
+    let e = err_line(&["replay", run_s]);
+    assert!(e.contains("not a regular file"), "{e}");
+    std::fs::remove_file(run.join("trajectory.csv")).unwrap();
+    std::fs::write(run.join("trajectory.csv"), &csv).unwrap();
+    ok(&["replay", run_s]);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn replay_checks_the_time_column_accepts_a_bom_and_a_final_newline_and_marks_a_cut_csv() {
+    let dir = tmp("csvrules");
+    let run = short_run(&dir);
+    let run_s = run.to_str().unwrap();
+    let csv = std::fs::read_to_string(run.join("trajectory.csv")).unwrap();
+    let lines: Vec<&str> = csv.lines().collect();
+    let write = |text: String| std::fs::write(run.join("trajectory.csv"), text).unwrap();
+    // A UTF-8 BOM and trailing blank lines are accepted.
+    write(format!("\u{FEFF}{csv}\n\n"));
+    ok(&["replay", run_s]);
+    // Two rows swapped: the later line is named.
+    let mut swapped = lines.clone();
+    swapped.swap(3, 4);
+    write(swapped.join("\n") + "\n");
+    let e = err_line(&["replay", run_s]);
+    assert!(
+        e.contains("line 5") && e.contains("not a finite time after"),
+        "{e}"
+    );
+    // A NaN time cell.
+    let mut nan = lines.clone();
+    let row = nan[6].to_string();
+    let rest = row.split_once(',').unwrap().1;
+    let bad = format!("NaN,{rest}");
+    nan[6] = &bad;
+    write(nan.join("\n") + "\n");
+    let e = err_line(&["replay", run_s]);
+    assert!(e.contains("line 7") && e.contains("NaN"), "{e}");
+    // An empty line inside the table.
+    let mut gap = lines.clone();
+    gap.insert(5, "");
+    write(gap.join("\n") + "\n");
+    let e = err_line(&["replay", run_s]);
+    assert!(e.contains("line 6 is empty"), "{e}");
+    // Cut at a row boundary: the page says so instead of "ok".
+    write(lines[..lines.len() / 2].join("\n") + "\n");
+    ok(&["replay", run_s]);
+    let page = std::fs::read_to_string(run.join("replay.html")).unwrap();
+    let status = data_of(&page)["summary"]["status"]
+        .as_str()
+        .unwrap()
+        .to_string();
+    assert!(
+        status.starts_with("truncated: trajectory.csv ends at t = "),
+        "{status}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

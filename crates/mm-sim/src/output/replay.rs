@@ -317,7 +317,30 @@ pub struct ReplayMeta {
     pub summary: String,
 }
 
+/// Largest `trajectory.csv` `mm-sim replay` reads, bytes (the longest run, 5e6 control
+/// steps, of the 9-DoF robot writes about 1.6 GB).
+pub const MAX_RUN_CSV_BYTES: u64 = 2 << 30;
+
 impl ReplayMeta {
+    /// Marks the run as cut short: its summary's `status` becomes
+    /// `truncated: trajectory.csv ends at t = … s of … s` (unless it already reports a
+    /// failure), which the page shows in place of "ok".
+    pub fn mark_truncated(&mut self, t_end: f64, duration: f64) {
+        if let Ok(serde_json::Value::Object(mut m)) =
+            serde_json::from_str::<serde_json::Value>(&self.summary)
+        {
+            if m.get("status").and_then(|s| s.as_str()) == Some("ok") {
+                m.insert(
+                    "status".into(),
+                    serde_json::Value::String(format!(
+                        "truncated: trajectory.csv ends at t = {t_end:.3} s of {duration:.3} s"
+                    )),
+                );
+                self.summary = serde_json::Value::Object(m).to_string();
+            }
+        }
+    }
+
     /// The metadata of scenario `s` named `name`, with the summary `summary_json` (the
     /// text of `summary.json`).
     ///
@@ -466,16 +489,56 @@ pub fn data_json(meta: &ReplayMeta, rec: &mut ReplayRecorder) -> String {
     o
 }
 
-/// The page: the template with the script and the data filled in.
+/// The Content-Security-Policy of every page: nothing from anywhere (`default-src 'none'`),
+/// and of scripts only the page's own (its SHA-256 hash), so that no string of a scenario,
+/// URDF or summary can run as code even if it reached the markup; inline styles and
+/// `data:` images are allowed (the page draws with them).
+pub fn content_security_policy() -> String {
+    use base64::Engine as _;
+    use sha2::Digest as _;
+    // The script element's text exactly as the template writes it.
+    let text = format!("\n{SCRIPT}\n");
+    let hash = sha2::Sha256::digest(text.as_bytes());
+    let b64 = base64::engine::general_purpose::STANDARD.encode(hash);
+    format!(
+        "default-src 'none'; script-src 'sha256-{b64}'; style-src 'unsafe-inline'; \
+         img-src data:; base-uri 'none'; form-action 'none'"
+    )
+}
+
+use crate::scenario::limits::is_bidi_control;
+
+/// The embedded JSON made safe inside a `<script>` element: `<`, `>` and `&` as JSON
+/// escapes (`\u003c` …: no `</script>`, `<!--` or `<script` can appear, whatever the
+/// strings hold; JSON has these characters only inside strings), and bidirectional-text
+/// controls replaced by U+FFFD.
+fn script_safe(json: &str) -> String {
+    let mut out = String::with_capacity(json.len() + 16);
+    for c in json.chars() {
+        match c {
+            '<' => out.push_str("\\u003c"),
+            '>' => out.push_str("\\u003e"),
+            '&' => out.push_str("\\u0026"),
+            c if is_bidi_control(c) => out.push('\u{FFFD}'),
+            c => out.push(c),
+        }
+    }
+    out
+}
+
+/// The page: the template with the policy, the script and the data filled in.
 pub fn page(meta: &ReplayMeta, rec: &mut ReplayRecorder) -> String {
-    // `</` inside a <script> element would end it: JSON allows `<\/` for `</`.
-    let data = data_json(meta, rec).replace("</", "<\\/");
-    let title = meta
+    let data = script_safe(&data_json(meta, rec));
+    let title: String = meta
         .name
         .replace('&', "&amp;")
         .replace('<', "&lt;")
-        .replace('>', "&gt;");
+        .replace('>', "&gt;")
+        .chars()
+        .map(|c| if is_bidi_control(c) { '\u{FFFD}' } else { c })
+        .collect();
     TEMPLATE
+        .replacen("{{CSP}}", &content_security_policy(), 1)
         .replacen("{{TITLE}}", &title, 1)
         .replacen("{{SCRIPT}}", SCRIPT, 1)
         .replacen("{{DATA}}", &data, 1)
@@ -487,7 +550,15 @@ pub fn page(meta: &ReplayMeta, rec: &mut ReplayRecorder) -> String {
 /// I/O errors naming the file.
 pub fn write_page(dir: &Path, meta: &ReplayMeta, rec: &mut ReplayRecorder) -> Result<(), String> {
     let path = dir.join(FILE_NAME);
-    std::fs::write(&path, page(meta, rec)).map_err(|e| format!("{}: {e}", path.display()))
+    // Written beside it and renamed over it: a `replay.html` that is a symbolic link is
+    // replaced, never followed (its target is not written).
+    let staging = dir.join(format!(".{FILE_NAME}.{}.tmp", std::process::id()));
+    let io = |p: &Path, e: std::io::Error| format!("{}: {e}", p.display());
+    std::fs::write(&staging, page(meta, rec)).map_err(|e| io(&staging, e))?;
+    std::fs::rename(&staging, &path).map_err(|e| {
+        let _ = std::fs::remove_file(&staging);
+        io(&path, e)
+    })
 }
 
 /// The model of scenario `s` as the simulator builds it (`file`, `dir`: the scenario file
@@ -556,29 +627,66 @@ pub fn rebuild(dir: &Path, registry: &crate::registry::Registry) -> Result<PathB
     let model = model_of(&s, &scenario_file, dir)?;
     let meta = ReplayMeta::new(&name, &s, &summary_text)
         .map_err(|e| format!("{}: {e}", summary_path.display()))?;
+    let mut meta = meta;
     let csv_path = dir.join("trajectory.csv");
     let csv_name = csv_path.display().to_string();
-    let f = std::fs::File::open(&csv_path).map_err(|e| {
+    // Only a regular file within the limit is read (not a FIFO, a device, a growing file).
+    let info = std::fs::metadata(&csv_path).map_err(|e| {
         if csv_path.exists() {
             format!("{csv_name}: {e}")
         } else {
             format!("{csv_name}: missing")
         }
     })?;
-    let mut lines = std::io::BufRead::lines(std::io::BufReader::new(f));
+    if !info.is_file() {
+        return Err(format!("{csv_name}: not a regular file"));
+    }
+    if info.len() > MAX_RUN_CSV_BYTES {
+        return Err(format!(
+            "{csv_name}: {} bytes, more than the limit of {MAX_RUN_CSV_BYTES} bytes",
+            info.len()
+        ));
+    }
+    let f = std::fs::File::open(&csv_path).map_err(|e| format!("{csv_name}: {e}"))?;
+    let mut lines = std::io::BufRead::lines(std::io::BufReader::new(std::io::Read::take(
+        f,
+        MAX_RUN_CSV_BYTES,
+    )));
     let header: Vec<String> = match lines.next() {
-        Some(Ok(h)) => h.split(',').map(|c| c.trim().to_string()).collect(),
+        Some(Ok(h)) => h
+            .trim_start_matches('\u{FEFF}')
+            .split(',')
+            .map(|c| c.trim().to_string())
+            .collect(),
         Some(Err(e)) => return Err(format!("{csv_name}: {e}")),
         None => return Err(format!("{csv_name}: empty (no header)")),
     };
+    if header.first().map(String::as_str) != Some("t") {
+        return Err(format!("{csv_name}: line 1: the first column is not `t`"));
+    }
     // The planned steps, as the run's recorder was given them (a failed run has fewer rows).
     let steps = (s.duration / s.control_dt).round() as usize;
     let mut rec = ReplayRecorder::new(&model, &header, s.control_dt, steps)
         .map_err(|e| format!("{csv_name}: {e}"))?;
     let mut row: Vec<f64> = Vec::with_capacity(header.len());
+    let (mut rows, mut blank, mut last_t) = (0usize, None::<usize>, f64::NEG_INFINITY);
     for (i, line) in lines.enumerate() {
         let line = line.map_err(|e| format!("{csv_name}: {e}"))?;
         let lineno = i + 2;
+        // Blank lines are allowed at the end only.
+        if line.trim().is_empty() {
+            blank.get_or_insert(lineno);
+            continue;
+        }
+        if let Some(b) = blank {
+            return Err(format!("{csv_name}: line {b} is empty"));
+        }
+        rows += 1;
+        if rows > steps {
+            return Err(format!(
+                "{csv_name}: line {lineno}: more rows than the run's {steps} control steps"
+            ));
+        }
         row.clear();
         for (k, cell) in line.split(',').enumerate() {
             let x: f64 = cell.trim().parse().map_err(|_| {
@@ -596,11 +704,58 @@ pub fn rebuild(dir: &Path, registry: &crate::registry::Registry) -> Result<PathB
                 header.len()
             ));
         }
+        let t = row[0];
+        if !t.is_finite() || t <= last_t {
+            return Err(format!(
+                "{csv_name}: line {lineno}: t = {} is not a finite time after the previous row's",
+                crate::fmt_num(t)
+            ));
+        }
+        last_t = t;
         rec.add(&row).map_err(|e| format!("{csv_name}: {e}"))?;
+    }
+    // A CSV that ends before the run's duration (cut, or a failed run) is marked as such.
+    if rows < steps {
+        meta.mark_truncated(last_t.max(0.0), s.duration);
     }
     if rec.rows_seen() == 0 {
         return Err(format!("{csv_name}: no rows"));
     }
     write_page(dir, &meta, &mut rec)?;
     Ok(dir.join(FILE_NAME))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_policy_hash_is_that_of_the_script_element_the_template_writes() {
+        use base64::Engine as _;
+        use sha2::Digest as _;
+        let page = TEMPLATE.replacen("{{SCRIPT}}", SCRIPT, 1);
+        // The last <script> element without attributes: the page's own code.
+        let open = page.rfind("<script>").unwrap() + "<script>".len();
+        let close = open + page[open..].find("</script>").unwrap();
+        let hash = sha2::Sha256::digest(&page.as_bytes()[open..close]);
+        let expected = base64::engine::general_purpose::STANDARD.encode(hash);
+        let csp = content_security_policy();
+        assert!(
+            csp.contains(&format!("script-src 'sha256-{expected}'")),
+            "{csp}"
+        );
+        assert!(csp.starts_with("default-src 'none';"));
+        assert!(TEMPLATE.contains("content=\"{{CSP}}\""));
+    }
+
+    #[test]
+    fn script_safe_escapes_markup_and_neutralises_bidi_controls() {
+        let s = script_safe("{\"a\":\"</script><!--&\u{202E}\"}");
+        assert_eq!(
+            s,
+            "{\"a\":\"\\u003c/script\\u003e\\u003c!--\\u0026\u{FFFD}\"}"
+        );
+        let v: serde_json::Value = serde_json::from_str(&s).unwrap();
+        assert_eq!(v["a"], "</script><!--&\u{FFFD}");
+    }
 }

@@ -19,6 +19,39 @@ pub const MAX_SCENARIO_BYTES: u64 = 1 << 20;
 pub const MAX_DATA_BYTES: u64 = 16 << 20;
 /// Largest number of CSV waypoints.
 pub const MAX_CSV_ROWS: usize = 1_000_000;
+/// Bidirectional-text control characters (they can reverse how the text around them reads).
+const BIDI_CONTROLS: [char; 12] = [
+    '\u{061C}', '\u{200E}', '\u{200F}', '\u{202A}', '\u{202B}', '\u{202C}', '\u{202D}', '\u{202E}',
+    '\u{2066}', '\u{2067}', '\u{2068}', '\u{2069}',
+];
+
+/// Whether `c` is a bidirectional-text control character.
+pub fn is_bidi_control(c: char) -> bool {
+    BIDI_CONTROLS.contains(&c)
+}
+
+/// Longest `description`, characters.
+pub const MAX_DESCRIPTION_CHARS: usize = 1000;
+
+/// Checks a description: at most [`MAX_DESCRIPTION_CHARS`] characters, no control or
+/// bidirectional-text control characters.
+///
+/// # Errors
+/// What is wrong, for the key `description`.
+pub fn check_description(d: &str) -> Result<(), String> {
+    let n = d.chars().count();
+    if n > MAX_DESCRIPTION_CHARS {
+        return Err(format!("{n} characters, more than {MAX_DESCRIPTION_CHARS}"));
+    }
+    if let Some(c) = d.chars().find(|c| is_bidi_control(*c) || c.is_control()) {
+        return Err(format!(
+            "holds the control character U+{:04X} (bidirectional or other control characters change how the text reads)",
+            c as u32
+        ));
+    }
+    Ok(())
+}
+
 /// Largest gravity magnitude of a plant, m/s².
 pub const MAX_GRAVITY: f64 = 1e3;
 

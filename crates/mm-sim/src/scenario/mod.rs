@@ -683,6 +683,7 @@ pub fn validate(file: &str, s: &Scenario) -> Result<(), ScenarioError> {
     if let Some(name) = &s.name {
         limits::check_name(name).map_err(|m| bad("name", m))?;
     }
+    limits::check_description(&s.description).map_err(|m| bad("description", m))?;
     finite("initial.q", &s.initial.q)?;
     if let Some(v) = &s.initial.v {
         finite("initial.v", v)?;
