@@ -7,7 +7,7 @@
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { execFileSync } from 'node:child_process';
-import { existsSync, readFileSync, statSync } from 'node:fs';
+import { existsSync, readFileSync, statSync, writeFileSync } from 'node:fs';
 import { join, resolve } from 'node:path';
 import { pathToFileURL } from 'node:url';
 import { chromium } from 'playwright-core';
@@ -177,3 +177,34 @@ for (const c of CASES) {
     await page.close();
   });
 }
+
+// Hostile strings and odd summaries: a copy of the first run whose description (in its
+// scenario.toml) and summary name hold markup, whose summary numbers are null or strings,
+// rebuilt by `mm-sim replay`: the page draws, no injected script runs, the console stays
+// clean, and the odd numbers show as "–".
+test('hostile strings and non-numbers in the run folder: the page draws, no script runs', async () => {
+  const src = join(OUT, CASES[0].name);
+  const dir = join(OUT, 'hostile');
+  execFileSync('rm', ['-rf', dir]);
+  execFileSync('cp', ['-r', src, dir]);
+  const evil = '<!--<script>window.pwned = 1</script><img src=x onerror="window.pwned = 2">';
+  const tomlPath = join(dir, 'scenario.toml');
+  const toml = readFileSync(tomlPath, 'utf8').replace(/^description = .*$/m, `description = ${JSON.stringify(evil)}`);
+  writeFileSync(tomlPath, toml);
+  const summaryPath = join(dir, 'summary.json');
+  const summary = JSON.parse(readFileSync(summaryPath, 'utf8'));
+  summary.name = evil;
+  summary.force_final_n = '12';
+  summary.ee_rms_error_free_m = null;
+  writeFileSync(summaryPath, JSON.stringify(summary));
+  execFileSync(MM_SIM, ['replay', dir], { stdio: ['ignore', 'ignore', 'inherit'] });
+  const { page, problems } = await openPage(dir);
+  assert.deepEqual(problems, []);
+  assert.equal(await page.evaluate(() => window.pwned), undefined, 'an injected script ran');
+  assert.equal(await page.textContent('#title'), evil);
+  assert.ok((await page.textContent('#desc')).startsWith(evil));
+  const text = await page.textContent('#summary');
+  assert.ok(text.includes('final |f|: – N'), text);
+  assert.ok(text.includes('free-space RMS error: – mm'), text);
+  await page.close();
+});

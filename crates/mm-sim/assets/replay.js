@@ -65,8 +65,9 @@
     if (parent) parent.appendChild(e);
     return e;
   }
-  function fmt(x, d) {
-    return isFinite(x) ? x.toFixed(d) : '–';
+  // Only real numbers are formatted (a null, string or non-finite value shows as "–").
+  function fmt(x, d, scale) {
+    return typeof x === 'number' && isFinite(x) ? (x * (scale || 1)).toFixed(d) : '–';
   }
   function niceStep(span, target) {
     var raw = span / Math.max(1, target);
@@ -97,18 +98,18 @@
   (function summary() {
     var s = D.summary, box = document.getElementById('summary');
     var items = [
-      ['status', s.status, ''],
+      ['status', typeof s.status === 'string' ? s.status : '–', ''],
       ['simulated', fmt(s.duration_s, 2), ' s'],
-      ['steps', s.steps, ''],
+      ['steps', fmt(s.steps, 0), ''],
       ['real-time ×', fmt(s.realtime_factor, 0), ''],
-      ['free-space RMS error', fmt(s.ee_rms_error_free_m * 1e3, 3), ' mm'],
-      ['max error', fmt(s.ee_max_error_free_m * 1e3, 3), ' mm'],
+      ['free-space RMS error', fmt(s.ee_rms_error_free_m, 3, 1e3), ' mm'],
+      ['max error', fmt(s.ee_max_error_free_m, 3, 1e3), ' mm'],
       ['contact', fmt(s.contact_time_s, 2), ' s'],
       ['final |f|', fmt(s.force_final_n, 3), ' N'],
       ['force RMS error', fmt(s.force_rms_error_contact_n, 3), ' N'],
-      ['max penetration', fmt(s.max_penetration_m * 1e3, 2), ' mm'],
+      ['max penetration', fmt(s.max_penetration_m, 2, 1e3), ' mm'],
       ['ρ seen', fmt(s.rho_min_seen, 3) + ' … ' + fmt(s.rho_max_seen, 3), ' m'],
-      ['ρ violations', s.rho_violations, ''],
+      ['ρ violations', fmt(s.rho_violations, 0), ''],
       ['base travel', fmt(s.base_travel_m, 3), ' m']
     ];
     items.forEach(function (it) {
