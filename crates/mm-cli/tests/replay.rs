@@ -583,3 +583,64 @@ fn replay_checks_the_time_column_accepts_a_bom_and_a_final_newline_and_marks_a_c
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn the_decimated_charts_keep_every_peak_of_the_csv() {
+    // Fig. 5.12 (the ellipse against two walls, 42 s at 100 Hz): the page keeps one frame
+    // in several, but each frame carries its bucket's extremes of |f| and the EE error.
+    let dir = tmp("peaks");
+    let out = dir.join("out");
+    let f = scenarios().join("fig5_12_ellipse_walls.toml");
+    ok(&["run", f.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    let run = out.join("fig5_12_ellipse_walls");
+    let page = std::fs::read_to_string(run.join("replay.html")).unwrap();
+    let d = data_of(&page);
+    assert!(d["stride"].as_u64().unwrap() > 1, "the page is decimated");
+    let (header, rows) = read_csv(&run.join("trajectory.csv"));
+    let col = |n: &str| header.iter().position(|h| h == n).unwrap();
+    let (fx, fy, fz, e) = (
+        col("f_true_x"),
+        col("f_true_y"),
+        col("f_true_z"),
+        col("ee_err"),
+    );
+    let csv_f = rows
+        .iter()
+        .map(|r| (r[fx] * r[fx] + r[fy] * r[fy] + r[fz] * r[fz]).sqrt())
+        .fold(0.0, f64::max);
+    let csv_e = rows.iter().map(|r| r[e]).fold(0.0, f64::max);
+    let max_of = |key: &str, unit: f64| {
+        d[key]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter_map(|v| v.as_i64())
+            .max()
+            .unwrap() as f64
+            * unit
+    };
+    let page_f = max_of("f_max", 1e-3);
+    let page_e = max_of("err_max", 1e-6);
+    assert!(csv_f > 1.0, "a run with contact: {csv_f}");
+    assert!(
+        (page_f - csv_f).abs() <= 0.5e-3,
+        "page {page_f} N vs csv {csv_f} N"
+    );
+    assert!(
+        (page_e - csv_e).abs() <= 0.5e-6,
+        "page {page_e} m vs csv {csv_e} m"
+    );
+    // The frames alone (every stride-th row) would miss the peak: the envelope is needed.
+    let frames_f = d["f"]
+        .as_array()
+        .unwrap()
+        .chunks(2)
+        .map(|c| {
+            let x = c[0].as_f64().unwrap_or(0.0) * 1e-3;
+            let y = c[1].as_f64().unwrap_or(0.0) * 1e-3;
+            x.hypot(y)
+        })
+        .fold(0.0, f64::max);
+    assert!(frames_f <= page_f + 1e-9);
+    let _ = std::fs::remove_dir_all(&dir);
+}

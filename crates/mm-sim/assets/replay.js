@@ -29,6 +29,9 @@
   var FD = decode(D.fd, U.force);
   var RHO = decode(D.rho, U.pos);
   var ERR = decode(D.err, U.err);
+  // Each frame's bucket extremes of |f| (N) and the EE error (m): the charts' envelopes.
+  var F_LO = decode(D.f_min, U.force), F_HI = decode(D.f_max, U.force);
+  var ERR_LO_MM = decode(D.err_min, U.err * 1e3), ERR_HI_MM = decode(D.err_max, U.err * 1e3);
   var CONTACT = D.contact;
   var DURATION = N > 0 ? T[N - 1] : 0;
 
@@ -334,7 +337,7 @@
     function scan(a) {
       for (var i = 0; i < a.length; i++) if (isFinite(a[i]) && Math.abs(a[i]) < 1e6) { lo = Math.min(lo, a[i]); hi = Math.max(hi, a[i]); }
     }
-    series.forEach(function (s) { scan(s.v); });
+    series.forEach(function (s) { scan(s.v); if (s.lo) { scan(s.lo); scan(s.hi); } });
     if (opts.band) { scan(opts.band[0]); scan(opts.band[1]); }
     if (opts.zero) { lo = Math.min(lo, 0); hi = Math.max(hi, 0); }
     if (!isFinite(lo)) { lo = 0; hi = 1; }
@@ -356,12 +359,21 @@
       el('text', { x: X(g), y: H - 5, 'text-anchor': 'middle' }, svg).textContent = +g.toFixed(6);
     }
     el('rect', { x: L, y: TP, width: W - L - R, height: H - TP - B, fill: 'none', stroke: '#c9d0d9' }, svg);
-    function path(a) {
+    function drawable(v) { return isFinite(v) && Math.abs(v) < 1e6; }
+    // The line through the frames' values; with bucket extremes (lo, hi) through each
+    // frame's minimum and maximum instead, so that no peak between frames is lost.
+    function path(a, lo, hi) {
       var d = '', pen = false;
       for (var i = 0; i < N; i++) {
+        var x = X(T[i]).toFixed(1);
+        if (lo && drawable(lo[i]) && drawable(hi[i])) {
+          d += (pen ? 'L' : 'M') + x + ' ' + Y(lo[i]).toFixed(1) + 'L' + x + ' ' + Y(hi[i]).toFixed(1);
+          pen = true;
+          continue;
+        }
         var v = a[i];
-        if (!isFinite(v) || Math.abs(v) >= 1e6) { pen = false; continue; }
-        d += (pen ? 'L' : 'M') + X(T[i]).toFixed(1) + ' ' + Y(v).toFixed(1);
+        if (!drawable(v)) { pen = false; continue; }
+        d += (pen ? 'L' : 'M') + x + ' ' + Y(v).toFixed(1);
         pen = true;
       }
       return d;
@@ -380,7 +392,7 @@
     legend.className = 'legend';
     if (opts.band) series = [{ label: 'band', color: '#2ca02c', v: new Float64Array(0), swatchOnly: true }].concat(series);
     series.forEach(function (s) {
-      if (!s.swatchOnly) el('path', { d: path(s.v), fill: 'none', stroke: s.color, 'stroke-width': s.w || 1.6, 'stroke-dasharray': s.dash || 'none' }, svg);
+      if (!s.swatchOnly) el('path', { d: path(s.v, s.lo, s.hi), fill: 'none', stroke: s.color, 'stroke-width': s.w || 1.6, 'stroke-dasharray': s.dash || 'none' }, svg);
       if (s.noLegend) return;
       var it = document.createElement('span');
       var sw = document.createElement('span');
@@ -407,11 +419,11 @@
     { label: '', v: LIM_HI, color: '#ff7f0e', dash: '6 4', noLegend: true }
   ], { band: [BAND_LO, BAND_HI] });
   chart('contact force (N): |f| and |f_d|', [
-    { label: '|f| (true)', v: FN, color: '#c2185b', w: 2 },
+    { label: '|f| (true)', v: FN, lo: F_LO, hi: F_HI, color: '#c2185b', w: 2 },
     { label: '|f_d| (desired)', v: FDN, color: '#2c3e50', dash: '5 3' }
   ], { zero: true });
   chart('end-effector error |p_WE − p_ref| (mm)', [
-    { label: 'EE error', v: ERR_MM, color: '#1f77b4', w: 1.6 }
+    { label: 'EE error', v: ERR_MM, lo: ERR_LO_MM, hi: ERR_HI_MM, color: '#1f77b4', w: 1.6 }
   ], { zero: true });
 
   var readout = document.createElement('div');

@@ -163,6 +163,37 @@ pub struct ReplayRecorder {
     rho: Vec<i64>,
     err: Vec<i64>,
     contact: Vec<i64>,
+    /// |f| (N) and the EE error (m) over the rows of each frame's bucket (the rows after
+    /// the previous displayed frame up to this one): the charts draw their envelope, so a
+    /// peak between two frames survives the decimation.
+    f_min: Vec<i64>,
+    f_max: Vec<i64>,
+    err_min: Vec<i64>,
+    err_max: Vec<i64>,
+    bucket: Bucket,
+}
+
+/// Running extremes of one frame's bucket.
+#[derive(Debug, Clone, Copy)]
+struct Bucket {
+    f: (f64, f64),
+    err: (f64, f64),
+}
+
+impl Bucket {
+    const EMPTY: Bucket = Bucket {
+        f: (f64::INFINITY, f64::NEG_INFINITY),
+        err: (f64::INFINITY, f64::NEG_INFINITY),
+    };
+
+    fn add(&mut self, f: f64, err: f64) {
+        if f.is_finite() {
+            self.f = (self.f.0.min(f), self.f.1.max(f));
+        }
+        if err.is_finite() {
+            self.err = (self.err.0.min(err), self.err.1.max(err));
+        }
+    }
 }
 
 impl ReplayRecorder {
@@ -201,6 +232,11 @@ impl ReplayRecorder {
             rho: cap(6),
             err: cap(1),
             contact: cap(1),
+            f_min: cap(1),
+            f_max: cap(1),
+            err_min: cap(1),
+            err_max: cap(1),
+            bucket: Bucket::EMPTY,
             export,
             cols,
             dims,
@@ -222,6 +258,12 @@ impl ReplayRecorder {
                 self.cols.width()
             ));
         }
+        let c = &self.cols;
+        let f = (0..self.dims)
+            .map(|k| row[c.f_true + k] * row[c.f_true + k])
+            .sum::<f64>()
+            .sqrt();
+        self.bucket.add(f, row[c.err]);
         let keep = self.seen.is_multiple_of(self.stride);
         if keep {
             self.record(row);
@@ -286,6 +328,13 @@ impl ReplayRecorder {
         }
         self.err.push(quantize(row[c.err], ERR));
         self.contact.push(quantize(row[c.contact], 1.0));
+        // The bucket ends with this row (offered to it before the frame is recorded).
+        // (An empty bucket's ±inf quantize to "none".)
+        let b = std::mem::replace(&mut self.bucket, Bucket::EMPTY);
+        self.f_min.push(quantize(b.f.0, FORCE));
+        self.f_max.push(quantize(b.f.1, FORCE));
+        self.err_min.push(quantize(b.err.0, ERR));
+        self.err_max.push(quantize(b.err.1, ERR));
     }
 
     /// Records the last row if it was not a displayed one (the final state is always
@@ -485,6 +534,10 @@ pub fn data_json(meta: &ReplayMeta, rec: &mut ReplayRecorder) -> String {
     int_array(&mut o, "rho", &rec.rho);
     int_array(&mut o, "err", &rec.err);
     int_array(&mut o, "contact", &rec.contact);
+    int_array(&mut o, "f_min", &rec.f_min);
+    int_array(&mut o, "f_max", &rec.f_max);
+    int_array(&mut o, "err_min", &rec.err_min);
+    int_array(&mut o, "err_max", &rec.err_max);
     o.push('}');
     o
 }
