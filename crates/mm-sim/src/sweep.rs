@@ -254,11 +254,32 @@ pub fn command_label(loaded: &LoadedScenario) -> &'static str {
     }
 }
 
-/// Builds and runs `loaded`; returns its summary and trace (`progress(k)` every 1000
-/// control steps).
+/// Builds and runs `loaded` keeping only its summary (`progress(k)` every 1000 control
+/// steps): the rows stream through a [`crate::output::summary::SummaryAccumulator`] in
+/// blocks, so memory is constant whatever the duration — what a sweep variant runs.
+/// Bit-identical to [`Summary::of`] of the whole trace but for the wall time.
 ///
 /// # Errors
 /// Build or run errors of the scenario.
+pub fn run_summary(
+    loaded: &LoadedScenario,
+    progress: &mut dyn FnMut(usize),
+) -> Result<Summary, ScenarioError> {
+    let mut sim = crate::run::Simulation::build(loaded)?;
+    let layout = sim.layout();
+    let mut acc = crate::output::summary::SummaryAccumulator::new(&sim.name, &layout, layout.dt);
+    let stats = {
+        let mut rec = crate::output::stream::Recorder::streaming(&layout, &mut acc);
+        sim.run_with(&mut rec, progress).map_err(|f| f.error)?
+    };
+    Ok(acc.finish(stats.wall_time_s, stats.saturation))
+}
+
+/// Runs a loaded scenario keeping every step in memory (for callers that want the trace;
+/// a sweep variant needs only [`run_summary`]).
+///
+/// # Errors
+/// As [`crate::run::Simulation::build`] and [`crate::run::Simulation::run`].
 pub fn run_trace(
     loaded: &LoadedScenario,
     progress: &mut dyn FnMut(usize),
@@ -499,7 +520,7 @@ impl<'a> Sweep<'a> {
                         let out = dir.join("runs").join(format!("{:04}", variant.index));
                         crate::run::run_to_dir_with(&l, &out, &self.opts, &mut |_| {})?
                     }
-                    None => run_trace(&l, &mut |_| {})?.0,
+                    None => run_summary(&l, &mut |_| {})?,
                 };
                 Ok((seed, summary))
             });

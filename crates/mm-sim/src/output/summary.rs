@@ -231,6 +231,16 @@ impl SummaryAccumulator {
     }
 }
 
+impl crate::output::stream::RowSink for SummaryAccumulator {
+    /// Adds every row of `block` (a summary-only run: constant memory).
+    fn rows(&mut self, block: &Trace) -> Result<(), String> {
+        for k in 0..block.len() {
+            self.add(block.row(k));
+        }
+        Ok(())
+    }
+}
+
 impl Summary {
     /// Computes the summary of `trace` (a pass of [`SummaryAccumulator`] over its rows).
     pub fn of(name: &str, trace: &Trace) -> Self {
