@@ -41,6 +41,54 @@ fn upper_first(s: &str) -> String {
     }
 }
 
+/// One kind of a family in the schema: its name, its schema object (`then` branch) and
+/// its keys, required ones first (in the type's order), then the optional ones by name.
+struct KindDoc<'a> {
+    kind: &'a str,
+    schema: &'a Value,
+    keys: Vec<(&'a str, &'a Value, bool)>,
+}
+
+/// The kinds of the family `key` in `schema`, in registration order.
+fn kind_docs<'a>(schema: &'a Value, key: &str) -> Result<Vec<KindDoc<'a>>, String> {
+    let branches = schema["$defs"][key]["allOf"]
+        .as_array()
+        .ok_or_else(|| format!("the schema has no block family `{key}`"))?;
+    branches
+        .iter()
+        .map(|b| {
+            let then = &b["then"];
+            let kind = then["properties"]["kind"]["const"]
+                .as_str()
+                .ok_or_else(|| format!("{key}: a kind without a `kind` constant"))?;
+            let required: Vec<&str> = then["required"]
+                .as_array()
+                .map(|r| r.iter().filter_map(Value::as_str).collect())
+                .unwrap_or_default();
+            let mut keys: Vec<(&str, &Value, bool)> = then["properties"]
+                .as_object()
+                .map(|p| {
+                    p.iter()
+                        .filter(|(k, _)| *k != "kind")
+                        .map(|(k, v)| (k.as_str(), v, required.contains(&k.as_str())))
+                        .collect()
+                })
+                .unwrap_or_default();
+            keys.sort_by_key(|(n, _, _)| {
+                (
+                    required.iter().position(|r| r == n).unwrap_or(usize::MAX),
+                    n.to_string(),
+                )
+            });
+            Ok(KindDoc {
+                kind,
+                schema: then,
+                keys,
+            })
+        })
+        .collect()
+}
+
 /// The Markdown table of the kinds of the family `key` (`"controller.force_law"`) in
 /// `schema`; `default_kind` is marked "(default)".
 ///
@@ -51,55 +99,27 @@ pub fn kinds_table(
     key: &str,
     default_kind: Option<&str>,
 ) -> Result<String, String> {
-    let family = &schema["$defs"][key];
-    let branches = family["allOf"]
-        .as_array()
-        .ok_or_else(|| format!("the schema has no block family `{key}`"))?;
     let mut out = String::from("| `kind` | keys | meaning |\n|---|---|---|\n");
-    for b in branches {
-        let then = &b["then"];
-        let kind = then["properties"]["kind"]["const"]
-            .as_str()
-            .ok_or_else(|| format!("{key}: a kind without a `kind` constant"))?;
-        let required: Vec<&str> = then["required"]
-            .as_array()
-            .map(|r| r.iter().filter_map(Value::as_str).collect())
-            .unwrap_or_default();
-        let props = then["properties"].as_object();
-        let mut names: Vec<&String> = props
-            .map(|p| p.keys().filter(|k| *k != "kind").collect())
-            .unwrap_or_default();
-        // Required keys first (in the type's order), then the optional ones by name.
-        names.sort_by_key(|n| {
-            (
-                required.iter().position(|r| r == n).unwrap_or(usize::MAX),
-                n.to_string(),
-            )
-        });
-        let keys: Vec<String> = names
+    for k in kind_docs(schema, key)? {
+        let keys: Vec<String> = k
+            .keys
             .iter()
-            .map(|n| {
-                let d = props
-                    .and_then(|p| p[n.as_str()]["description"].as_str())
-                    .map(one_line)
-                    .unwrap_or_default();
-                let req = if required.contains(&n.as_str()) {
-                    " (required)"
-                } else {
-                    ""
-                };
+            .map(|(n, p, required)| {
+                let d = p["description"].as_str().map(one_line).unwrap_or_default();
+                let req = if *required { " (required)" } else { "" };
                 format!("`{n}`{req}: {d}")
             })
             .collect();
-        let mark = if Some(kind) == default_kind {
+        let mark = if Some(k.kind) == default_kind {
             " (default)"
         } else {
             ""
         };
         out.push_str(&format!(
-            "| `\"{kind}\"`{mark} | {} | {} |\n",
+            "| `\"{}\"`{mark} | {} | {} |\n",
+            k.kind,
             keys.join("<br>"),
-            then["description"]
+            k.schema["description"]
                 .as_str()
                 .map(kind_description)
                 .unwrap_or_default()
@@ -257,44 +277,22 @@ fn wrap(text: &str, indent: &str, width: usize) -> String {
 /// # Errors
 /// A message if the schema has no such family.
 pub fn python_overloads(schema: &Value, key: &str) -> Result<String, String> {
-    let branches = schema["$defs"][key]["allOf"]
-        .as_array()
-        .ok_or_else(|| format!("the schema has no block family `{key}`"))?;
     let mut out = String::new();
-    for b in branches {
-        let then = &b["then"];
-        let kind = then["properties"]["kind"]["const"]
-            .as_str()
-            .ok_or_else(|| format!("{key}: a kind without a `kind` constant"))?;
-        let required: Vec<&str> = then["required"]
-            .as_array()
-            .map(|r| r.iter().filter_map(Value::as_str).collect())
-            .unwrap_or_default();
-        let props = then["properties"].as_object();
-        let mut names: Vec<&String> = props
-            .map(|p| p.keys().filter(|k| *k != "kind").collect())
-            .unwrap_or_default();
-        names.sort_by_key(|n| {
-            (
-                required.iter().position(|r| r == n).unwrap_or(usize::MAX),
-                n.to_string(),
-            )
-        });
+    for k in kind_docs(schema, key)? {
         out.push_str("    @overload\n");
         out.push_str("    def __init__(\n        self,\n");
-        out.push_str(&format!("        kind: Literal[\"{kind}\"],\n"));
-        if !names.is_empty() {
+        out.push_str(&format!("        kind: Literal[\"{}\"],\n", k.kind));
+        if !k.keys.is_empty() {
             out.push_str("        *,\n");
         }
-        let mut doc = then["description"]
+        let mut doc = k.schema["description"]
             .as_str()
             .map(kind_description)
             .unwrap_or_default()
             .replace("\\|", "|");
-        for n in &names {
-            let p = props.map(|p| &p[n.as_str()]).unwrap_or(&Value::Null);
+        for (n, p, required) in &k.keys {
             let ty = python_type(schema, p);
-            if required.contains(&n.as_str()) {
+            if *required {
                 out.push_str(&format!("        {n}: {ty},\n"));
             } else {
                 out.push_str(&format!("        {n}: {ty} | None = None,\n"));
