@@ -208,3 +208,25 @@ test('hostile strings and non-numbers in the run folder: the page draws, no scri
   assert.ok(text.includes('free-space RMS error: – mm'), text);
   await page.close();
 });
+
+test('the speed menu gives the focus back, the controls wrap at 420 px, the views have a legend', async () => {
+  const dir = join(OUT, CASES[0].name);
+  const { page, problems } = await openPage(dir);
+  await page.selectOption('#speed', '2');
+  assert.equal(await page.evaluate(() => mmReplay.speed), 2);
+  assert.notEqual(await page.evaluate(() => document.activeElement && document.activeElement.id), 'speed');
+  await page.keyboard.press(' ');
+  assert.equal(await page.evaluate(() => mmReplay.playing), true, 'space works after the menu');
+  await page.keyboard.press(' ');
+  const legend = await page.textContent('#views .legend');
+  assert.ok(legend.includes('end-effector path') && legend.includes('reference'), legend);
+  assert.ok((await page.textContent('#charts')).includes('t (s)'));
+  await page.setViewportSize({ width: 420, height: 800 });
+  const overflow = await page.evaluate(() => {
+    const c = document.getElementById('controls');
+    return c.scrollWidth - c.clientWidth;
+  });
+  assert.ok(overflow <= 0, `the controls overflow by ${overflow} px at 420 px`);
+  assert.deepEqual(problems, []);
+  await page.close();
+});

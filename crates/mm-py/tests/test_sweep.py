@@ -71,3 +71,32 @@ def test_progress_counts_every_run(base):
     seen = []
     mm.sweep(str(base), {"seed": [1, 2, 3]}, progress=lambda d, n: seen.append((d, n)))
     assert sorted(seen) == [(1, 3), (2, 3), (3, 3)]
+
+
+def test_a_grid_takes_sequences_of_values_and_seeds_take_integers(base):
+    # A str would be read as its characters: it is an error that says how to pass one value.
+    with pytest.raises(TypeError, match=r"grid\['name'\]: expected a sequence of values, got a str \(one value: \['run'\]\)"):
+        mm.sweep(str(base), {"name": "run"})
+    with pytest.raises(TypeError, match=r"grid\['seed'\]: expected a sequence of values, got int"):
+        mm.sweep(str(base), {"seed": 3})
+    with pytest.raises(TypeError, match=r"seeds\[0\]: expected an integer, got float 1.7"):
+        mm.sweep(str(base), {"controller.force_law.k_i": [0.01]}, seeds=[1.7])
+    with pytest.raises(TypeError, match=r"seeds\[1\]: expected an integer, got bool True"):
+        mm.sweep(str(base), {"controller.force_law.k_i": [0.01]}, seeds=[0, True])
+    with pytest.raises(TypeError, match=r"seeds: expected a sequence of integers, got str"):
+        mm.sweep(str(base), {"controller.force_law.k_i": [0.01]}, seeds="12")
+    # A tuple, a range and NumPy integers are sequences and integers.
+    import numpy as np
+    r = mm.sweep(str(base), {"controller.force_law.k_i": (0.01, 0.02)}, seeds=np.arange(1, 3))
+    assert len(r.rows) == 4 and not r.failed
+    assert [row["seed"] for row in r.rows] == [1, 2, 1, 2]
+
+
+def test_a_grid_that_sets_a_table_and_a_key_inside_it_is_an_error(base):
+    # Before, the key's values were dropped silently while the table still reported them.
+    grid = {
+        "controller.force_law": [{"kind": "pi_decay", "k_p": 0.0, "k_i": 0.01}],
+        "controller.force_law.k_i": [0.02, 0.03],
+    }
+    with pytest.raises(ValueError, match=r"'controller.force_law' sets the whole table and 'controller.force_law.k_i' a key inside it"):
+        mm.sweep(str(base), grid)

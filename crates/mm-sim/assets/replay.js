@@ -316,6 +316,21 @@
     arrowText.style.fill = '#c2185b';
     var eeDot = el('circle', { r: 5, fill: '#d62728', stroke: '#fff', 'stroke-width': 1.5 }, scene);
     var span = Math.max(a1 - a0, b1 - b0);
+    // The legend of the view's marks.
+    var vlegend = document.createElement('div');
+    vlegend.className = 'legend';
+    [['links and joints', '#34495e'], ['base footprint', '#6b7785'], ['end-effector path', '#1f77b4'],
+     ['end-effector', '#d62728'], ['reference', '#8c96a3'], ['wall', '#8a6a40'], ['contact force', '#c2185b'],
+     ['ρ band', '#2ca02c'], ['ρ limits', '#ff7f0e']].forEach(function (it) {
+      var sp = document.createElement('span');
+      var sw = document.createElement('span');
+      sw.className = 'sw';
+      sw.style.background = it[1];
+      sp.appendChild(sw);
+      sp.appendChild(document.createTextNode(it[0]));
+      vlegend.appendChild(sp);
+    });
+    card.appendChild(vlegend);
     views.push({
       def: def, X: X, Y: Y, s: s, span: span, band: band, lim: lim, eePx: eePx, eePath: eePath,
       foot: foot, links: links, joints: joints, refDot: refDot, arrow: arrow, arrowLine: arrowLine,
@@ -358,6 +373,7 @@
     for (g = 0; g <= t1 + 1e-9; g += xs) {
       el('text', { x: X(g), y: H - 5, 'text-anchor': 'middle' }, svg).textContent = +g.toFixed(6);
     }
+    el('text', { x: L - 4, y: H - 5, 'text-anchor': 'end' }, svg).textContent = 't (s)';
     el('rect', { x: L, y: TP, width: W - L - R, height: H - TP - B, fill: 'none', stroke: '#c9d0d9' }, svg);
     function drawable(v) { return isFinite(v) && Math.abs(v) < 1e6; }
     // The line through the frames' values; with bucket extremes (lo, hi) through each
@@ -594,7 +610,8 @@
   playBtn.addEventListener('click', function () { setPlaying(!state.playing); });
   document.getElementById('prev').addEventListener('click', function () { setPlaying(false); step(-1); });
   document.getElementById('next').addEventListener('click', function () { setPlaying(false); step(1); });
-  speedSel.addEventListener('change', function () { setSpeed(Number(speedSel.value)); });
+  // The menu gives the focus back, so that the keys (space, arrows, +/-) keep working.
+  speedSel.addEventListener('change', function () { setSpeed(Number(speedSel.value)); speedSel.blur(); });
   slider.addEventListener('input', function () { seek(Number(slider.value)); });
   document.addEventListener('keydown', function (ev) {
     if (ev.target && ev.target.tagName === 'SELECT') return;

@@ -39,8 +39,10 @@ Errors of the Rust library are ``ValueError`` with the same message; scenario er
 
 from __future__ import annotations
 
+import collections.abc as _abc
 import csv as _csv
 import io as _io
+import numbers as _numbers
 import os as _os
 from dataclasses import dataclass, field
 from typing import Any, Callable, Iterable, Mapping
@@ -239,8 +241,14 @@ def sweep(
         scenario = load_scenario(scenario)
     path, text = _os.fspath(scenario.path), scenario.text
     keys = list(grid.keys())
-    values = [list(grid[k]) for k in keys]
-    seed_list = None if seeds is None else [int(s) for s in seeds]
+    values = [_grid_values(k, grid[k]) for k in keys]
+    for a in keys:
+        for b in keys:
+            if b != a and b.startswith(a + "."):
+                raise ValueError(
+                    f"grid: {a!r} sets the whole table and {b!r} a key inside it; vary one of them"
+                )
+    seed_list = None if seeds is None else _seeds(seeds)
     plan = _mm.sweep_plan(keys, values, seed_list)
     keep = None if keep_runs is None else _os.fspath(keep_runs)
     total = len(plan)
@@ -261,6 +269,31 @@ def sweep(
             if progress is not None:
                 progress(n, total)
     return SweepResult(header=_mm.sweep_header(keys), records=[list(r) for r in records])
+
+
+def _grid_values(key: str, values: Any) -> list[Any]:
+    """The values of one grid axis: a sequence (list, tuple, range, array), never a str (it
+    would be read as its characters) and never a single number."""
+    if isinstance(values, (str, bytes)):
+        raise TypeError(
+            f"grid[{key!r}]: expected a sequence of values, got a {type(values).__name__} "
+            f"(one value: [{values!r}])"
+        )
+    if isinstance(values, _abc.Mapping) or not isinstance(values, _abc.Iterable):
+        raise TypeError(f"grid[{key!r}]: expected a sequence of values, got {type(values).__name__}")
+    return list(values)
+
+
+def _seeds(seeds: Any) -> list[int]:
+    """The seeds: integers (a bool, float or str is a TypeError, not truncated)."""
+    if isinstance(seeds, (str, bytes)) or not isinstance(seeds, _abc.Iterable):
+        raise TypeError(f"seeds: expected a sequence of integers, got {type(seeds).__name__}")
+    out = []
+    for i, s in enumerate(seeds):
+        if isinstance(s, bool) or not isinstance(s, _numbers.Integral):
+            raise TypeError(f"seeds[{i}]: expected an integer, got {type(s).__name__} {s!r}")
+        out.append(int(s))
+    return out
 
 
 def read_sweep_csv(path: str | _os.PathLike[str]) -> SweepResult:
