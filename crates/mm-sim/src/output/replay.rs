@@ -366,8 +366,8 @@ pub struct ReplayMeta {
     pub summary: String,
 }
 
-/// Largest `trajectory.csv` `mm-sim replay` reads, bytes (the longest run, 5e6 control
-/// steps, of the 9-DoF robot writes about 1.6 GB).
+/// Largest `trajectory.csv` `mm-sim replay` reads, bytes (a bound against unbounded
+/// inputs; a longer CSV is refused with its size named).
 pub const MAX_RUN_CSV_BYTES: u64 = 2 << 30;
 
 impl ReplayMeta {
