@@ -11,6 +11,9 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 export CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-$PWD/target}"
+# No incremental caches for these one-shot builds (they took 2.5 GB of a clean run's
+# target/); a developer's own `cargo test` keeps them.
+export CARGO_INCREMENTAL="${CARGO_INCREMENTAL:-0}"
 cargo test --workspace
 for crate in tests/downstream/*/; do
     cargo fmt --manifest-path "$crate/Cargo.toml" --check
