@@ -4,7 +4,7 @@
 //! message on stderr says exactly what to fix.
 
 use super::CliError;
-use mm_sim::scenario::limits::MAX_MAGNITUDE;
+use mm_sim::config::limits::MAX_MAGNITUDE;
 use nalgebra::Vector3;
 
 /// Parses a comma-separated list of finite numbers for the flag `flag` (e.g. `"--q"`).

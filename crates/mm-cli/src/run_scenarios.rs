@@ -30,8 +30,8 @@ pub struct RunArgs {
 
 impl RunArgs {
     /// The outputs the flags ask for.
-    pub fn output_options(&self) -> mm_sim::run::OutputOptions {
-        mm_sim::run::OutputOptions {
+    pub fn output_options(&self) -> mm_sim::output::OutputOptions {
+        mm_sim::output::OutputOptions {
             replay: !self.no_replay,
             rerun: self.rerun,
         }
@@ -85,7 +85,7 @@ pub fn run(args: &RunArgs, registry: &Registry) -> Result<(), CliError> {
     if args.rerun && !cfg!(feature = "rerun") {
         return Err(CliError::new(format!(
             "--rerun: {}",
-            mm_sim::run::RERUN_FEATURE_MISSING
+            mm_sim::output::RERUN_FEATURE_MISSING
         )));
     }
     let options = args.output_options();
@@ -124,7 +124,7 @@ pub fn run(args: &RunArgs, registry: &Registry) -> Result<(), CliError> {
         .par_iter()
         .map(|l| {
             let mut last = 0usize;
-            let summary = mm_sim::run::run_to_dir_with(l, &args.out, &options, &mut |k| {
+            let summary = mm_sim::output::run_to_dir_with(l, &args.out, &options, &mut |k| {
                 bar.inc((k - last) as u64);
                 last = k;
             })

@@ -75,7 +75,7 @@ pub fn run(args: &SweepArgs, registry: &Registry) -> Result<(), CliError> {
     );
     let job = sweep::Sweep {
         keep: args.keep_runs.then_some(args.out.as_path()),
-        opts: mm_sim::run::OutputOptions {
+        opts: mm_sim::output::OutputOptions {
             replay: !args.no_replay,
             ..Default::default()
         },

@@ -3,7 +3,8 @@
 //! mixed. Each test names the failure it guards against.
 
 use mm_sim::output::csv::write_csv;
-use mm_sim::run::{run_to_dir, Simulation};
+use mm_sim::output::run_to_dir;
+use mm_sim::run::Simulation;
 use mm_sim::scenario;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};

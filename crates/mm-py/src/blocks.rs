@@ -22,7 +22,7 @@
 
 use crate::arrays::{fixed, vec_in, vec_out};
 use crate::model::value_error;
-use crate::scenario::{scenario_error, to_toml, Scenario};
+use crate::scenario::{scenario_error, to_toml_named, Scenario};
 use mm_sim::mm_core::na::{DVector, Vector3};
 use mm_sim::mm_core::{
     BaseCoordinates, CommandKind, ControllerInput, ControllerOutput, ForceLaw, Measurement,
@@ -550,11 +550,11 @@ fn block_arg<'py>(
     python: Option<&str>,
 ) -> PyResult<BlockArg<'py>> {
     if obj.is_instance_of::<PyDict>() {
-        return Ok(BlockArg::Table(to_toml(obj)?));
+        return Ok(BlockArg::Table(to_toml_named(key, obj)?));
     }
     if let Ok(t) = obj.getattr("table") {
         if t.is_instance_of::<PyDict>() {
-            return Ok(BlockArg::Table(to_toml(&t)?));
+            return Ok(BlockArg::Table(to_toml_named(key, &t)?));
         }
     }
     if let Some(m) = python {

@@ -24,13 +24,52 @@ pub(crate) fn scenario_error(e: mm_sim::scenario::ScenarioError) -> PyErr {
     ScenarioError::new_err(e.to_string())
 }
 
-/// A Python value as a TOML value (bool, int, float, str, list/tuple, dict).
+/// Deepest nesting of dicts and lists in a value passed into a scenario (a scenario file's
+/// own tables nest at most 4 deep; the bound stops a self-containing dict or list, and
+/// values nested thousands deep, before they exhaust the stack).
+pub const MAX_DEPTH: usize = 32;
+
+/// A Python value as a TOML value (bool, int, float, str, list/tuple, dict); errors name
+/// the value's place as `[key][0]…` under the caller's name.
+///
+/// # Errors
+/// `TypeError` for a type TOML has no value for (complex, None, objects), a key that is
+/// not a string, or nesting deeper than [`MAX_DEPTH`] (a dict or list containing itself).
 pub fn to_toml(obj: &Bound<'_, PyAny>) -> PyResult<Value> {
+    to_toml_at(obj, &mut String::new(), 0)
+}
+
+/// [`to_toml`] of the value of the key `name` (errors say `name: …` with the place inside).
+pub fn to_toml_named(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<Value> {
+    to_toml_at(obj, &mut name.to_string(), 0)
+}
+
+fn place(path: &str) -> String {
+    if path.is_empty() {
+        String::new()
+    } else {
+        format!("{path}: ")
+    }
+}
+
+fn to_toml_at(obj: &Bound<'_, PyAny>, path: &mut String, depth: usize) -> PyResult<Value> {
+    if depth > MAX_DEPTH {
+        return Err(PyTypeError::new_err(format!(
+            "{}nested more than {MAX_DEPTH} levels deep (a dict or list that contains itself?)",
+            place(path)
+        )));
+    }
     if obj.is_instance_of::<PyBool>() {
         return Ok(Value::Boolean(obj.extract()?));
     }
     if obj.is_instance_of::<PyInt>() {
-        return Ok(Value::Integer(obj.extract()?));
+        return obj.extract().map(Value::Integer).map_err(|_| {
+            PyTypeError::new_err(format!(
+                "{}the integer {} does not fit in 64 bits",
+                place(path),
+                obj.str().map(|s| s.to_string()).unwrap_or_default()
+            ))
+        });
     }
     if obj.is_instance_of::<PyFloat>() {
         return Ok(Value::Float(obj.extract()?));
@@ -41,25 +80,49 @@ pub fn to_toml(obj: &Bound<'_, PyAny>) -> PyResult<Value> {
     if let Ok(d) = obj.cast::<PyDict>() {
         let mut t = Table::new();
         for (k, v) in d.iter() {
-            let k: String = k
-                .extract()
-                .map_err(|_| PyTypeError::new_err("scenario keys must be strings"))?;
-            t.insert(k, to_toml(&v)?);
+            let k: String = k.extract().map_err(|_| {
+                PyTypeError::new_err(format!(
+                    "{}scenario keys must be strings, got {}",
+                    place(path),
+                    k.get_type().name().map(|n| n.to_string()).unwrap_or_default()
+                ))
+            })?;
+            let len = path.len();
+            if path.is_empty() {
+                path.push_str(&k);
+            } else {
+                path.push('.');
+                path.push_str(&k);
+            }
+            let value = to_toml_at(&v, path, depth + 1);
+            path.truncate(len);
+            t.insert(k, value?);
         }
         return Ok(Value::Table(t));
     }
     if obj.is_instance_of::<PyList>() || obj.is_instance_of::<PyTuple>() {
         let items: Vec<Bound<'_, PyAny>> = obj.extract()?;
-        return Ok(Value::Array(
-            items.iter().map(to_toml).collect::<PyResult<_>>()?,
-        ));
+        let mut out = Vec::with_capacity(items.len());
+        for (i, item) in items.iter().enumerate() {
+            let len = path.len();
+            path.push_str(&format!("[{i}]"));
+            let value = to_toml_at(item, path, depth + 1);
+            path.truncate(len);
+            out.push(value?);
+        }
+        return Ok(Value::Array(out));
     }
-    // NumPy scalars and arrays: through their Python equivalents.
+    // NumPy scalars and arrays: through their Python equivalents (a complex one then fails
+    // below, naming its type, instead of losing its imaginary part).
     if obj.hasattr("tolist")? {
-        return to_toml(&obj.call_method0("tolist")?);
+        let plain = obj.call_method0("tolist")?;
+        if !plain.is(obj) {
+            return to_toml_at(&plain, path, depth + 1);
+        }
     }
     Err(PyTypeError::new_err(format!(
-        "cannot put a {} into a scenario (bool, int, float, str, list, dict)",
+        "{}cannot put a {} into a scenario (bool, int, float, str, list, dict)",
+        place(path),
         obj.get_type().name()?
     )))
 }
@@ -99,7 +162,8 @@ fn overrides_of(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<Override>> {
             let key: String = k
                 .extract()
                 .map_err(|_| PyTypeError::new_err("overrides: keys must be strings"))?;
-            Ok(Override::new(key, to_toml(&v)?))
+            let value = to_toml_named(&key, &v)?;
+            Ok(Override::new(key, value))
         })
         .collect()
 }
@@ -348,7 +412,7 @@ fn axes_of(keys: Vec<String>, values: &[Bound<'_, PyAny>]) -> PyResult<Vec<Axis>
     keys.into_iter()
         .zip(values)
         .map(|(key, v)| {
-            let Value::Array(values) = to_toml(v)? else {
+            let Value::Array(values) = to_toml_named(&format!("grid[{key:?}]"), v)? else {
                 return Err(PyValueError::new_err(format!(
                     "grid[{key:?}]: expected a list of values"
                 )));
@@ -390,7 +454,7 @@ pub fn sweep_plan<'py>(
 }
 
 fn variant_of(index: usize, values: &Bound<'_, PyAny>, seed: Option<u64>) -> PyResult<Variant> {
-    let Value::Array(values) = to_toml(values)? else {
+    let Value::Array(values) = to_toml_named("values", values)? else {
         return Err(PyValueError::new_err("values: expected a list"));
     };
     Ok(Variant {

@@ -10,10 +10,10 @@
 
 use crate::arrays::{fixed, mat_out, vec_in, vec_out};
 use crate::model::value_error;
-use crate::scenario::{scenario_error, to_toml, Scenario};
+use crate::scenario::{scenario_error, to_toml_named, Scenario};
 use mm_dynamics::{PlanarDynamics, TreeDynamics};
 use mm_kinematics::{Elbow, PlanarRhoMap, SpatialRhoMap};
-use mm_sim::blocks::model::SPATIAL6_PERM;
+use mm_sim::models::SPATIAL6_PERM;
 use mm_sim::blocks::ModelCtx;
 use mm_sim::mm_core::na::{DMatrix, DVector, Isometry3, Vector2, Vector3, Vector6};
 use mm_sim::mm_core::{Dynamics, Kinematics, MmError};
@@ -65,7 +65,8 @@ fn model_overrides(table: &str, kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<
             } else {
                 format!("{table}.{k}")
             };
-            o.push(Override::new(key, to_toml(&v)?));
+            let value = to_toml_named(&key, &v)?;
+            o.push(Override::new(key, value));
         }
     }
     Ok(o)

@@ -88,7 +88,7 @@ fn closed_loop(file: &str, steps: usize) {
     loaded.scenario.name = Some(format!("long_{}", file.trim_end_matches(".toml")));
     let out = std::env::temp_dir().join(format!("mm_long_runs_{}", std::process::id()));
     let started = Instant::now();
-    let s = mm_sim::run::run_to_dir(&loaded, &out, &mut |_| {}).expect("run");
+    let s = mm_sim::output::run_to_dir(&loaded, &out, &mut |_| {}).expect("run");
     println!(
         "{file}: {} steps, status {}, nan_steps {}, EE error RMS {:.3e} m, {:.1} s wall, VmHWM {} kB",
         s.steps,

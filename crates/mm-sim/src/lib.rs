@@ -32,18 +32,21 @@ pub use schemars;
 /// The simulator's main types in one `use mm_sim::prelude::*;`.
 pub mod prelude {
     pub use crate::environment::{Environment, Wall};
+    pub use crate::output::run_to_dir;
     pub use crate::output::summary::Summary;
     pub use crate::output::Trace;
     pub use crate::plant::{DynamicPlant, JointLimits, Plant, ServoParams, ServoPlant};
-    pub use crate::run::{run_to_dir, Simulation};
+    pub use crate::run::Simulation;
     pub use crate::scenario::{load, parse, LoadedScenario, Scenario, ScenarioError};
     pub use crate::trajectory::Trajectory;
     pub use mm_core::prelude::*;
 }
 
 pub mod blocks;
+pub mod config;
 pub mod controllers;
 pub mod environment;
+pub mod error;
 pub mod integrator;
 pub mod latency;
 pub mod models;
@@ -55,6 +58,7 @@ pub mod run;
 pub mod scenario;
 pub mod sensor;
 pub mod sweep;
+pub mod trace;
 pub mod trajectory;
 
 pub use mm_core::fmt_num;

@@ -16,13 +16,12 @@
 use crate::blocks::{BuildCtx, ModelCtx};
 use crate::environment::{Environment, Wall};
 use crate::integrator::Method;
-use crate::output::stream::Recorder;
-use crate::output::{Row, Trace};
 use crate::plant::Plant;
 use crate::scenario::{
     IntegratorName, LoadedScenario, RunStage, Scenario, ScenarioError, TrajectoryConfig,
 };
 use crate::sensor::{ForceSensor, ForceSensorParams};
+use crate::trace::{Recorder, Row, Trace};
 use crate::trajectory::{
     csv::waypoints_from_csv, letters, Curve, Path, Periodic, PhaseTiming, Trajectory,
 };
@@ -285,13 +284,13 @@ pub fn build_trajectory(
 /// # Errors
 /// The failing block's [`ScenarioError`], naming its key.
 pub fn build_blocks(
+    s: &Scenario,
     ctx: &BuildCtx<'_>,
 ) -> Result<(Box<dyn Plant + Send>, BoxedController), ScenarioError> {
     use crate::registry::{
         ComposerFamily, Family, ForceLawFamily, MotionFamily, ObserverFamily, PlantFamily,
         ResolverFamily,
     };
-    let s = ctx.scenario;
     let c = &s.controller;
     let plant = s.plant.build(ctx, PlantFamily::KEY)?;
     let ctx = BuildCtx {
@@ -381,14 +380,16 @@ impl Simulation {
         let ctx = BuildCtx {
             file: &file,
             dir: loaded.dir(),
-            scenario: s,
+            initial: &s.initial,
+            control_dt: s.control_dt,
+            extensions: &s.extensions,
             model: &model,
             env: &env,
             method,
             physics_dt,
             plant: None,
         };
-        let (plant, controller) = build_blocks(&ctx)?;
+        let (plant, controller) = build_blocks(s, &ctx)?;
         let mut sim = Self {
             name: loaded.name(),
             file: file.clone(),
@@ -747,141 +748,4 @@ pub struct RunFailure {
     pub t: f64,
     /// The loop's statistics up to the failure.
     pub stats: RunStats,
-}
-
-/// What a run folder holds besides `trajectory.csv`, `summary.json`, `scenario.toml` and
-/// the SVG plots.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct OutputOptions {
-    /// Write `replay.html` ([`crate::output::replay`]; default on).
-    pub replay: bool,
-    /// Write `recording.rrd`, a Rerun recording of the run (default off; needs the cargo
-    /// feature `rerun`: without it [`run_to_dir_with`] fails before running, with
-    /// [`RERUN_FEATURE_MISSING`]).
-    pub rerun: bool,
-}
-
-impl Default for OutputOptions {
-    fn default() -> Self {
-        Self {
-            replay: true,
-            rerun: false,
-        }
-    }
-}
-
-/// The message of a `--rerun` / [`OutputOptions::rerun`] request to a build without the
-/// cargo feature `rerun`.
-pub const RERUN_FEATURE_MISSING: &str = "recording.rrd needs the cargo feature `rerun`, which this mm-sim was built without: rebuild with `cargo build --profile rerun-build -p mm-sim --features rerun` (binary in target/rerun-build; see docs/rerun.md)";
-
-/// [`run_to_dir_with`] with the default [`OutputOptions`] (the replay page included).
-///
-/// # Errors
-/// As [`run_to_dir_with`].
-pub fn run_to_dir(
-    loaded: &LoadedScenario,
-    out: &std::path::Path,
-    progress: &mut dyn FnMut(usize),
-) -> Result<crate::output::summary::Summary, ScenarioError> {
-    run_to_dir_with(loaded, out, &OutputOptions::default(), progress)
-}
-
-/// Runs a loaded scenario and writes `OUT/NAME/`: `trajectory.csv`, `summary.json`, the
-/// SVG plots, `scenario.toml` (the source the run was built from, when it is known and
-/// parses to `loaded.scenario`; with `robot.urdf`, a copy of the URDF, for
-/// `model = "urdf"`), with `opts.replay` `replay.html` and with `opts.rerun`
-/// `recording.rrd` ([`crate::output::rrd`], feature `rerun`). The trajectory is streamed to
-/// disk (constant memory) into a staging folder that is renamed into place when complete
-/// ([`crate::output::result_dir`]). A run that fails midway keeps what it simulated: the
-/// CSV up to the failure, `summary.json` with `"status": "failed"`, the error and the
-/// failure time, and the page (and recording) of the steps simulated.
-///
-/// # Errors
-/// Build or run errors of the scenario (after the partial result is written); output
-/// errors as [`ScenarioError::Io`]; `opts.rerun` without the feature `rerun`.
-pub fn run_to_dir_with(
-    loaded: &LoadedScenario,
-    out: &std::path::Path,
-    opts: &OutputOptions,
-    progress: &mut dyn FnMut(usize),
-) -> Result<crate::output::summary::Summary, ScenarioError> {
-    use crate::output::replay::{self, ReplayMeta, ReplayRecorder};
-    use crate::output::result_dir::ResultDir;
-    use crate::output::stream::StreamOutput;
-    let target = loaded.file();
-    let io = |message: String| ScenarioError::Io {
-        file: target.clone(),
-        message,
-    };
-    if opts.rerun && !cfg!(feature = "rerun") {
-        return Err(io(RERUN_FEATURE_MISSING.to_string()));
-    }
-    let mut sim = Simulation::build(loaded)?;
-    let label = sim.command_label();
-    let staging = ResultDir::begin(out, &sim.name).map_err(io)?;
-    let dir = staging.path().to_path_buf();
-    // The source only if it is what runs (not a scenario changed in code after loading).
-    let source = loaded.source.as_ref().filter(|text| {
-        crate::scenario::parse_with(&loaded.registry, &target, text)
-            .is_ok_and(|s| s == loaded.scenario)
-    });
-    if let Some(text) = source {
-        let p = dir.join(replay::SCENARIO_FILE);
-        std::fs::write(&p, text).map_err(|e| io(format!("{}: {e}", p.display())))?;
-        if let (crate::scenario::ModelName::Urdf, Some(f)) = (
-            loaded.scenario.model,
-            loaded.scenario.robot.as_ref().and_then(|r| r.file.as_ref()),
-        ) {
-            let p = dir.join(replay::URDF_FILE);
-            std::fs::copy(loaded.dir().join(f), &p)
-                .map_err(|e| io(format!("{}: {e}", p.display())))?;
-        }
-    }
-    let layout = sim.layout();
-    let mut sink = StreamOutput::create(&dir, &layout, label, &sim.name).map_err(io)?;
-    if opts.replay {
-        let columns = layout.columns(label);
-        sink.replay =
-            Some(ReplayRecorder::new(sim.model(), &columns, sim.dt, sim.steps()).map_err(io)?);
-    }
-    #[cfg(feature = "rerun")]
-    if opts.rerun {
-        let scene = crate::output::rrd::RrdScene::of(loaded, &sim).map_err(io)?;
-        let path = dir.join(crate::output::rrd::FILE_NAME);
-        sink.rrd = Some(crate::output::rrd::RrdWriter::create(&path, &layout, scene).map_err(io)?);
-    }
-    let res = {
-        let mut rec = Recorder::streaming(&layout, &mut sink);
-        sim.run_with(&mut rec, progress)
-    };
-    sink.finish_csv().map_err(io)?;
-    #[cfg(feature = "rerun")]
-    if let Some(rrd) = sink.rrd.take() {
-        rrd.finish().map_err(io)?;
-    }
-    let (summary, failure) = match res {
-        Ok(stats) => (
-            sink.summary.finish(stats.wall_time_s, stats.saturation),
-            None,
-        ),
-        Err(f) => (
-            sink.summary
-                .finish(f.stats.wall_time_s, f.stats.saturation)
-                .failed(f.t, &f.error.to_string()),
-            Some(f.error),
-        ),
-    };
-    let summary_json = summary.to_json();
-    std::fs::write(dir.join("summary.json"), summary_json.clone() + "\n")
-        .map_err(|e| io(e.to_string()))?;
-    crate::output::plots::write_plots(&dir, &sim.name, sink.plot.trace(), &sim.env).map_err(io)?;
-    if let Some(rec) = sink.replay.as_mut() {
-        let meta = ReplayMeta::new(&sim.name, &loaded.scenario, &summary_json).map_err(io)?;
-        replay::write_page(&dir, &meta, rec).map_err(io)?;
-    }
-    staging.commit().map_err(io)?;
-    match failure {
-        None => Ok(summary),
-        Some(e) => Err(e),
-    }
 }

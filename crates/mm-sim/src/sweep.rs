@@ -16,10 +16,10 @@
 //! table is a pure function of its inputs too.
 
 use crate::output::summary::Summary;
-use crate::output::Trace;
+use crate::output::OutputOptions;
 use crate::registry::Registry;
-use crate::run::OutputOptions;
 use crate::scenario::{self, error::from_toml, LoadedScenario, ScenarioError};
+use crate::trace::Trace;
 use mm_core::CommandKind;
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
@@ -269,7 +269,7 @@ pub fn run_summary(
     let layout = sim.layout();
     let mut acc = crate::output::summary::SummaryAccumulator::new(&sim.name, &layout, layout.dt);
     let stats = {
-        let mut rec = crate::output::stream::Recorder::streaming(&layout, &mut acc);
+        let mut rec = crate::trace::Recorder::streaming(&layout, &mut acc);
         sim.run_with(&mut rec, progress).map_err(|f| f.error)?
     };
     Ok(acc.finish(stats.wall_time_s, stats.saturation))
@@ -518,7 +518,7 @@ impl<'a> Sweep<'a> {
                 let summary = match self.keep {
                     Some(dir) => {
                         let out = dir.join("runs").join(format!("{:04}", variant.index));
-                        crate::run::run_to_dir_with(&l, &out, &self.opts, &mut |_| {})?
+                        crate::output::run_to_dir_with(&l, &out, &self.opts, &mut |_| {})?
                     }
                     None => run_summary(&l, &mut |_| {})?,
                 };

@@ -387,14 +387,16 @@ impl ClosedLoop {
         let ctx = BuildCtx {
             file: &file,
             dir: loaded.dir(),
-            scenario: s,
+            initial: &s.initial,
+            control_dt: s.control_dt,
+            extensions: &s.extensions,
             model: &model,
             env: &env,
             method: cfg.method,
             physics_dt: cfg.physics_dt,
             plant: None,
         };
-        let (plant, controller) = build_blocks(&ctx)?;
+        let (plant, controller) = build_blocks(s, &ctx)?;
         Ok(Self {
             cfg,
             plant,

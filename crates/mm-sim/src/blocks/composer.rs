@@ -3,8 +3,8 @@
 
 use super::force_law::NoKeys;
 use super::BuildCtx;
+use crate::error::ScenarioError;
 use crate::registry::{BlockConfig, BlockKind, Built, ComposerDeclared, ComposerFamily, Registry};
-use crate::scenario::ScenarioError;
 use mm_force::{ParallelComposition, PreResolutionComposer};
 
 /// A composer table of a scenario: any registered kind.

@@ -2,8 +2,9 @@
 //! One [`BlockKind`] per `kind`, registered in [`register`].
 
 use super::{v3, BuildCtx};
+use crate::config::Axes;
+use crate::error::ScenarioError;
 use crate::registry::{BlockConfig, BlockKind, Built, ForceLawFamily, Registry};
-use crate::scenario::{Axes, ScenarioError};
 use mm_core::na::Vector3;
 use mm_force::{
     Admittance, AdmittanceParams, Hybrid, Impedance, ImpedanceParams, PiDecay, PiDecayParams,

@@ -27,90 +27,24 @@
 
 pub mod composer;
 pub mod force_law;
-pub mod model;
 pub mod motion;
 pub mod observer;
 pub mod plant;
 pub mod resolver;
 
-pub use model::{ModelCtx, ModelVisitor};
+/// The model keys and the built model (moved to [`crate::models::robot`]; this path stays).
+pub use crate::models::robot as model;
+pub use crate::models::{ModelCtx, ModelVisitor};
+pub use crate::registry::BuildCtx;
 
-use crate::environment::Environment;
-use crate::integrator::Method;
-use crate::registry::{PlantProvided, Registry};
-use crate::scenario::{Scenario, ScenarioError};
-use mm_core::MmError;
-use std::path::Path;
+use crate::registry::Registry;
 
-/// What every block builder may read.
-#[derive(Debug, Clone, Copy)]
-pub struct BuildCtx<'a> {
-    /// The scenario file, for messages.
-    pub file: &'a str,
-    /// The folder of the scenario file (relative paths are resolved from it).
-    pub dir: &'a Path,
-    /// The parsed scenario.
-    pub scenario: &'a Scenario,
-    /// The model and its maps.
-    pub model: &'a ModelCtx,
-    /// The walls.
-    pub env: &'a Environment,
-    /// Integration scheme of a dynamic plant (`integrator`).
-    pub method: Method,
-    /// Largest physics step of a plant, s (`physics_dt`, default `control_dt / 10`).
-    pub physics_dt: f64,
-    /// What the built plant provides (set once the plant is built: for the motion
-    /// controller, which the build builds after it).
-    pub plant: Option<&'a PlantProvided>,
-}
-
-impl BuildCtx<'_> {
-    /// What the plant provides, for a block built after it.
-    ///
-    /// # Errors
-    /// [`ScenarioError::Invalid`] naming `key` when no plant has been built yet.
-    pub fn plant(&self, key: &str) -> Result<&PlantProvided, ScenarioError> {
-        self.plant
-            .ok_or_else(|| self.invalid(key, "needs the plant's limits, but no plant is built yet"))
-    }
-
-    /// A [`ScenarioError::Invalid`] for the dotted `key`.
-    pub fn invalid(&self, key: &str, message: impl Into<String>) -> ScenarioError {
-        ScenarioError::Invalid {
-            file: self.file.to_string(),
-            key: key.to_string(),
-            message: message.into(),
-        }
-    }
-
-    /// Maps a block's [`MmError`] to a [`ScenarioError::Model`] naming the table `key` whose
-    /// values the block rejected.
-    pub fn block(&self, key: &str) -> impl Fn(MmError) -> ScenarioError {
-        let file = self.file.to_string();
-        let key = key.to_string();
-        move |error| ScenarioError::Model {
-            file: file.clone(),
-            key: key.clone(),
-            error,
-        }
-    }
-
-    /// Checks that `v` has `n` entries (one per velocity coordinate of the model).
-    ///
-    /// # Errors
-    /// [`ScenarioError::Invalid`] naming `key`.
-    pub fn per_coordinate(&self, key: &str, v: &[f64]) -> Result<(), ScenarioError> {
-        let n = self.model.nv();
-        if v.len() != n {
-            return Err(self.invalid(
-                key,
-                format!("needs {n} values (one per coordinate), got {}", v.len()),
-            ));
-        }
-        if let Some(i) = v.iter().position(|x| !x.is_finite()) {
-            return Err(self.invalid(&format!("{key}[{i}]"), "must be finite"));
-        }
-        Ok(())
+impl Registry {
+    /// The shipped kinds of every family ([`register`]).
+    pub fn builtin() -> Self {
+        let mut r = Self::empty();
+        register(&mut r);
+        r
     }
 }
 

@@ -3,9 +3,10 @@
 //! [`register`].
 
 use super::model::ModelVisitor;
+use super::plant::PerCoordinate;
 use super::BuildCtx;
+use crate::error::ScenarioError;
 use crate::registry::{BlockConfig, BlockKind, Built, MotionDeclared, MotionFamily, Registry};
-use crate::scenario::{PerCoordinate, ScenarioError};
 use mm_core::motion::{
     IdGains, IkLimits, InverseDynamicsController, InverseKinematicsController, JointPdController,
     JointPdGains,

@@ -3,8 +3,9 @@
 
 use super::force_law::NoKeys;
 use super::{v3, BuildCtx};
+use crate::config::{limits, Axes};
+use crate::error::ScenarioError;
 use crate::registry::{BlockConfig, BlockKind, Built, ObserverDeclared, ObserverFamily, Registry};
-use crate::scenario::{limits, Axes, ScenarioError};
 use mm_core::na::Vector3;
 use mm_force::{
     BiasEstimation, ContactDirection, ContactGate, LowPass, PositionErrorCondition, RobustObserver,

@@ -7,11 +7,11 @@
 
 use super::model::{ModelCtx, ModelVisitor};
 use super::BuildCtx;
+use crate::error::ScenarioError;
 use crate::plant::{DynamicPlant, JointLimits, Plant, ServoParams, ServoPlant};
 use crate::registry::{
     BlockConfig, BlockKind, Built, PlantDeclared, PlantFamily, PlantProvided, Registry,
 };
-use crate::scenario::ScenarioError;
 use mm_core::na::DVector;
 use mm_core::{BaseCoordinates, CommandKind, Dynamics, Kinematics, MmError, SplitKinematics};
 use serde::Deserialize;
@@ -323,7 +323,7 @@ impl ModelVisitor for Dynamic<'_> {
             self.ctx.env.clone(),
             self.ctx.method,
             self.ctx.physics_dt,
-            &self.ctx.scenario.initial.q,
+            &self.ctx.initial.q,
         )?
         .with_limits(self.limits)?;
         Ok(Box::new(plant))
@@ -347,7 +347,7 @@ impl ModelVisitor for Servo<'_> {
             self.ctx.env.clone(),
             self.params,
             self.ctx.physics_dt,
-            &self.ctx.scenario.initial.q,
+            &self.ctx.initial.q,
         )?))
     }
 }

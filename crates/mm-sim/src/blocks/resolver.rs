@@ -15,8 +15,9 @@
 
 use super::model::ModelCtx;
 use super::BuildCtx;
+use crate::config::TrajectoryConfig;
+use crate::error::ScenarioError;
 use crate::registry::{BlockConfig, BlockKind, Built, Registry, ResolverDeclared, ResolverFamily};
-use crate::scenario::{ScenarioError, TrajectoryConfig};
 use mm_core::na::{Matrix2, Vector2, Vector3};
 use mm_core::{Kinematics, MmError, RedundancyResolver};
 use mm_redundancy::{
@@ -524,7 +525,7 @@ fn heading_of(
     Ok(match h {
         HeadingConfig::Angle(a) => HeadingPolicy::Fixed(a),
         HeadingConfig::Named(HeadingName::Initial) => {
-            HeadingPolicy::Fixed(ctx.model.heading_of(&ctx.scenario.initial.q))
+            HeadingPolicy::Fixed(ctx.model.heading_of(&ctx.initial.q))
         }
         HeadingConfig::Named(HeadingName::Free) => HeadingPolicy::Free,
     })
@@ -810,7 +811,7 @@ where
                     &c.acceleration_limits,
                     &vec![100.0; n],
                 )?,
-                dt: ctx.scenario.control_dt,
+                dt: ctx.control_dt,
                 k0: c.k0,
                 backend: match c.backend {
                     BackendName::Clarabel => QpBackend::Clarabel,

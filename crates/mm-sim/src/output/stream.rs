@@ -9,96 +9,12 @@
 use super::csv::CsvWriter;
 use super::replay::ReplayRecorder;
 use super::summary::SummaryAccumulator;
-use super::{Row, Trace};
+use crate::trace::Trace;
+pub use crate::trace::{Recorder, RowSink, BLOCK_ROWS};
 use std::path::Path;
-use std::time::{Duration, Instant};
 
-/// Rows per block of a streamed run.
-pub const BLOCK_ROWS: usize = 4096;
 /// Largest number of rows kept for the plots (the CSV always has every row).
 pub const PLOT_ROWS: usize = 20_000;
-
-/// Receives the recorded rows block by block.
-pub trait RowSink {
-    /// Consumes the rows of `block`.
-    ///
-    /// # Errors
-    /// An I/O error, as text naming the file.
-    fn rows(&mut self, block: &Trace) -> Result<(), String>;
-}
-
-/// The recorder of the control loop: a preallocated block of rows, flushed to a sink when
-/// full (or kept whole when there is no sink). `push` allocates nothing.
-pub struct Recorder<'s> {
-    block: Trace,
-    sink: Option<&'s mut dyn RowSink>,
-    sink_time: Duration,
-}
-
-impl std::fmt::Debug for Recorder<'_> {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("Recorder")
-            .field("rows", &self.block.len())
-            .field("streaming", &self.sink.is_some())
-            .finish()
-    }
-}
-
-impl<'s> Recorder<'s> {
-    /// Keeps every row in `trace` (its capacity should be the number of steps).
-    pub fn keep_all(trace: Trace) -> Self {
-        Self {
-            block: trace,
-            sink: None,
-            sink_time: Duration::ZERO,
-        }
-    }
-
-    /// Streams blocks of [`BLOCK_ROWS`] rows of `layout`'s shape to `sink`.
-    pub fn streaming(layout: &Trace, sink: &'s mut dyn RowSink) -> Self {
-        Self {
-            block: layout.with_layout(BLOCK_ROWS),
-            sink: Some(sink),
-            sink_time: Duration::ZERO,
-        }
-    }
-
-    /// Records one row (flushing a full block first).
-    ///
-    /// # Errors
-    /// The sink's error.
-    pub fn push(&mut self, row: &Row<'_>) -> Result<(), String> {
-        if self.sink.is_some() && self.block.len() >= BLOCK_ROWS {
-            self.flush()?;
-        }
-        self.block.push(row);
-        Ok(())
-    }
-
-    /// Hands the recorded rows to the sink (nothing without one).
-    ///
-    /// # Errors
-    /// The sink's error.
-    pub fn flush(&mut self) -> Result<(), String> {
-        if let Some(sink) = self.sink.as_mut() {
-            let t0 = Instant::now();
-            sink.rows(&self.block)?;
-            self.block.clear();
-            self.sink_time += t0.elapsed();
-        }
-        Ok(())
-    }
-
-    /// Time spent in the sink so far.
-    pub fn sink_time(&self) -> Duration {
-        self.sink_time
-    }
-
-    /// The kept rows (all of them without a sink).
-    pub fn into_trace(self) -> Trace {
-        self.block
-    }
-}
 
 /// A trace of at most [`PLOT_ROWS`] rows that keeps every `stride`-th row, doubling the
 /// stride when full (constant memory; the plots of long runs are decimated, the CSV is not).

@@ -231,7 +231,7 @@ impl SummaryAccumulator {
     }
 }
 
-impl crate::output::stream::RowSink for SummaryAccumulator {
+impl crate::trace::RowSink for SummaryAccumulator {
     /// Adds every row of `block` (a summary-only run: constant memory).
     fn rows(&mut self, block: &Trace) -> Result<(), String> {
         for k in 0..block.len() {

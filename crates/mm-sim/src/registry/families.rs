@@ -3,7 +3,7 @@
 //! `Simulation::build` asks instead of matching on kinds.
 
 use super::{Family, IntoBlock, Kinds, Registry};
-use crate::scenario::TrajectoryConfig;
+use crate::config::TrajectoryConfig;
 use mm_core::{
     CommandKind, Composer, ContactObserver, ForceLaw, MotionController, RedundancyResolver,
 };

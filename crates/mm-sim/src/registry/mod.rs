@@ -70,6 +70,7 @@
 //! mutates. Without a parse in progress (a `BlockConfig` deserialized by other code) the
 //! shipped kinds apply.
 
+mod ctx;
 pub mod families;
 pub mod tables;
 
@@ -80,8 +81,8 @@ pub use families::{
 };
 pub use tables::{Extensions, TableKind};
 
-use crate::blocks::BuildCtx;
-use crate::scenario::ScenarioError;
+use crate::error::ScenarioError;
+pub use ctx::BuildCtx;
 use schemars::{JsonSchema, Schema, SchemaGenerator};
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Deserializer};
@@ -442,13 +443,6 @@ impl Registry {
         }
     }
 
-    /// The shipped kinds of every family ([`crate::blocks::register`]).
-    pub fn builtin() -> Self {
-        let mut r = Self::empty();
-        crate::blocks::register(&mut r);
-        r
-    }
-
     /// Registers the kind `K` (replacing a kind of the same name in its family).
     pub fn add<K: BlockKind>(&mut self) -> &mut Self {
         let kinds = <K::Family as Family>::kinds_mut(self);
@@ -510,14 +504,11 @@ impl Registry {
         PlantFamily::KEY,
     ];
 
-    /// The JSON Schema (draft 2020-12) of a scenario file whose block tables may name the
-    /// kinds of this registry: the scenario's tables as the parser reads them (unknown keys
-    /// are not allowed anywhere), each block table a `kind` among the registered ones with
-    /// that kind's keys, and every number within the magnitude bound of scenario files
-    /// (±1e12). Cross-table rules (lengths per coordinate, model-dependent kinds, files) stay
-    /// `mm-sim check`'s. `mm-sim schema` prints it.
-    pub fn scenario_schema(&self) -> serde_json::Value {
-        let bound = crate::scenario::limits::MAX_MAGNITUDE;
+    /// The JSON Schema (draft 2020-12) of the document type `S` (the scenario: see
+    /// [`Registry::scenario_schema`]) read with this registry: its block tables the
+    /// registered kinds, the registered tables added, every number within ±1e12.
+    pub(crate) fn document_schema<S: JsonSchema>(&self) -> serde_json::Value {
+        let bound = crate::config::limits::MAX_MAGNITUDE;
         let magnitude = schemars::transform::RecursiveTransform(move |s: &mut Schema| {
             let numeric = match s.get("type") {
                 Some(serde_json::Value::String(t)) => t == "number" || t == "integer",
@@ -543,10 +534,7 @@ impl Registry {
                 .iter()
                 .map(|t| (t.name, (t.schema)(&mut generator)))
                 .collect();
-            (
-                generator.into_root_schema_for::<crate::scenario::Scenario>(),
-                tables,
-            )
+            (generator.into_root_schema_for::<S>(), tables)
         });
         if let Some(props) = schema
             .as_object_mut()

@@ -202,35 +202,32 @@ impl Registry {
     }
 }
 
-/// A scenario deserialized with the registered tables of the parse's registry split off
-/// into its [`Extensions`].
-pub(crate) struct WithTables(pub(crate) crate::scenario::Scenario);
+/// A document (the scenario) deserialized with the registered tables of the parse's
+/// registry split off into its [`Extensions`].
+pub(crate) struct WithTables<S>(pub(crate) S, pub(crate) Extensions);
 
-impl<'de> Deserialize<'de> for WithTables {
+impl<'de, S: Deserialize<'de>> Deserialize<'de> for WithTables<S> {
     fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        d.deserialize_map(WithTablesVisitor)
+        d.deserialize_map(WithTablesVisitor(PhantomData))
     }
 }
 
-struct WithTablesVisitor;
+struct WithTablesVisitor<S>(PhantomData<S>);
 
-impl<'de> Visitor<'de> for WithTablesVisitor {
-    type Value = WithTables;
+impl<'de, S: Deserialize<'de>> Visitor<'de> for WithTablesVisitor<S> {
+    type Value = WithTables<S>;
 
     fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.write_str("a scenario table")
     }
 
-    fn visit_map<M: MapAccess<'de>>(self, map: M) -> Result<WithTables, M::Error> {
+    fn visit_map<M: MapAccess<'de>>(self, map: M) -> Result<WithTables<S>, M::Error> {
         let mut found = Extensions::default();
-        let mut s = crate::scenario::Scenario::deserialize(
-            serde::de::value::MapAccessDeserializer::new(Filtering {
-                inner: map,
-                found: &mut found,
-            }),
-        )?;
-        s.extensions = found;
-        Ok(WithTables(s))
+        let s = S::deserialize(serde::de::value::MapAccessDeserializer::new(Filtering {
+            inner: map,
+            found: &mut found,
+        }))?;
+        Ok(WithTables(s, found))
     }
 }
 

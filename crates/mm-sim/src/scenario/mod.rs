@@ -5,15 +5,11 @@
 //! units and defaults are documented in `docs/scenarios.md`; each field's doc
 //! here says the same.
 
-pub mod error;
-pub mod exact;
-pub mod limits;
-
-pub use error::{RunStage, ScenarioError};
+pub use crate::config::{exact, limits, Axes, Initial, TrajectoryConfig};
+pub use crate::error::{self, RunStage, ScenarioError};
 
 pub use crate::blocks::composer::ComposerConfig;
 pub use crate::blocks::force_law::ForceLawConfig;
-pub use crate::blocks::model::{ModelName, PlanarParams, RobotConfig, SpatialParams};
 pub use crate::blocks::motion::MotionConfig;
 pub use crate::blocks::observer::ObserverConfig;
 pub use crate::blocks::plant::{PerCoordinate, PlantConfig};
@@ -21,6 +17,9 @@ pub use crate::blocks::resolver::{
     BackendName, HeadingConfig, HeadingName, JointObjectiveConfig, ResolverConfig,
     RhoConstraintConfig, RhoObjectiveConfig,
 };
+use crate::models::ModelSpec;
+pub use crate::models::{ModelName, PlanarParams, RobotConfig, SpatialParams};
+use crate::registry::tables::WithTables;
 pub use crate::registry::BlockConfig;
 use crate::registry::Registry;
 use serde::Deserialize;
@@ -89,6 +88,30 @@ fn default_control_dt() -> f64 {
     0.01
 }
 
+impl<'a> From<&'a Scenario> for ModelSpec<'a> {
+    fn from(s: &'a Scenario) -> Self {
+        ModelSpec {
+            model: s.model,
+            planar: s.planar.as_ref(),
+            spatial: s.spatial.as_ref(),
+            robot: s.robot.as_ref(),
+            q0: &s.initial.q,
+        }
+    }
+}
+
+impl Registry {
+    /// The JSON Schema (draft 2020-12) of a scenario file whose block tables may name the
+    /// kinds of this registry: the scenario's tables as the parser reads them (unknown keys
+    /// are not allowed anywhere), each block table a `kind` among the registered ones with
+    /// that kind's keys, and every number within the magnitude bound of scenario files
+    /// (±1e12). Cross-table rules (lengths per coordinate, model-dependent kinds, files) stay
+    /// `mm-sim check`'s. `mm-sim schema` prints it.
+    pub fn scenario_schema(&self) -> serde_json::Value {
+        self.document_schema::<Scenario>()
+    }
+}
+
 /// Integration scheme.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "snake_case")]
@@ -98,138 +121,6 @@ pub enum IntegratorName {
     Rk4,
     /// Semi-implicit (symplectic) Euler.
     SemiImplicitEuler,
-}
-
-/// Initial joint state.
-#[derive(Debug, Clone, PartialEq, Deserialize, schemars::JsonSchema)]
-#[serde(deny_unknown_fields)]
-pub struct Initial {
-    /// Configuration q (len nq; rad, m).
-    pub q: Vec<f64>,
-    /// Velocity (len nv); default zeros.
-    #[serde(default)]
-    pub v: Option<Vec<f64>>,
-}
-
-/// The end-effector reference, in W.
-#[derive(Debug, Clone, PartialEq, Deserialize, serde::Serialize, schemars::JsonSchema)]
-#[serde(deny_unknown_fields, tag = "kind", rename_all = "snake_case")]
-pub enum TrajectoryConfig {
-    /// Straight lines through `points`, stopping at each (minimum-jerk timing).
-    Polyline {
-        /// Waypoints, m.
-        points: Vec<[f64; 3]>,
-        /// Nominal speed, m/s.
-        speed: f64,
-    },
-    /// Waypoints from a CSV file (`x,y,z` or `t,x,y,z`), path relative to the scenario file.
-    Csv {
-        /// CSV file.
-        file: PathBuf,
-        /// Nominal speed, m/s, when the file has no `t` column (default 0.5).
-        #[serde(default = "default_speed")]
-        speed: f64,
-    },
-    /// The letters "DSL" (Fig. 5.10).
-    Dsl {
-        /// Lower-left corner of the "D", m.
-        origin: [f64; 3],
-        /// Letter height, m (default 2).
-        #[serde(default = "default_height")]
-        height: f64,
-        /// Nominal speed, m/s (default 0.5).
-        #[serde(default = "default_speed")]
-        speed: f64,
-        /// Writing direction (default x).
-        #[serde(default = "ex")]
-        right: [f64; 3],
-        /// Up direction (default y).
-        #[serde(default = "ey")]
-        up: [f64; 3],
-    },
-    /// A circle.
-    Circle {
-        /// Centre, m.
-        center: [f64; 3],
-        /// Radius, m.
-        radius: f64,
-        /// Period of one turn, s.
-        period: f64,
-        /// Smooth-start duration, s (default 2).
-        #[serde(default = "default_ramp")]
-        ramp: f64,
-        /// Start phase, rad (default −π/2: the bottom).
-        #[serde(default = "default_phase")]
-        phase: f64,
-        /// First in-plane axis (default x).
-        #[serde(default = "ex")]
-        e1: [f64; 3],
-        /// Second in-plane axis (default y).
-        #[serde(default = "ey")]
-        e2: [f64; 3],
-    },
-    /// The ellipse with two flattened sides (Fig. 5.11).
-    FlattenedEllipse {
-        /// Centre, m.
-        center: [f64; 3],
-        /// Semi-axis along e1, m.
-        a: f64,
-        /// Semi-axis along e2, m (flattened sides at ±b).
-        b: f64,
-        /// Flatness k (default 3).
-        #[serde(default = "default_flatness")]
-        flatness: f64,
-        /// Period of one turn, s.
-        period: f64,
-        /// Smooth-start duration, s (default 2).
-        #[serde(default = "default_ramp")]
-        ramp: f64,
-        /// Start phase, rad (default −π/2: the middle of the lower side).
-        #[serde(default = "default_phase")]
-        phase: f64,
-        /// First in-plane axis (default x).
-        #[serde(default = "ex")]
-        e1: [f64; 3],
-        /// Second in-plane axis (default y).
-        #[serde(default = "ey")]
-        e2: [f64; 3],
-    },
-    /// A sine wave `origin + d λ φ/2π + A sin φ`.
-    Sinusoid {
-        /// Start point, m.
-        origin: [f64; 3],
-        /// Advance per period (wavelength vector), m.
-        wavelength: [f64; 3],
-        /// Amplitude vector, m.
-        amplitude: [f64; 3],
-        /// Period, s.
-        period: f64,
-        /// Smooth-start duration, s (default 2).
-        #[serde(default = "default_ramp")]
-        ramp: f64,
-    },
-}
-
-fn default_speed() -> f64 {
-    0.5
-}
-fn default_height() -> f64 {
-    2.0
-}
-fn default_ramp() -> f64 {
-    2.0
-}
-fn default_phase() -> f64 {
-    -std::f64::consts::FRAC_PI_2
-}
-fn default_flatness() -> f64 {
-    3.0
-}
-fn ex() -> [f64; 3] {
-    [1.0, 0.0, 0.0]
-}
-fn ey() -> [f64; 3] {
-    [0.0, 1.0, 0.0]
 }
 
 /// One compliant wall, Eq. (3.12).
@@ -276,26 +167,6 @@ pub struct SensorConfig {
     /// Delay, s (default 0).
     #[serde(default)]
     pub delay: f64,
-}
-
-/// A scalar (all axes) or a per-axis 3-vector.
-#[derive(Debug, Clone, Copy, PartialEq, Deserialize, serde::Serialize, schemars::JsonSchema)]
-#[serde(untagged)]
-pub enum Axes {
-    /// The same value on x, y, z.
-    All(f64),
-    /// Per axis.
-    Each([f64; 3]),
-}
-
-impl Axes {
-    /// As a 3-vector.
-    pub fn vector(self) -> [f64; 3] {
-        match self {
-            Axes::All(v) => [v; 3],
-            Axes::Each(v) => v,
-        }
-    }
 }
 
 /// The controller blocks (thesis Fig. 4.6): each table names a registered kind
@@ -370,10 +241,10 @@ pub fn parse(file: &str, text: &str) -> Result<Scenario, ScenarioError> {
 /// [`ScenarioError::Parse`] with line and column (an unknown kind lists the registered ones
 /// and the closest), then [`validate`]'s errors.
 pub fn parse_with(registry: &Registry, file: &str, text: &str) -> Result<Scenario, ScenarioError> {
-    let s: Scenario = registry
-        .scope(|| toml::from_str::<crate::registry::tables::WithTables>(text))
-        .map_err(|e| error::from_toml(file, text, &e))?
-        .0;
+    let WithTables(mut s, extensions) = registry
+        .scope(|| toml::from_str::<WithTables<Scenario>>(text))
+        .map_err(|e| error::from_toml(file, text, &e))?;
+    s.extensions = extensions;
     // Any number beyond the magnitude bound would overflow somewhere downstream.
     let v: toml::Value = toml::from_str(text).map_err(|e| error::from_toml(file, text, &e))?;
     if let Some((key, x)) = limits::first_huge_number(&v, &mut String::new()) {

@@ -14,8 +14,13 @@
 
 #![allow(non_snake_case)]
 
-use crate::scenario::ModelName;
+pub mod robot;
+
 use mm_dynamics::STANDARD_GRAVITY;
+pub use robot::{
+    ModelCtx, ModelLimits, ModelName, ModelSpec, ModelVisitor, PlanarParams, RobotConfig,
+    SpatialParams, SPATIAL6_PERM,
+};
 
 /// Which closed-form kinematics a built-in has.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -145,10 +150,7 @@ mod tests {
                 STANDARD_GRAVITY
             );
         }
-        assert_eq!(
-            built_in("spatial6").unwrap().perm,
-            crate::blocks::model::SPATIAL6_PERM
-        );
+        assert_eq!(built_in("spatial6").unwrap().perm, SPATIAL6_PERM);
         assert!(built_in("nope").is_none());
     }
 

@@ -3,8 +3,7 @@
 //! [`ModelCtx`] that every other block builder reads.
 #![allow(non_snake_case)]
 
-use super::BuildCtx;
-use crate::scenario::{Scenario, ScenarioError};
+use crate::error::ScenarioError;
 use mm_core::na::Vector3;
 use mm_core::{ArmTaskKind, BaseCoordinates, Dynamics, Kinematics, MmError, SplitKinematics};
 use mm_dynamics::{PlanarDynamics, TreeDynamics};
@@ -176,7 +175,7 @@ pub struct RobotConfig {
     /// Names of the base's x, y and yaw joints (default the built-in robot's).
     #[serde(
         default = "default_base_joints",
-        deserialize_with = "crate::scenario::exact::array"
+        deserialize_with = "crate::config::exact::array"
     )]
     pub base_joints: [String; 3],
     /// Origin of the resolver's arm frame relative to the mount, in mount axes, m
@@ -184,7 +183,7 @@ pub struct RobotConfig {
     /// thesis' spatial model).
     #[serde(
         default = "default_arm_origin",
-        deserialize_with = "crate::scenario::exact::array"
+        deserialize_with = "crate::config::exact::array"
     )]
     pub arm_origin: [f64; 3],
     /// Shoulder height above the ground, m (resolver geometry; default 0.7803).
@@ -333,14 +332,30 @@ pub trait ModelVisitor {
         D: Dynamics + Send + 'static;
 }
 
+/// The scenario keys a model is built from: `model`, `[planar]`, `[spatial]`, `[robot]`
+/// and `initial.q` (a `&Scenario` converts into it).
+#[derive(Debug, Clone, Copy)]
+pub struct ModelSpec<'a> {
+    /// `model`.
+    pub model: ModelName,
+    /// `[planar]` (defaults when absent).
+    pub planar: Option<&'a PlanarParams>,
+    /// `[spatial]` (defaults when absent).
+    pub spatial: Option<&'a SpatialParams>,
+    /// `[robot]` (defaults when absent).
+    pub robot: Option<&'a RobotConfig>,
+    /// `initial.q` (its length is checked against the model's coordinates).
+    pub q0: &'a [f64],
+}
+
 impl ModelCtx {
-    /// Builds the model of `s` (`file`, `dir`: the scenario file and its folder) with the ρ
-    /// limits `limits` and plant gravity magnitude `gravity` (m/s²).
+    /// Builds the model of `spec` (`file`, `dir`: the scenario file and its folder) with
+    /// the ρ limits `limits` and plant gravity magnitude `gravity` (m/s²).
     ///
     /// # Errors
     /// [`ScenarioError::Invalid`] naming the key (`initial.q`, `robot.*`, `planar.*`, …).
-    pub fn build(
-        s: &Scenario,
+    pub fn build<'a>(
+        spec: impl Into<ModelSpec<'a>>,
         file: &str,
         dir: &Path,
         limits: RhoLimits,
@@ -358,9 +373,10 @@ impl ModelCtx {
                 error,
             }
         };
+        let s: ModelSpec<'a> = spec.into();
         let ctx = match s.model {
             ModelName::Planar3 => {
-                let p = s.planar.unwrap_or_default();
+                let p = s.planar.copied().unwrap_or_default();
                 let model = PlanarModel::new(p.l1, p.l2, p.d, p.h).map_err(model_err("planar"))?;
                 let dynamics = PlanarDynamics::new(model, p.inertials(), gravity)
                     .map_err(model_err("planar"))?;
@@ -373,7 +389,7 @@ impl ModelCtx {
                 }
             }
             ModelName::Spatial6 => {
-                let p = s.spatial.unwrap_or_default();
+                let p = s.spatial.copied().unwrap_or_default();
                 let model = p.model().map_err(model_err("spatial"))?;
                 let map =
                     SpatialRhoMap::new(model, limits).map_err(model_err("controller.resolver"))?;
@@ -396,7 +412,7 @@ impl ModelCtx {
                 }
             }
             ModelName::RidgebackUr10 | ModelName::Urdf => {
-                let r = s.robot.clone().unwrap_or_default();
+                let r = s.robot.cloned().unwrap_or_default();
                 let tree = if s.model == ModelName::RidgebackUr10 {
                     mm_kinematics::robots::ridgeback_ur10()
                 } else {
@@ -407,9 +423,9 @@ impl ModelCtx {
                         ));
                     };
                     let path = dir.join(f);
-                    let text = crate::scenario::limits::read_text(
+                    let text = crate::config::limits::read_text(
                         &path,
-                        crate::scenario::limits::MAX_DATA_BYTES,
+                        crate::config::limits::MAX_DATA_BYTES,
                     )
                     .map_err(|e| invalid("robot.file", format!("{}: {e}", path.display())))?;
                     TreeModel::from_urdf_str(&text, &path.display().to_string())
@@ -452,14 +468,14 @@ impl ModelCtx {
                 }
             }
         };
-        if s.initial.q.len() != ctx.nv() {
+        if s.q0.len() != ctx.nv() {
             return Err(invalid(
                 "initial.q",
                 format!(
                     "needs {} values for {:?}, got {}",
                     ctx.nv(),
                     s.model,
-                    s.initial.q.len()
+                    s.q0.len()
                 ),
             ));
         }
@@ -549,18 +565,5 @@ impl ModelCtx {
     /// Initial base heading θ (rad) of the configuration `q` (0 without a yaw coordinate).
     pub fn heading_of(&self, q: &[f64]) -> f64 {
         self.base().theta.map_or(0.0, |i| q[i])
-    }
-}
-
-impl BuildCtx<'_> {
-    /// The planar ρ map, or an error naming `key` for the other models.
-    ///
-    /// # Errors
-    /// [`ScenarioError::Invalid`] if the model is not planar.
-    pub fn planar_map(&self, key: &str) -> Result<PlanarRhoMap, ScenarioError> {
-        match self.model {
-            ModelCtx::Planar { map, .. } => Ok(*map),
-            _ => Err(self.invalid(key, "needs model = \"planar3\"")),
-        }
     }
 }
