@@ -6,10 +6,13 @@ use mm_sim::registry::Registry;
 use mm_sim::sweep::{self, Axis, Override, Variant};
 use numpy::{PyArray2, PyArrayMethods};
 use pyo3::create_exception;
-use pyo3::exceptions::{PyTypeError, PyValueError};
+use pyo3::exceptions::{PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyAny, PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
 use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
 use toml::{Table, Value};
 
 create_exception!(
@@ -84,7 +87,10 @@ fn to_toml_at(obj: &Bound<'_, PyAny>, path: &mut String, depth: usize) -> PyResu
                 PyTypeError::new_err(format!(
                     "{}scenario keys must be strings, got {}",
                     place(path),
-                    k.get_type().name().map(|n| n.to_string()).unwrap_or_default()
+                    k.get_type()
+                        .name()
+                        .map(|n| n.to_string())
+                        .unwrap_or_default()
                 ))
             })?;
             let len = path.len();
@@ -333,45 +339,45 @@ impl Scenario {
         let steps = (loaded.scenario.duration / loaded.scenario.control_dt).round() as usize;
         let (summary, trace) = if py_blocks.is_empty() {
             let mut cb_err: Option<PyErr> = None;
+            let mut interrupt: Option<PyErr> = None;
+            let cancel = Arc::new(AtomicBool::new(false));
             let result = py.detach(|| {
+                let mut last_check = Instant::now();
                 let mut cb = |k: usize| {
                     if let (Some(p), None) = (&progress, &cb_err) {
                         if let Err(e) = Python::attach(|py| p.call1(py, (k, steps)).map(drop)) {
                             cb_err = Some(e);
                         }
                     }
+                    if interrupt.is_none() && last_check.elapsed() >= SIGNAL_CHECK {
+                        last_check = Instant::now();
+                        if let Err(e) = Python::attach(|py| py.check_signals()) {
+                            interrupt = Some(e);
+                            cancel.store(true, Ordering::Relaxed);
+                        }
+                    }
                 };
-                sweep::run_trace(loaded, &mut cb)
+                sweep::run_trace_partial(loaded, Some(cancel.clone()), &mut cb)
             });
+            let run = result.map_err(scenario_error)?;
+            if let Some(e) = interrupt {
+                // Ctrl-C (or another signal's exception): raised with what was run.
+                let raw = result_tuple(py, loaded, &run.summary, &run.trace)?;
+                let partial = py.import("mm")?.getattr("_run_result")?.call1(raw)?;
+                e.value(py).setattr("partial", partial)?;
+                return Err(e);
+            }
             if let Some(e) = cb_err {
                 return Err(e);
             }
-            result.map_err(scenario_error)?
+            if let Some(e) = run.error {
+                return Err(scenario_error(e));
+            }
+            (run.summary, run.trace)
         } else {
             crate::blocks::run_with_python(py, sc, &py_blocks, progress.as_ref(), steps)?
         };
-        let columns = trace.columns(sweep::command_label(loaded));
-        let (n, m) = (trace.len(), columns.len());
-        let data = PyArray2::<f64>::zeros(py, [m, n], false);
-        {
-            let mut w = data.readwrite();
-            let mut a = w.as_array_mut();
-            for k in 0..n {
-                for (c, x) in trace.row(k)[..m].iter().enumerate() {
-                    a[[c, k]] = *x;
-                }
-            }
-        }
-        let table = Table::try_from(&summary).map_err(value_error)?;
-        let summary = to_py(py, &Value::Table(table))?;
-        PyTuple::new(
-            py,
-            [
-                PyList::new(py, columns)?.into_any(),
-                data.into_any(),
-                summary,
-            ],
-        )
+        result_tuple(py, loaded, &summary, &trace)
     }
 
     /// Runs the closed loop; returns an `mm.RunResult` (`trajectory`: column name →
@@ -403,6 +409,41 @@ impl Scenario {
             self.path
         )
     }
+}
+
+/// How often a run or a sweep lets Python handle its signals (Ctrl-C), wall time.
+const SIGNAL_CHECK: Duration = Duration::from_millis(10);
+
+/// `(columns, data, summary)` of a run: the columns of `trajectory.csv`, a float64 array of
+/// one row per column, the `summary.json` fields as a dict.
+fn result_tuple<'py>(
+    py: Python<'py>,
+    loaded: &mm_sim::scenario::LoadedScenario,
+    summary: &mm_sim::output::summary::Summary,
+    trace: &mm_sim::output::Trace,
+) -> PyResult<Bound<'py, PyTuple>> {
+    let columns = trace.columns(sweep::command_label(loaded));
+    let (n, m) = (trace.len(), columns.len());
+    let data = PyArray2::<f64>::zeros(py, [m, n], false);
+    {
+        let mut w = data.readwrite();
+        let mut a = w.as_array_mut();
+        for k in 0..n {
+            for (c, x) in trace.row(k)[..m].iter().enumerate() {
+                a[[c, k]] = *x;
+            }
+        }
+    }
+    let table = Table::try_from(summary).map_err(value_error)?;
+    let summary = to_py(py, &Value::Table(table))?;
+    PyTuple::new(
+        py,
+        [
+            PyList::new(py, columns)?.into_any(),
+            data.into_any(),
+            summary,
+        ],
+    )
 }
 
 fn axes_of(keys: Vec<String>, values: &[Bound<'_, PyAny>]) -> PyResult<Vec<Axis>> {
@@ -528,11 +569,86 @@ pub fn sweep_local(
         }
     };
     let registry = Registry::builtin();
+    let cancel = Arc::new(AtomicBool::new(false));
     let job = sweep::Sweep {
         keep: keep.as_deref(),
+        cancel: Some(&cancel),
         ..sweep::Sweep::new(&path, &text, &axes, &registry)
     };
-    Ok(py.detach(|| job.run_all(&variants, &done)))
+    let pool = sweep_pool()?;
+    // The runs go to this process's pool on a helper thread; this (the calling, usually the
+    // main) thread lets Python handle signals every SIGNAL_CHECK meanwhile: Ctrl-C cancels.
+    let (records, interrupt) = py.detach(|| {
+        std::thread::scope(|scope| {
+            let (tx, rx) = std::sync::mpsc::channel();
+            let job = &job;
+            let variants = &variants;
+            let done = &done;
+            let pool = &pool;
+            scope.spawn(move || {
+                let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                    pool.install(|| job.run_finished(variants, done))
+                }));
+                let _ = tx.send(r);
+            });
+            let mut interrupt: Option<PyErr> = None;
+            loop {
+                match rx.recv_timeout(SIGNAL_CHECK) {
+                    Ok(r) => return (r, interrupt),
+                    Err(std::sync::mpsc::RecvTimeoutError::Timeout) => {
+                        if interrupt.is_none() {
+                            if let Err(e) = Python::attach(|py| py.check_signals()) {
+                                interrupt = Some(e);
+                                cancel.store(true, Ordering::Relaxed);
+                            }
+                        }
+                    }
+                    Err(std::sync::mpsc::RecvTimeoutError::Disconnected) => {
+                        return (Err(Box::new("the sweep thread stopped") as _), interrupt)
+                    }
+                }
+            }
+        })
+    });
+    let records = records.map_err(|_| {
+        PyRuntimeError::new_err(
+            "mm.sweep: a run stopped with an internal error (a bug: please report it)",
+        )
+    })?;
+    if let Some(e) = interrupt {
+        let finished: Vec<Vec<String>> = records.into_iter().flatten().collect();
+        e.value(py).setattr("partial_records", finished)?;
+        return Err(e);
+    }
+    records
+        .into_iter()
+        .map(|r| r.ok_or_else(|| PyRuntimeError::new_err("mm.sweep: a run was cancelled")))
+        .collect()
+}
+
+/// The thread pool of this process's sweeps, made on first use in each process: a child
+/// started by `fork` inherits the parent's pool object but none of its threads, so a pool
+/// (rayon's global one included) used across `fork` would wait forever. The inherited one
+/// is forgotten, not dropped (its threads do not exist here).
+fn sweep_pool() -> PyResult<Arc<rayon::ThreadPool>> {
+    static POOL: Mutex<Option<(u32, Arc<rayon::ThreadPool>)>> = Mutex::new(None);
+    let pid = std::process::id();
+    let mut slot = POOL.lock().unwrap_or_else(|e| e.into_inner());
+    if let Some((owner, pool)) = slot.as_ref() {
+        if *owner == pid {
+            return Ok(pool.clone());
+        }
+    }
+    if let Some(inherited) = slot.take() {
+        std::mem::forget(inherited);
+    }
+    let pool = rayon::ThreadPoolBuilder::new()
+        .thread_name(|i| format!("mm-sweep-{i}"))
+        .build()
+        .map(Arc::new)
+        .map_err(|e| PyRuntimeError::new_err(format!("mm.sweep: cannot start its threads: {e}")))?;
+    *slot = Some((pid, pool.clone()));
+    Ok(pool)
 }
 
 /// The `sweep.csv` header for the varied `keys`.

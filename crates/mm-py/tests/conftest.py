@@ -54,3 +54,25 @@ def short_scenario(tmp_path, name="fig5_14_kd001", duration=3.0, extra=None):
     out = tmp_path / f"{name}_short.toml"
     out.write_text(f'name = "{name}_short"\n' + "\n".join(lines) + "\n" + (extra or ""))
     return out
+
+
+# --- no Rust panic anywhere ---------------------------------------------------------------
+# A Rust panic inside the bindings reaches Python as a PanicException (a BaseException that
+# `except Exception` does not catch) and prints "thread '…' panicked at" through the panic
+# hook on stderr, even when a test catches the exception. Every test phase's captured
+# stderr is scanned; one panic fails the session (bad input must be a clear error instead).
+_PANIC_MARKS = ("panicked at", "PanicException", "stack backtrace:")
+_PANICKED: list[str] = []
+
+
+def pytest_runtest_logreport(report):
+    text = (report.capstderr or "") + (report.longreprtext if report.failed else "")
+    if any(m in text for m in _PANIC_MARKS):
+        _PANICKED.append(f"{report.nodeid} ({report.when})")
+
+
+def pytest_sessionfinish(session, exitstatus):
+    if _PANICKED:
+        session.exitstatus = 1
+        print("\nRust panics (expected none) in:\n  " + "\n  ".join(_PANICKED))
+

@@ -55,6 +55,14 @@ pub enum ScenarioError {
         /// in Python, whose exception its caller holds).
         error: mm_core::MmError,
     },
+    /// The run was stopped from outside (its cancel flag,
+    /// [`crate::run::Simulation::set_cancel`]: e.g. Ctrl-C in Python) before it finished.
+    Cancelled {
+        /// File name.
+        file: String,
+        /// Simulated time of the first step not run, s.
+        t: f64,
+    },
 }
 
 /// The stage of a control step that failed ([`ScenarioError::Run`]).
@@ -103,6 +111,9 @@ impl fmt::Display for ScenarioError {
                 stage,
                 error,
             } => write!(f, "{file}: run at t = {t:.3} s: {stage}: {error}"),
+            ScenarioError::Cancelled { file, t } => {
+                write!(f, "{file}: run cancelled at t = {t:.3} s")
+            }
         }
     }
 }

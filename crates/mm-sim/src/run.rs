@@ -33,7 +33,12 @@ use mm_core::{
 };
 use mm_kinematics::MobileTree;
 use mm_kinematics::{PlanarRhoMap, SpatialRhoMap};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 use std::time::Instant;
+
+/// How often (in control steps) a run reads its cancel flag ([`Simulation::set_cancel`]).
+pub const CANCEL_CHECK_STEPS: usize = 64;
 
 /// The controller with boxed blocks, as built from a scenario.
 pub type BoxedController = Controller<
@@ -135,6 +140,8 @@ pub struct Simulation {
     command_kind: CommandKind,
     /// Whether the observer takes Eq. (4.11)'s position error (fed before each update).
     observer_uses_position_error: bool,
+    /// Stops the run when set ([`Simulation::set_cancel`]).
+    cancel: Option<Arc<AtomicBool>>,
 }
 
 impl std::fmt::Debug for Simulation {
@@ -407,6 +414,7 @@ impl Simulation {
             env,
             command_kind: plant_declared.command,
             observer_uses_position_error: c.observer.declared().uses_position_error,
+            cancel: None,
         };
         sim.plant
             .set_state(&s.initial.q, &v0)
@@ -565,6 +573,14 @@ impl Simulation {
         }
     }
 
+    /// Lets `flag` stop a run: [`Simulation::run_with`] (and so `run`, sweeps, Python)
+    /// reads it every [`CANCEL_CHECK_STEPS`] control steps and, once it is set, stops with
+    /// [`ScenarioError::Cancelled`], keeping the steps run so far in the recorder. The flag
+    /// is not reset by the run.
+    pub fn set_cancel(&mut self, flag: Arc<AtomicBool>) {
+        self.cancel = Some(flag);
+    }
+
     fn run_loop(
         &mut self,
         rec: &mut Recorder<'_>,
@@ -574,6 +590,17 @@ impl Simulation {
         let mut buffers = self.begin();
         for k in 0..self.steps() {
             *t_now = k as f64 * self.dt;
+            if k % CANCEL_CHECK_STEPS == 0
+                && self
+                    .cancel
+                    .as_ref()
+                    .is_some_and(|c| c.load(Ordering::Relaxed))
+            {
+                return Err(ScenarioError::Cancelled {
+                    file: self.file.clone(),
+                    t: *t_now,
+                });
+            }
             self.step(k, &mut buffers, rec)?;
             if (k + 1) % 1000 == 0 {
                 progress(k + 1);

@@ -23,6 +23,8 @@ use crate::trace::Trace;
 use mm_core::CommandKind;
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 use toml::{Table, Value};
 
 /// One override: the value `value` at the dotted key `key` of the scenario.
@@ -265,7 +267,22 @@ pub fn run_summary(
     loaded: &LoadedScenario,
     progress: &mut dyn FnMut(usize),
 ) -> Result<Summary, ScenarioError> {
+    run_summary_cancellable(loaded, None, progress)
+}
+
+/// [`run_summary`] stopped by `cancel` ([`crate::run::Simulation::set_cancel`]).
+///
+/// # Errors
+/// As [`run_summary`]; [`ScenarioError::Cancelled`] once `cancel` is set.
+pub fn run_summary_cancellable(
+    loaded: &LoadedScenario,
+    cancel: Option<Arc<AtomicBool>>,
+    progress: &mut dyn FnMut(usize),
+) -> Result<Summary, ScenarioError> {
     let mut sim = crate::run::Simulation::build(loaded)?;
+    if let Some(c) = cancel {
+        sim.set_cancel(c);
+    }
     let layout = sim.layout();
     let mut acc = crate::output::summary::SummaryAccumulator::new(&sim.name, &layout, layout.dt);
     let stats = {
@@ -287,6 +304,59 @@ pub fn run_trace(
     let mut sim = crate::run::Simulation::build(loaded)?;
     let trace = sim.run(progress)?;
     Ok((Summary::of(&sim.name, &trace), trace))
+}
+
+/// A run kept in memory that may have stopped early ([`run_trace_partial`]).
+#[derive(Debug, Clone)]
+pub struct PartialRun {
+    /// The summary of the steps run (`status` `"failed"` or `"cancelled"` with the error
+    /// and its time when the run stopped early).
+    pub summary: Summary,
+    /// Every step run.
+    pub trace: Trace,
+    /// Why the run stopped early (`None`: it finished).
+    pub error: Option<ScenarioError>,
+}
+
+/// Runs a loaded scenario keeping every step in memory, stopped by `cancel`
+/// ([`crate::run::Simulation::set_cancel`]): a run that fails or is cancelled returns the
+/// steps it ran.
+///
+/// # Errors
+/// Only build errors ([`crate::run::Simulation::build`]); run-time errors are the result's
+/// `error`.
+pub fn run_trace_partial(
+    loaded: &LoadedScenario,
+    cancel: Option<Arc<AtomicBool>>,
+    progress: &mut dyn FnMut(usize),
+) -> Result<PartialRun, ScenarioError> {
+    let mut sim = crate::run::Simulation::build(loaded)?;
+    if let Some(c) = cancel {
+        sim.set_cancel(c);
+    }
+    let mut trace = Trace::new(sim.nq(), sim.nv(), sim.steps());
+    trace.dt = sim.control_dt();
+    let mut rec = crate::trace::Recorder::keep_all(trace);
+    let res = sim.run_with(&mut rec, progress);
+    let mut trace = rec.into_trace();
+    let (stats, error) = match res {
+        Ok(stats) => (stats, None),
+        Err(f) => (f.stats, Some((f.t, f.error))),
+    };
+    trace.wall_time_s = stats.wall_time_s;
+    trace.saturation = stats.saturation;
+    let mut summary = Summary::of(&sim.name, &trace);
+    if let Some((t, e)) = &error {
+        summary = summary.failed(*t, &e.to_string());
+        if matches!(e, ScenarioError::Cancelled { .. }) {
+            summary.status = "cancelled".into();
+        }
+    }
+    Ok(PartialRun {
+        summary,
+        trace,
+        error: error.map(|(_, e)| e),
+    })
 }
 
 /// One axis of a sweep: a dotted key and the values it takes.
@@ -488,6 +558,9 @@ pub struct Sweep<'a> {
     pub keep: Option<&'a Path>,
     /// What a kept run folder holds (default: the replay page, no recording).
     pub opts: OutputOptions,
+    /// Stops the sweep when set: a variant not started is not run, a running one stops
+    /// within [`crate::run::CANCEL_CHECK_STEPS`] control steps (default: none).
+    pub cancel: Option<&'a Arc<AtomicBool>>,
 }
 
 impl<'a> Sweep<'a> {
@@ -501,29 +574,53 @@ impl<'a> Sweep<'a> {
             registry,
             keep: None,
             opts: OutputOptions::default(),
+            cancel: None,
         }
+    }
+
+    fn cancelled(&self) -> bool {
+        self.cancel
+            .as_ref()
+            .is_some_and(|c| c.load(Ordering::Relaxed))
+    }
+
+    /// The seed and summary of one variant's run.
+    fn outcome(&self, variant: &Variant) -> Result<(u64, Summary), ScenarioError> {
+        let overrides = variant.overrides(self.axes);
+        let l = load_with_overrides(self.registry, self.path, self.text, &overrides)?;
+        if self.cancelled() {
+            return Err(ScenarioError::Cancelled {
+                file: l.file(),
+                t: 0.0,
+            });
+        }
+        let seed = l.scenario.seed;
+        let cancel = self.cancel.cloned();
+        let summary = match self.keep {
+            Some(dir) => {
+                let out = dir.join("runs").join(format!("{:04}", variant.index));
+                crate::output::run_to_dir_cancellable(&l, &out, &self.opts, cancel, &mut |_| {})?
+            }
+            None => run_summary_cancellable(&l, cancel, &mut |_| {})?,
+        };
+        Ok((seed, summary))
     }
 
     /// Runs one variant and returns its `sweep.csv` record (see [`csv_header`]): the varied
     /// values, the seed used, an empty error and the summary; or, if the variant fails, the
     /// error message (one line, as `mm-sim run` prints it) and empty summary cells.
     pub fn record(&self, variant: &Variant) -> Vec<String> {
+        self.record_of(variant, self.outcome(variant))
+    }
+
+    fn record_of(
+        &self,
+        variant: &Variant,
+        outcome: Result<(u64, Summary), ScenarioError>,
+    ) -> Vec<String> {
         let mut rec = vec![variant.index.to_string()];
         rec.extend(variant.values.iter().map(cell));
         let ncols = summary_columns().len();
-        let overrides = variant.overrides(self.axes);
-        let outcome = load_with_overrides(self.registry, self.path, self.text, &overrides)
-            .and_then(|l| {
-                let seed = l.scenario.seed;
-                let summary = match self.keep {
-                    Some(dir) => {
-                        let out = dir.join("runs").join(format!("{:04}", variant.index));
-                        crate::output::run_to_dir_with(&l, &out, &self.opts, &mut |_| {})?
-                    }
-                    None => run_summary(&l, &mut |_| {})?,
-                };
-                Ok((seed, summary))
-            });
         match outcome {
             Ok((seed, summary)) => {
                 rec.push(seed.to_string());
@@ -548,6 +645,27 @@ impl<'a> Sweep<'a> {
                 let r = self.record(v);
                 done();
                 r
+            })
+            .collect()
+    }
+
+    /// As [`Sweep::run_all`], for a sweep that may be cancelled: `None` for each variant
+    /// that [`Sweep::cancel`] stopped or kept from starting.
+    pub fn run_finished(
+        &self,
+        variants: &[Variant],
+        done: &(dyn Fn() + Sync),
+    ) -> Vec<Option<Vec<String>>> {
+        variants
+            .par_iter()
+            .map(|v| {
+                let outcome = self.outcome(v);
+                if matches!(outcome, Err(ScenarioError::Cancelled { .. })) {
+                    return None;
+                }
+                let r = self.record_of(v, outcome);
+                done();
+                Some(r)
             })
             .collect()
     }

@@ -323,6 +323,10 @@ fn check_rejection(
         ScenarioError::Run { .. } => {
             prop_assert!(false, "`{key}` edited, but the run failed: {msg}");
         }
+        // Nothing here sets a cancel flag.
+        ScenarioError::Cancelled { .. } => {
+            prop_assert!(false, "`{key}` edited, but the run was cancelled: {msg}");
+        }
     }
     Ok(())
 }

@@ -149,7 +149,10 @@ def run(
     with ``kind``) replaces its table, exactly as the override ``{"controller.force_law":
     {...}}``; a Python object with ``update``/``reset`` (force law) or ``resolve``/``reset``
     (resolver) is called from the Rust loop at every control step. An exception raised in
-    it propagates unchanged (with a note naming the step)."""
+    it propagates unchanged (with a note naming the step).
+
+    Ctrl-C stops the run within ~0.1 s and raises ``KeyboardInterrupt`` whose ``partial``
+    attribute is the ``RunResult`` of the steps run (``summary["status"] == "cancelled"``)."""
     if not isinstance(scenario, Scenario):
         scenario = load_scenario(scenario)
     return _run_result(
@@ -236,7 +239,12 @@ def sweep(
     pure function of the scenario text, its overrides and its seed, so the table is the
     same, bit for bit, whichever executor ran it. A failing run is a row with its error.
     ``keep_runs``: a folder to write each run's own output to (``runs/INDEX/NAME/``).
-    ``progress(done, total)`` is called after each run."""
+    ``progress(done, total)`` is called after each run.
+
+    Ctrl-C (with ``executor=None``) stops every run within ~0.1 s and raises
+    ``KeyboardInterrupt`` whose ``partial`` attribute is the ``SweepResult`` of the runs
+    that had finished. The runs use a thread pool of this process, made anew in a child
+    process (``fork``, ``forkserver`` and ``spawn`` all work)."""
     if not isinstance(scenario, Scenario):
         scenario = load_scenario(scenario)
     path, text = _os.fspath(scenario.path), scenario.text
@@ -260,7 +268,14 @@ def sweep(
             if progress is not None:
                 progress(count[0], total)
 
-        records = _mm.sweep_local(path, text, keys, plan, keep, tick if progress else None)
+        try:
+            records = _mm.sweep_local(path, text, keys, plan, keep, tick if progress else None)
+        except KeyboardInterrupt as e:
+            # Ctrl-C: the runs stop within ~0.1 s; the ones that finished are kept.
+            finished = getattr(e, "partial_records", None)
+            if finished is not None:
+                e.partial = SweepResult(header=_mm.sweep_header(keys), records=[list(r) for r in finished])
+            raise
     else:
         futures = [executor.submit(_run_record, path, text, keys, i, vals, seed, keep) for i, vals, seed in plan]
         records = []

@@ -20,4 +20,6 @@ pub mod urdf_visuals;
 mod run_dir;
 
 pub use crate::trace::{Row, Trace};
-pub use run_dir::{run_to_dir, run_to_dir_with, OutputOptions, RERUN_FEATURE_MISSING};
+pub use run_dir::{
+    run_to_dir, run_to_dir_cancellable, run_to_dir_with, OutputOptions, RERUN_FEATURE_MISSING,
+};

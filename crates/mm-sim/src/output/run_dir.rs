@@ -65,6 +65,21 @@ pub fn run_to_dir_with(
     opts: &OutputOptions,
     progress: &mut dyn FnMut(usize),
 ) -> Result<crate::output::summary::Summary, ScenarioError> {
+    run_to_dir_cancellable(loaded, out, opts, None, progress)
+}
+
+/// [`run_to_dir_with`] stopped by `cancel` ([`Simulation::set_cancel`]): a cancelled run's
+/// folder is written like a failed one's, with `"status": "cancelled"`.
+///
+/// # Errors
+/// As [`run_to_dir_with`]; [`ScenarioError::Cancelled`] once `cancel` is set.
+pub fn run_to_dir_cancellable(
+    loaded: &LoadedScenario,
+    out: &std::path::Path,
+    opts: &OutputOptions,
+    cancel: Option<std::sync::Arc<std::sync::atomic::AtomicBool>>,
+    progress: &mut dyn FnMut(usize),
+) -> Result<crate::output::summary::Summary, ScenarioError> {
     let target = loaded.file();
     let io = |message: String| ScenarioError::Io {
         file: target.clone(),
@@ -74,6 +89,9 @@ pub fn run_to_dir_with(
         return Err(io(RERUN_FEATURE_MISSING.to_string()));
     }
     let mut sim = Simulation::build(loaded)?;
+    if let Some(c) = cancel {
+        sim.set_cancel(c);
+    }
     let label = sim.command_label();
     let staging = ResultDir::begin(out, &sim.name).map_err(io)?;
     let dir = staging.path().to_path_buf();
@@ -123,12 +141,16 @@ pub fn run_to_dir_with(
             sink.summary.finish(stats.wall_time_s, stats.saturation),
             None,
         ),
-        Err(f) => (
-            sink.summary
+        Err(f) => {
+            let mut summary = sink
+                .summary
                 .finish(f.stats.wall_time_s, f.stats.saturation)
-                .failed(f.t, &f.error.to_string()),
-            Some(f.error),
-        ),
+                .failed(f.t, &f.error.to_string());
+            if matches!(f.error, ScenarioError::Cancelled { .. }) {
+                summary.status = "cancelled".into();
+            }
+            (summary, Some(f.error))
+        }
     };
     let summary_json = summary.to_json();
     std::fs::write(dir.join("summary.json"), summary_json.clone() + "\n")

@@ -8,8 +8,9 @@ use serde::Serialize;
 pub struct Summary {
     /// Scenario name.
     pub name: String,
-    /// `"ok"`, or `"failed"` for a run that stopped with an error (the numbers then cover
-    /// the steps simulated before it).
+    /// `"ok"`, `"failed"` for a run that stopped with an error, or `"cancelled"` for one
+    /// stopped from outside (its cancel flag, e.g. Ctrl-C in Python); the numbers then cover
+    /// the steps simulated before it.
     pub status: String,
     /// The error of a failed run.
     #[serde(skip_serializing_if = "Option::is_none")]

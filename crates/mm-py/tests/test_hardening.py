@@ -1,0 +1,205 @@
+"""Reliability of the bindings under hostile or unlucky use: values nested without end,
+sweeps in processes started by fork/forkserver/spawn, Ctrl-C during runs and sweeps.
+
+Each case runs in a child interpreter where a crash (SIGSEGV) or a hang would otherwise
+take the test session with it; every child has a timeout."""
+
+import multiprocessing as mp
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+
+import pytest
+
+import mm
+import conftest
+from conftest import SCENARIOS
+
+FIG = str(SCENARIOS / "fig5_14_kd001.toml")
+# ~10 µs per control step: a run of 300 s (150,000 steps) takes ~1.5 s.
+SLOW = str(SCENARIOS / "ridgeback_ur10_wall_dynamic.toml")
+
+
+def _child(code: str, timeout: float = 120.0) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [sys.executable, "-c", textwrap.dedent(code)],
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+    )
+
+
+# --- nesting: a clear error naming the key, never a stack overflow ------------------------
+
+
+def _deep_list(n):
+    v = 1.0
+    for _ in range(n):
+        v = [v]
+    return v
+
+
+@pytest.mark.parametrize("depth", [40, 7000])
+def test_an_override_nested_thousands_deep_is_a_type_error_naming_the_key(depth):
+    with pytest.raises(TypeError, match=r"trajectory\.speed.*nested more than 32 levels"):
+        mm.load_scenario(FIG, {"trajectory.speed": _deep_list(depth)})
+
+
+def test_a_dict_that_contains_itself_is_a_type_error_not_a_crash():
+    d = {"k_i": 0.01}
+    d["self"] = d
+    with pytest.raises(TypeError, match=r"controller\.force_law\.self\.self.*contains itself"):
+        mm.load_scenario(FIG, {"controller.force_law": d})
+
+
+def test_a_list_that_contains_itself_in_a_sweep_grid_is_a_type_error():
+    a = [0.01]
+    a.append(a)
+    with pytest.raises(TypeError, match=r"grid\[.*k_i.*nested more than"):
+        mm.sweep(FIG, {"controller.force_law.k_i": a})
+
+
+def test_a_block_spec_nested_without_end_is_a_type_error_naming_the_table():
+    spec = {"kind": "pi_decay", "k_i": _deep_list(7000)}
+    with pytest.raises(TypeError, match=r"force_law.*k_i.*nested more than"):
+        mm.load_scenario(FIG).run(force_law=spec)
+
+
+def test_a_complex_value_is_a_type_error_naming_its_place():
+    with pytest.raises(TypeError, match=r"trajectory\.points\[1\]\[0\]: cannot put a complex"):
+        mm.load_scenario(FIG, {"trajectory.points": [[0.0, 1.0, 0.0], [1j, 1.0, 0.0]]})
+
+
+def test_nesting_is_checked_in_a_child_interpreter_too():
+    # The case that killed the interpreter (SIGSEGV) before the depth bound.
+    r = _child(
+        f"""
+        import mm
+        v = 1.0
+        for _ in range(100_000):
+            v = [v]
+        try:
+            mm.load_scenario({FIG!r}, {{"trajectory.speed": v}})
+        except TypeError as e:
+            print("TypeError", e)
+        """
+    )
+    assert r.returncode == 0, r.stderr
+    assert "nested more than 32 levels" in r.stdout
+
+
+# --- fork safety: a sweep after a sweep, in a child of every start method ------------------
+
+
+def _sweep_rows(_=None):
+    s = mm.load_scenario(FIG, {"duration": 0.5})
+    return [r[:3] for r in mm.sweep(s, {"controller.force_law.k_i": [0.01, 0.02]}).records]
+
+
+@pytest.mark.parametrize("method", ["fork", "forkserver", "spawn"])
+def test_a_sweep_in_a_child_process_after_one_in_the_parent_finishes(method):
+    before = _sweep_rows()  # the parent's sweep starts its thread pool
+    ctx = mp.get_context(method)
+    with ctx.Pool(1) as pool:
+        res = pool.apply_async(_sweep_rows)
+        rows = res.get(timeout=120)  # hung forever with rayon's global pool after fork
+    assert rows == before
+
+
+# --- Ctrl-C: stops a run or a sweep within 0.1 s, KeyboardInterrupt with the partial result -
+
+
+def _interrupted(code: str, after: float) -> tuple[subprocess.CompletedProcess, float]:
+    p = subprocess.Popen(
+        [sys.executable, "-c", textwrap.dedent(code)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    # Wait for the child to say it is running, then interrupt it.
+    assert p.stdout.readline().strip() == "started"
+    time.sleep(after)
+    t0 = time.monotonic()
+    p.send_signal(signal.SIGINT)
+    out, err = p.communicate(timeout=60)
+    return subprocess.CompletedProcess(p.args, p.returncode, out, err), t0
+
+
+def test_ctrl_c_stops_a_long_run_and_raises_keyboard_interrupt_with_the_partial_result():
+    code = f"""
+        import sys, time
+        import mm
+        s = mm.load_scenario({SLOW!r}, {{"duration": 300.0}})
+        print("started", flush=True)
+        try:
+            s.run()
+        except KeyboardInterrupt as e:
+            t1 = time.monotonic()
+            r = e.partial
+            t = r.trajectory["t"]
+            print("interrupted", len(t), t[-1], r.summary["status"], repr(t1), flush=True)
+        """
+    r, t0 = _interrupted(code, 0.5)
+    assert r.returncode == 0, r.stderr
+    assert "PanicException" not in r.stderr
+    word, n, t_last, status, t1 = r.stdout.split()
+    assert word == "interrupted"
+    assert int(n) > 1000 and 0.0 < float(t_last) < 300.0
+    assert status == "cancelled"
+    assert float(t1) - t0 < 0.1 + 0.05  # stopped within 0.1 s (+ the child's wake-up)
+
+
+def test_ctrl_c_stops_a_sweep_and_keeps_the_variants_that_finished():
+    code = f"""
+        import time
+        import mm
+        s = mm.load_scenario({FIG!r}, {{"duration": 20000.0}})
+        print("started", flush=True)
+        try:
+            mm.sweep(s, {{"controller.force_law.k_i": [0.01, 0.02, 0.03, 0.04]}})
+        except KeyboardInterrupt as e:
+            t1 = time.monotonic()
+            print("interrupted", len(e.partial.records), repr(t1), flush=True)
+        """
+    r, t0 = _interrupted(code, 1.0)
+    assert r.returncode == 0, r.stderr
+    assert "PanicException" not in r.stderr
+    word, n, t1 = r.stdout.split()
+    assert word == "interrupted" and int(n) == 0  # none of the 20000 s runs had finished
+    assert float(t1) - t0 < 0.1 + 0.05
+
+
+def test_a_run_after_an_interrupted_one_runs_normally():
+    r = _child(
+        f"""
+        import os, signal, threading, mm
+        s = mm.load_scenario({SLOW!r}, {{"duration": 300.0}})
+        threading.Timer(0.5, lambda: os.kill(os.getpid(), signal.SIGINT)).start()
+        try:
+            s.run()
+        except KeyboardInterrupt:
+            pass
+        r = mm.load_scenario({FIG!r}, {{"duration": 1.0}}).run()
+        print(r.summary["status"], len(r.trajectory["t"]))
+        """
+    )
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.split() == ["ok", "100"]
+
+
+# --- the session-wide panic counter (conftest.py) ------------------------------------------
+def test_the_panic_counter_sees_a_panic_on_stderr():
+    # The counter's own check: a report whose stderr has the hook's message is counted.
+    class Report:
+        capstderr = "thread 'main' panicked at src/lib.rs:1:1:\nboom"
+        failed = False
+        nodeid = "self-check"
+        when = "call"
+
+    before = len(conftest._PANICKED)
+    conftest.pytest_runtest_logreport(Report())
+    assert len(conftest._PANICKED) == before + 1
+    conftest._PANICKED.pop()
