@@ -14,9 +14,9 @@
 #![allow(unsafe_code)]
 
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyUntypedArrayMethods};
-use pyo3::exceptions::PyValueError;
+use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::{PyAny, PyList, PyTuple};
+use pyo3::types::{PyAny, PyBool, PyFloat, PyInt, PyList, PyTuple};
 
 /// A 1-D float64 input: a view of a contiguous array (no copy), or a copy of anything else
 /// that NumPy converts (a list, a strided view, another dtype).
@@ -74,11 +74,7 @@ pub fn vec_in<'a>(name: &str, obj: &'a Bound<'_, PyAny>) -> PyResult<VecIn<'a>> 
             .map_err(|e| PyValueError::new_err(format!("{name}: {e}")))?;
         return Ok(VecIn::Owned(r.as_array().to_vec()));
     }
-    let py = obj.py();
-    let np = py.import("numpy")?;
-    let arr = np
-        .call_method1("asarray", (obj, "float64"))
-        .map_err(|e| PyValueError::new_err(format!("{name}: not a float64 array ({e})")))?;
+    let arr = real_array(name, obj)?;
     let shape: Vec<usize> = arr.getattr("shape")?.extract()?;
     if shape.len() != 1 {
         return Err(PyValueError::new_err(format!(
@@ -88,6 +84,45 @@ pub fn vec_in<'a>(name: &str, obj: &'a Bound<'_, PyAny>) -> PyResult<VecIn<'a>> 
     }
     let a = arr.cast::<PyArray1<f64>>()?;
     Ok(VecIn::Owned(a.readonly().as_array().to_vec()))
+}
+
+/// `obj` as a float64 NumPy array, refusing what NumPy would coerce silently: booleans,
+/// complex numbers (their imaginary part would be dropped), strings (`"0.1"` would be
+/// parsed) and objects.
+///
+/// # Errors
+/// `TypeError` naming `name` and what it got; `ValueError` for what NumPy cannot make an
+/// array of (ragged lists).
+fn real_array<'py>(name: &str, obj: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+    let np = obj.py().import("numpy")?;
+    let arr = np
+        .call_method1("asarray", (obj,))
+        .map_err(|e| PyValueError::new_err(format!("{name}: not an array of numbers ({e})")))?;
+    let dtype = arr.getattr("dtype")?;
+    let kind: String = dtype.getattr("kind")?.extract()?;
+    let what = match kind.as_str() {
+        "f" | "i" | "u" => return arr.call_method1("astype", ("float64",)),
+        "b" => "booleans (True/False are not numbers here)".to_string(),
+        "c" => "complex numbers (pass the real part explicitly)".to_string(),
+        "U" | "S" => "strings (pass numbers, not text)".to_string(),
+        _ => format!("values of dtype {}", dtype.str()?),
+    };
+    Err(PyTypeError::new_err(format!(
+        "{name}: expected real numbers, got {what}"
+    )))
+}
+
+/// Whether `item` is a real number: a float or int (NumPy's included, through
+/// `numbers.Real`), never a bool, complex or str.
+fn is_real_number(item: &Bound<'_, PyAny>) -> PyResult<bool> {
+    if item.is_instance_of::<PyBool>() {
+        return Ok(false);
+    }
+    if item.is_instance_of::<PyFloat>() || item.is_instance_of::<PyInt>() {
+        return Ok(true);
+    }
+    let real = item.py().import("numbers")?.getattr("Real")?;
+    item.is_instance(&real)
 }
 
 /// Reads `N` finite numbers (`name` for messages): a float64 array, a tuple or list of
@@ -107,10 +142,14 @@ pub fn fixed<const N: usize>(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<[f6
     match len {
         Some(n) if n == N => {
             for (i, o) in out.iter_mut().enumerate() {
-                *o = obj
-                    .get_item(i)?
-                    .extract()
-                    .map_err(|_| PyValueError::new_err(format!("{name}: expected {N} numbers")))?;
+                let item = obj.get_item(i)?;
+                if !is_real_number(&item)? {
+                    return Err(PyTypeError::new_err(format!(
+                        "{name}[{i}]: expected a real number, got {}",
+                        item.get_type().name()?
+                    )));
+                }
+                *o = item.extract()?;
             }
         }
         Some(n) => {

@@ -211,6 +211,24 @@ fn check_pair(model: &Model, data: &Data) -> PyResult<()> {
     }
 }
 
+/// A `ValueError` for a result of `func` that is not finite (inputs whose products overflow
+/// f64, e.g. v = 1e160), naming the entry and the input of largest magnitude.
+fn finite_result(func: &str, result: &[f64], inputs: &[(&str, &[f64])]) -> PyResult<()> {
+    let Some(i) = result.iter().position(|x| !x.is_finite()) else {
+        return Ok(());
+    };
+    let largest = inputs
+        .iter()
+        .flat_map(|(n, s)| s.iter().enumerate().map(move |(j, x)| (*n, j, *x)))
+        .max_by(|a, b| a.2.abs().total_cmp(&b.2.abs()));
+    let culprit = largest.map_or(String::new(), |(n, j, x)| {
+        format!(" (largest input: {n}[{j}] = {x:e})")
+    });
+    Err(PyValueError::new_err(format!(
+        "{func}: the result is not finite at entry {i}: the inputs overflow double precision{culprit}"
+    )))
+}
+
 fn dvec_out<'py>(
     py: Python<'py>,
     v: &DVector<f64>,
@@ -235,7 +253,9 @@ pub fn fk<'py>(
     let f = model.frame(frame)?;
     let x = {
         let q = vec_in("q", q)?;
-        tree::fk_frame(&model.inner, &mut data.kin, q.slice(), f).map_err(value_error)?
+        let r = tree::fk_frame(&model.inner, &mut data.kin, q.slice(), f).map_err(value_error)?;
+        finite_result("fk", r.translation.as_slice(), &[("q", q.slice())])?;
+        r
     };
     let (po, ro) = match &out {
         Some((p, r)) => (Some(p), Some(r)),
@@ -261,7 +281,10 @@ pub fn frame_jacobian<'py>(
     let f = model.frame(frame)?;
     let j = {
         let q = vec_in("q", q)?;
-        tree::frame_jacobian(&model.inner, &mut data.kin, q.slice(), f).map_err(value_error)?
+        let r =
+            tree::frame_jacobian(&model.inner, &mut data.kin, q.slice(), f).map_err(value_error)?;
+        finite_result("frame_jacobian", r.as_slice(), &[("q", q.slice())])?;
+        r
     };
     mat_out(py, 6, j.ncols(), |r, c| j[(r, c)], out)
 }
@@ -283,8 +306,14 @@ pub fn frame_jdot_v<'py>(
     let f = model.frame(frame)?;
     let a = {
         let (q, v) = (vec_in("q", q)?, vec_in("v", v)?);
-        tree::frame_jdot_v(&model.inner, &mut data.kin, q.slice(), v.slice(), f)
-            .map_err(value_error)?
+        let r = tree::frame_jdot_v(&model.inner, &mut data.kin, q.slice(), v.slice(), f)
+            .map_err(value_error)?;
+        finite_result(
+            "frame_jdot_v",
+            r.as_slice(),
+            &[("q", q.slice()), ("v", v.slice())],
+        )?;
+        r
     };
     vec_out(py, a.as_slice(), out)
 }
@@ -306,14 +335,20 @@ pub fn rnea<'py>(
     // The input views end with this block, before the result is written into `out`.
     let tau = {
         let (q, v, a) = (vec_in("q", q)?, vec_in("v", v)?, vec_in("a", a)?);
-        mm_dynamics::rnea(
+        let r = mm_dynamics::rnea(
             &model.inner,
             &mut data.dynamics,
             q.slice(),
             v.slice(),
             a.slice(),
         )
-        .map_err(value_error)?
+        .map_err(value_error)?;
+        finite_result(
+            "rnea",
+            r.as_slice(),
+            &[("q", q.slice()), ("v", v.slice()), ("a", a.slice())],
+        )?;
+        r
     };
     dvec_out(py, tau, out)
 }
@@ -333,14 +368,20 @@ pub fn nonlinear_effects<'py>(
     let d = &mut *data;
     let tau = {
         let (q, v) = (vec_in("q", q)?, vec_in("v", v)?);
-        mm_dynamics::rnea(
+        let r = mm_dynamics::rnea(
             &model.inner,
             &mut d.dynamics,
             q.slice(),
             v.slice(),
             &d.zeros,
         )
-        .map_err(value_error)?
+        .map_err(value_error)?;
+        finite_result(
+            "nonlinear_effects",
+            r.as_slice(),
+            &[("q", q.slice()), ("v", v.slice())],
+        )?;
+        r
     };
     dvec_out(py, tau, out)
 }
@@ -358,7 +399,10 @@ pub fn crba<'py>(
     check_pair(model, data)?;
     let m = {
         let q = vec_in("q", q)?;
-        mm_dynamics::crba(&model.inner, &mut data.dynamics, q.slice()).map_err(value_error)?
+        let r =
+            mm_dynamics::crba(&model.inner, &mut data.dynamics, q.slice()).map_err(value_error)?;
+        finite_result("crba", r.as_slice(), &[("q", q.slice())])?;
+        r
     };
     mat_out(py, m.nrows(), m.ncols(), |r, c| m[(r, c)], out)
 }
@@ -378,14 +422,20 @@ pub fn aba<'py>(
     check_pair(model, data)?;
     let qdd = {
         let (q, v, tau) = (vec_in("q", q)?, vec_in("v", v)?, vec_in("tau", tau)?);
-        mm_dynamics::aba(
+        let r = mm_dynamics::aba(
             &model.inner,
             &mut data.dynamics,
             q.slice(),
             v.slice(),
             tau.slice(),
         )
-        .map_err(value_error)?
+        .map_err(value_error)?;
+        finite_result(
+            "aba",
+            r.as_slice(),
+            &[("q", q.slice()), ("v", v.slice()), ("tau", tau.slice())],
+        )?;
+        r
     };
     dvec_out(py, qdd, out)
 }
@@ -403,7 +453,10 @@ pub fn gravity<'py>(
     check_pair(model, data)?;
     let g = {
         let q = vec_in("q", q)?;
-        mm_dynamics::gravity(&model.inner, &mut data.dynamics, q.slice()).map_err(value_error)?
+        let r = mm_dynamics::gravity(&model.inner, &mut data.dynamics, q.slice())
+            .map_err(value_error)?;
+        finite_result("gravity", r.as_slice(), &[("q", q.slice())])?;
+        r
     };
     dvec_out(py, g, out)
 }
@@ -422,8 +475,15 @@ pub fn coriolis_vector<'py>(
     check_pair(model, data)?;
     let c = {
         let (q, v) = (vec_in("q", q)?, vec_in("v", v)?);
-        mm_dynamics::coriolis_vector(&model.inner, &mut data.dynamics, q.slice(), v.slice())
-            .map_err(value_error)?
+        let r =
+            mm_dynamics::coriolis_vector(&model.inner, &mut data.dynamics, q.slice(), v.slice())
+                .map_err(value_error)?;
+        finite_result(
+            "coriolis_vector",
+            r.as_slice(),
+            &[("q", q.slice()), ("v", v.slice())],
+        )?;
+        r
     };
     dvec_out(py, c, out)
 }
@@ -443,8 +503,15 @@ pub fn coriolis_matrix<'py>(
     check_pair(model, data)?;
     let c = {
         let (q, v) = (vec_in("q", q)?, vec_in("v", v)?);
-        mm_dynamics::coriolis_matrix(&model.inner, &mut data.dynamics, q.slice(), v.slice())
-            .map_err(value_error)?
+        let r =
+            mm_dynamics::coriolis_matrix(&model.inner, &mut data.dynamics, q.slice(), v.slice())
+                .map_err(value_error)?;
+        finite_result(
+            "coriolis_matrix",
+            r.as_slice(),
+            &[("q", q.slice()), ("v", v.slice())],
+        )?;
+        r
     };
     mat_out(py, c.nrows(), c.ncols(), |r, col| c[(r, col)], out)
 }

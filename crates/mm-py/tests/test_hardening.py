@@ -203,3 +203,63 @@ def test_the_panic_counter_sees_a_panic_on_stderr():
     conftest.pytest_runtest_logreport(Report())
     assert len(conftest._PANICKED) == before + 1
     conftest._PANICKED.pop()
+
+
+# --- outputs checked like inputs; no silent coercions ---------------------------------------
+
+import numpy as np  # noqa: E402
+
+
+def _ur10():
+    m = mm.Model.built_in("ur10")
+    return m, mm.Data(m), np.zeros(6)
+
+
+def test_rnea_whose_products_overflow_is_a_value_error_naming_the_function_and_the_input():
+    m, d, z = _ur10()
+    v = z.copy()
+    v[0] = 1e160
+    with pytest.raises(ValueError, match=r"rnea: the result is not finite .*v\[0\] = 1e160"):
+        mm.rnea(m, d, z, v, z)
+
+
+def test_aba_of_a_huge_torque_is_a_value_error_not_a_nan_array():
+    m, d, z = _ur10()
+    tau = np.full(6, 1e308)
+    with pytest.raises(ValueError, match=r"aba: the result is not finite"):
+        mm.aba(m, d, z, z, tau)
+    # And the Data is usable afterwards.
+    assert np.all(np.isfinite(mm.aba(m, d, z, z, z)))
+
+
+@pytest.mark.parametrize(
+    "q, what",
+    [
+        (np.zeros(6, dtype=complex), "complex"),
+        (["0.1", "0", "0", "0", "0", "0"], "strings"),
+        ([True, False, False, False, False, False], "booleans"),
+        (np.array([None] * 6), "dtype object"),
+    ],
+)
+def test_an_array_input_that_numpy_would_coerce_is_a_type_error(q, what):
+    m, d, z = _ur10()
+    with pytest.raises(TypeError, match=rf"q: expected real numbers, got .*{what.split()[-1]}"):
+        mm.crba(m, d, q)
+
+
+def test_integer_and_float32_inputs_are_numbers():
+    m, d, z = _ur10()
+    ref = mm.crba(m, d, z)
+    assert np.array_equal(mm.crba(m, d, [0, 0, 0, 0, 0, 0]), ref)
+    assert np.array_equal(mm.crba(m, d, np.zeros(6, dtype=np.float32)), ref)
+
+
+@pytest.mark.parametrize("q", [(True, 0.0, 0.0), (0.1, "0.2", 0.0), (0.1, 0.2j, 0.0)])
+def test_a_tuple_of_three_with_a_bool_str_or_complex_is_a_type_error_naming_the_entry(q):
+    with pytest.raises(TypeError, match=r"q\[\d\]: expected a real number"):
+        mm.PlanarModel().rho_of_q(q)
+
+
+def test_numpy_scalars_are_real_numbers_in_a_tuple():
+    p = mm.PlanarModel()
+    assert p.rho_of_q((np.float32(0.5), np.int64(1), 0.0)) == p.rho_of_q((0.5, 1.0, 0.0))

@@ -91,131 +91,75 @@ pub(crate) fn ee_reference(reference: &Reference) -> Result<TaskReference, MmErr
     }
 }
 
-/// Thesis resolver (Eq. 4.7, errata) for the planar model `q = [q1, q2, x_b]`.
-///
-/// Split: `arm.p = p_AE = (ρ, y − h, 0)` (arm frame), `base.p = (x_b, 0, 0)` (W),
-/// `rho.value = [ρ, 0, 0]`.
-#[derive(Debug, Clone)]
-pub struct PlanarAnalyticResolver {
-    map: PlanarRhoMap,
-    base_reference: BaseReference,
-    band: Band,
-    last_base: Option<f64>,
-}
+/// A model's ρ map as the position-level resolvers see it (thesis §4.1): the EE height the
+/// band depends on, the band with its height derivatives, and Eq. 4.7's closed-form
+/// minimiser. Implemented for the planar ([`PlanarRhoMap`]: the band is an interval of the
+/// signed reach ρ = x_WE − x_WA on the x axis) and the spatial ([`SpatialRhoMap`]: an annulus
+/// of the horizontal reach vector) model; [`AnalyticResolver`] is generic over it.
+pub trait AnalyticRhoMap: Clone + std::fmt::Debug + Send + 'static {
+    /// The EE height of the position `p_WE` (W) the band depends on: y (planar), z
+    /// (spatial), m.
+    fn height(p: &Vector3<f64>) -> f64;
 
-impl PlanarAnalyticResolver {
-    /// A resolver on `map` (model + ρ limits).
-    pub fn new(map: PlanarRhoMap, base_reference: BaseReference, band: Band) -> Self {
-        Self {
-            map,
-            base_reference,
-            band,
-            last_base: None,
-        }
-    }
-
-    /// The ρ map.
-    pub fn map(&self) -> &PlanarRhoMap {
-        &self.map
-    }
-
-    /// The interval ρ is confined to at EE height `y` (m).
+    /// The interval ρ (ρ1) is confined to at height `h`, with the first two height
+    /// derivatives of each edge ([`Band`]: the manipulability band or the workspace limits).
     ///
     /// # Errors
     /// [`MmError::Unreachable`] if no admissible ρ exists at this height.
-    pub fn interval(&self, y: f64) -> Result<[f64; 2], MmError> {
-        self.interval_jet(y).map(values)
-    }
+    fn band_jet(&self, band: Band, h: f64) -> Result<[EdgeJet; 2], MmError>;
 
-    /// [`interval`](Self::interval) with the first two height derivatives of each edge.
+    /// Writes the split of Eq. 4.7's minimiser for the EE reference `r` (W), the reference
+    /// base pose `base_bar = (x̄_b, ȳ_b, θ)` (W; the planar model reads x̄_b only) and the
+    /// band's edge jets `jets`; returns the planned base pose `(x_b, y_b, θ)`.
     ///
     /// # Errors
-    /// As [`interval`](Self::interval).
-    pub fn interval_jet(&self, y: f64) -> Result<[EdgeJet; 2], MmError> {
-        match self.band {
-            Band::Manipulability => self.map.manipulability_band_jet(y),
-            Band::WorkspaceLimits => self.map.rho_bounds_jet(y),
-        }
-    }
-
-    /// The reference base position x̄_b (m) for this call.
-    pub(crate) fn base_bar(&self, measurement: &Measurement) -> Result<f64, MmError> {
-        check_finite("base_pose", measurement.base_pose.as_slice())?;
-        Ok(match (self.base_reference, self.last_base) {
-            (BaseReference::LastPlanned, Some(x)) => x,
-            _ => measurement.base_pose.x,
-        })
-    }
-}
-
-impl RedundancyResolver for PlanarAnalyticResolver {
-    /// # Errors
-    /// [`MmError::Unsupported`] for a separate reference; [`MmError::NonFinite`];
-    /// [`MmError::Unreachable`] if the target height is outside the arm's reach (no split
-    /// is written).
-    fn resolve(
-        &mut self,
-        _t: f64,
-        _dt: f64,
-        reference: &Reference,
-        measurement: &Measurement,
+    /// The map's errors (a target out of the arm's reach).
+    fn minimal_base_motion_split(
+        &self,
+        r: &TaskReference,
+        base_bar: Vector3<f64>,
+        jets: [EdgeJet; 2],
         split: &mut Split,
-    ) -> Result<(), MmError> {
-        let r = ee_reference(reference)?;
-        let (x, y) = (r.p.x, r.p.y);
-        let jets = self.interval_jet(y)?;
-        let band = values(jets);
-        let xb_bar = self.base_bar(measurement)?;
-        let d = self.map.model().d();
-        let free = x - d - xb_bar;
-        let (rho, rho_d, rho_dd) = if free < band[0] || free > band[1] {
-            let EdgeJet { value: b, d1, d2 } = jets[usize::from(free > band[1])];
-            (b, d1 * r.v.y, d2 * r.v.y * r.v.y + d1 * r.a.y)
-        } else {
-            (free, r.v.x, r.a.x)
-        };
-        let p_AE = self.map.arm_target(&Vector2::new(x, y), rho)?;
-        let x_b = self.map.base_of_rho(x, rho)?;
-        let mut rho_rec = self.map.rho_record(rho, y)?;
-        rho_rec.band = band;
-        *split = Split {
-            arm: TaskReference {
-                p: Vector3::new(p_AE.x, p_AE.y, 0.0),
-                v: Vector3::new(rho_d, r.v.y, 0.0),
-                a: Vector3::new(rho_dd, r.a.y, 0.0),
-            },
-            base: TaskReference {
-                p: Vector3::new(x_b, 0.0, 0.0),
-                v: Vector3::new(r.v.x - rho_d, 0.0, 0.0),
-                a: Vector3::new(r.a.x - rho_dd, 0.0, 0.0),
-            },
-            rho: rho_rec,
-            flags: SplitFlags::default(),
-        };
-        self.last_base = Some(x_b);
-        Ok(())
-    }
-
-    fn reset(&mut self) {
-        self.last_base = None;
-    }
+    ) -> Result<Vector3<f64>, MmError>;
 }
 
-/// Thesis resolver (Eq. 4.7, errata, minimal base motion) for the spatial model
-/// `q = [q1, q2, q3, x_b, y_b, θ]`.
+/// Thesis resolver (Eq. 4.7, errata, minimal base motion in the band), generic over the
+/// model's ρ map: [`PlanarAnalyticResolver`] for `q = [q1, q2, x_b]`,
+/// [`SpatialAnalyticResolver`] for `q = [q1, q2, q3, x_b, y_b, θ]`.
 ///
-/// Split: `arm.p = p_AE = (ρ1 cos ρ2, ρ1 sin ρ2, z)` (arm frame, axes of the base),
-/// `base.p = (x_b, y_b, θ)` (W), `rho.value = [ρ1, ρ2, ρ3]`.
+/// Split: planar `arm.p = p_AE = (ρ, y − h, 0)` (arm frame), `base.p = (x_b, 0, 0)` (W),
+/// `rho.value = [ρ, 0, 0]`; spatial `arm.p = p_AE = (ρ1 cos ρ2, ρ1 sin ρ2, z)` (arm frame,
+/// axes of the base), `base.p = (x_b, y_b, θ)` (W), `rho.value = [ρ1, ρ2, ρ3]`.
 #[derive(Debug, Clone)]
-pub struct SpatialAnalyticResolver {
-    map: SpatialRhoMap,
+pub struct AnalyticResolver<M> {
+    map: M,
     base_reference: BaseReference,
     heading: HeadingPolicy,
     band: Band,
     last_base: Option<Vector3<f64>>,
 }
 
-impl SpatialAnalyticResolver {
+/// [`AnalyticResolver`] on the planar model (thesis §3.1, Listing 5.1).
+pub type PlanarAnalyticResolver = AnalyticResolver<PlanarRhoMap>;
+
+/// [`AnalyticResolver`] on the spatial model (thesis §3.2, Def. 6 with a heading policy).
+pub type SpatialAnalyticResolver = AnalyticResolver<SpatialRhoMap>;
+
+impl AnalyticResolver<PlanarRhoMap> {
+    /// A resolver on `map` (model + ρ limits).
+    pub fn new(map: PlanarRhoMap, base_reference: BaseReference, band: Band) -> Self {
+        Self {
+            map,
+            base_reference,
+            // The planar model has no heading coordinate.
+            heading: HeadingPolicy::Free,
+            band,
+            last_base: None,
+        }
+    }
+}
+
+impl AnalyticResolver<SpatialRhoMap> {
     /// A resolver on `map` (model + ρ1 limits).
     ///
     /// # Errors
@@ -243,33 +187,32 @@ impl SpatialAnalyticResolver {
             last_base: None,
         })
     }
+}
 
+impl<M: AnalyticRhoMap> AnalyticResolver<M> {
     /// The ρ map.
-    pub fn map(&self) -> &SpatialRhoMap {
+    pub fn map(&self) -> &M {
         &self.map
     }
 
-    /// The interval ρ1 is confined to at EE height `z` (m).
+    /// The interval ρ (ρ1) is confined to at EE height `h` (m: y planar, z spatial).
     ///
     /// # Errors
-    /// [`MmError::Unreachable`] if no admissible ρ1 exists at this height.
-    pub fn interval(&self, z: f64) -> Result<[f64; 2], MmError> {
-        self.interval_jet(z).map(values)
+    /// [`MmError::Unreachable`] if no admissible ρ exists at this height.
+    pub fn interval(&self, h: f64) -> Result<[f64; 2], MmError> {
+        self.interval_jet(h).map(values)
     }
 
     /// [`interval`](Self::interval) with the first two height derivatives of each edge.
     ///
     /// # Errors
     /// As [`interval`](Self::interval).
-    pub fn interval_jet(&self, z: f64) -> Result<[EdgeJet; 2], MmError> {
-        match self.band {
-            Band::Manipulability => self.map.manipulability_band_jet(z),
-            Band::WorkspaceLimits => self.map.rho1_bounds_jet(z),
-        }
+    pub fn interval_jet(&self, h: f64) -> Result<[EdgeJet; 2], MmError> {
+        self.map.band_jet(self.band, h)
     }
 
     /// The reference base pose `(x̄_b, ȳ_b, θ)` for this call (θ per the heading policy).
-    pub(crate) fn base_bar(&self, measurement: &Measurement) -> Result<Vector3<f64>, MmError> {
+    fn base_bar(&self, measurement: &Measurement) -> Result<Vector3<f64>, MmError> {
         check_finite("base_pose", measurement.base_pose.as_slice())?;
         let mut b = match (self.base_reference, self.last_base) {
             (BaseReference::LastPlanned, Some(b)) => b,
@@ -280,9 +223,147 @@ impl SpatialAnalyticResolver {
         }
         Ok(b)
     }
+}
 
-    pub(crate) fn remember(&mut self, base: Vector3<f64>) {
+impl<M: AnalyticRhoMap> RedundancyResolver for AnalyticResolver<M> {
+    /// # Errors
+    /// [`MmError::Unsupported`] for a separate reference; [`MmError::NonFinite`];
+    /// [`MmError::Unreachable`] if the target height is outside the arm's reach (no split
+    /// is written).
+    fn resolve(
+        &mut self,
+        _t: f64,
+        _dt: f64,
+        reference: &Reference,
+        measurement: &Measurement,
+        split: &mut Split,
+    ) -> Result<(), MmError> {
+        let r = ee_reference(reference)?;
+        let jets = self.interval_jet(M::height(&r.p))?;
+        let base_bar = self.base_bar(measurement)?;
+        let base = self
+            .map
+            .minimal_base_motion_split(&r, base_bar, jets, split)?;
         self.last_base = Some(base);
+        Ok(())
+    }
+
+    fn reset(&mut self) {
+        self.last_base = None;
+    }
+}
+
+impl AnalyticRhoMap for PlanarRhoMap {
+    fn height(p: &Vector3<f64>) -> f64 {
+        p.y
+    }
+
+    fn band_jet(&self, band: Band, h: f64) -> Result<[EdgeJet; 2], MmError> {
+        match band {
+            Band::Manipulability => self.manipulability_band_jet(h),
+            Band::WorkspaceLimits => self.rho_bounds_jet(h),
+        }
+    }
+
+    fn minimal_base_motion_split(
+        &self,
+        r: &TaskReference,
+        base_bar: Vector3<f64>,
+        jets: [EdgeJet; 2],
+        split: &mut Split,
+    ) -> Result<Vector3<f64>, MmError> {
+        let (x, y) = (r.p.x, r.p.y);
+        let band = values(jets);
+        let d = self.model().d();
+        let free = x - d - base_bar.x;
+        let (rho, rho_d, rho_dd) = if free < band[0] || free > band[1] {
+            let EdgeJet { value: b, d1, d2 } = jets[usize::from(free > band[1])];
+            (b, d1 * r.v.y, d2 * r.v.y * r.v.y + d1 * r.a.y)
+        } else {
+            (free, r.v.x, r.a.x)
+        };
+        let p_AE = self.arm_target(&Vector2::new(x, y), rho)?;
+        let x_b = self.base_of_rho(x, rho)?;
+        let mut rho_rec = self.rho_record(rho, y)?;
+        rho_rec.band = band;
+        *split = Split {
+            arm: TaskReference {
+                p: Vector3::new(p_AE.x, p_AE.y, 0.0),
+                v: Vector3::new(rho_d, r.v.y, 0.0),
+                a: Vector3::new(rho_dd, r.a.y, 0.0),
+            },
+            base: TaskReference {
+                p: Vector3::new(x_b, 0.0, 0.0),
+                v: Vector3::new(r.v.x - rho_d, 0.0, 0.0),
+                a: Vector3::new(r.a.x - rho_dd, 0.0, 0.0),
+            },
+            rho: rho_rec,
+            flags: SplitFlags::default(),
+        };
+        Ok(Vector3::new(x_b, 0.0, 0.0))
+    }
+}
+
+impl AnalyticRhoMap for SpatialRhoMap {
+    fn height(p: &Vector3<f64>) -> f64 {
+        p.z
+    }
+
+    fn band_jet(&self, band: Band, h: f64) -> Result<[EdgeJet; 2], MmError> {
+        match band {
+            Band::Manipulability => self.manipulability_band_jet(h),
+            Band::WorkspaceLimits => self.rho1_bounds_jet(h),
+        }
+    }
+
+    fn minimal_base_motion_split(
+        &self,
+        r: &TaskReference,
+        bb: Vector3<f64>,
+        jets: [EdgeJet; 2],
+        split: &mut Split,
+    ) -> Result<Vector3<f64>, MmError> {
+        let band = values(jets);
+        let theta = bb.z;
+        let d = self.model().d();
+        let pa_bar = Vector2::new(bb.x + d * theta.cos(), bb.y + d * theta.sin());
+        let p = Vector2::new(r.p.x, r.p.y);
+        let pv = Vector2::new(r.v.x, r.v.y);
+        let pa = Vector2::new(r.a.x, r.a.y);
+        let mut rbar = p - pa_bar;
+        let degenerate = rbar.norm() < 1e-9;
+        if degenerate {
+            // EE (almost) exactly above the arm base: every direction is optimal; take the
+            // heading, and hold the direction still (ρ̇3 = 0) instead of dividing by ~0.
+            rbar = Vector2::new(theta.cos(), theta.sin()) * 1e-9;
+        }
+        let n = rbar.norm();
+        let (rv, rv_d, rv_dd) = if n < band[0] || n > band[1] {
+            let EdgeJet { value: b, d1, d2 } = jets[usize::from(n > band[1])];
+            let u = rbar / n;
+            let w = Vector2::new(-u.y, u.x);
+            let r1d = d1 * r.v.z;
+            let r1dd = d2 * r.v.z * r.v.z + d1 * r.a.z;
+            // ρ3 of r̄ (arm base held): ρ̇3 = (r̄ × ṗ)/|r̄|², ρ̈3 = (r̄ × p̈)/|r̄|² − 2 ρ̇3 (r̄·ṗ)/|r̄|².
+            let cross = |a: Vector2<f64>, b: Vector2<f64>| a.x * b.y - a.y * b.x;
+            let (w3, w3d) = if degenerate {
+                (0.0, 0.0)
+            } else {
+                let w3 = cross(rbar, pv) / (n * n);
+                (
+                    w3,
+                    cross(rbar, pa) / (n * n) - 2.0 * w3 * rbar.dot(&pv) / (n * n),
+                )
+            };
+            let rv = u * b;
+            let rv_d = u * r1d + w * (b * w3);
+            let rv_dd = u * (r1dd - b * w3 * w3) + w * (2.0 * r1d * w3 + b * w3d);
+            (rv, rv_d, rv_dd)
+        } else {
+            (rbar, pv, pa)
+        };
+        spatial_split(self, r, theta, [rv, rv_d, rv_dd], band, split)?;
+        Ok(split.base.p)
     }
 }
 
@@ -324,68 +405,4 @@ pub(crate) fn spatial_split(
         flags: SplitFlags::default(),
     };
     Ok(())
-}
-
-impl RedundancyResolver for SpatialAnalyticResolver {
-    /// # Errors
-    /// [`MmError::Unsupported`] for a separate reference; [`MmError::NonFinite`];
-    /// [`MmError::Unreachable`] if the target height is outside the arm's reach.
-    fn resolve(
-        &mut self,
-        _t: f64,
-        _dt: f64,
-        reference: &Reference,
-        measurement: &Measurement,
-        split: &mut Split,
-    ) -> Result<(), MmError> {
-        let r = ee_reference(reference)?;
-        let jets = self.interval_jet(r.p.z)?;
-        let band = values(jets);
-        let bb = self.base_bar(measurement)?;
-        let theta = bb.z;
-        let d = self.map.model().d();
-        let pa_bar = Vector2::new(bb.x + d * theta.cos(), bb.y + d * theta.sin());
-        let p = Vector2::new(r.p.x, r.p.y);
-        let pv = Vector2::new(r.v.x, r.v.y);
-        let pa = Vector2::new(r.a.x, r.a.y);
-        let mut rbar = p - pa_bar;
-        let degenerate = rbar.norm() < 1e-9;
-        if degenerate {
-            // EE (almost) exactly above the arm base: every direction is optimal; take the
-            // heading, and hold the direction still (ρ̇3 = 0) instead of dividing by ~0.
-            rbar = Vector2::new(theta.cos(), theta.sin()) * 1e-9;
-        }
-        let n = rbar.norm();
-        let (rv, rv_d, rv_dd) = if n < band[0] || n > band[1] {
-            let EdgeJet { value: b, d1, d2 } = jets[usize::from(n > band[1])];
-            let u = rbar / n;
-            let w = Vector2::new(-u.y, u.x);
-            let r1d = d1 * r.v.z;
-            let r1dd = d2 * r.v.z * r.v.z + d1 * r.a.z;
-            // ρ3 of r̄ (arm base held): ρ̇3 = (r̄ × ṗ)/|r̄|², ρ̈3 = (r̄ × p̈)/|r̄|² − 2 ρ̇3 (r̄·ṗ)/|r̄|².
-            let cross = |a: Vector2<f64>, b: Vector2<f64>| a.x * b.y - a.y * b.x;
-            let (w3, w3d) = if degenerate {
-                (0.0, 0.0)
-            } else {
-                let w3 = cross(rbar, pv) / (n * n);
-                (
-                    w3,
-                    cross(rbar, pa) / (n * n) - 2.0 * w3 * rbar.dot(&pv) / (n * n),
-                )
-            };
-            let rv = u * b;
-            let rv_d = u * r1d + w * (b * w3);
-            let rv_dd = u * (r1dd - b * w3 * w3) + w * (2.0 * r1d * w3 + b * w3d);
-            (rv, rv_d, rv_dd)
-        } else {
-            (rbar, pv, pa)
-        };
-        spatial_split(&self.map, &r, theta, [rv, rv_d, rv_dd], band, split)?;
-        self.remember(split.base.p);
-        Ok(())
-    }
-
-    fn reset(&mut self) {
-        self.last_base = None;
-    }
 }

@@ -60,7 +60,8 @@ pub mod velocity_qp;
 
 pub use acceleration::ProjectedAcceleration;
 pub use analytic::{
-    Band, BaseReference, HeadingPolicy, PlanarAnalyticResolver, SpatialAnalyticResolver,
+    AnalyticResolver, AnalyticRhoMap, Band, BaseReference, HeadingPolicy, PlanarAnalyticResolver,
+    SpatialAnalyticResolver,
 };
 pub use bypass::Bypass;
 pub use integrating::{
@@ -75,7 +76,7 @@ pub use rho_objective::{
     BaseMotion, ManipulabilityMeasure, ManipulabilityOptimum, PanCentring, Quadratic,
     ReachCentring, RhoGeometry, RhoModel, RhoObjective, RhoQpContext,
 };
-pub use smooth::{PlanarSmoothHandover, SmoothHandover};
+pub use smooth::{Handover, HandoverRhoMap, PlanarSmoothHandover, SmoothHandover};
 pub use task::{PinvWorkspace, TaskRows};
 pub use velocity::{AccelerationResolver, VelocityResolver};
 pub use velocity_qp::{QpBackend, VelocityQp, VelocityQpConfig};
@@ -83,14 +84,15 @@ pub use velocity_qp::{QpBackend, VelocityQp, VelocityQpConfig};
 /// The traits and types most users need: `use mm_redundancy::prelude::*;`.
 pub mod prelude {
     pub use crate::{
-        AccelerationResolver, Band, BaseMotion, BaseReference, Bypass, ConfigurationSplit,
-        HeadingPolicy, IntegratingAccelerationResolver, IntegratingResolver, JointRange,
-        Manipulability, ManipulabilityMeasure, ManipulabilityOptimum, Objective, ObjectiveSet,
-        ObstacleClearance, PanCentring, PlanarAnalyticResolver, PlanarQpResolver,
-        PlanarSmoothHandover, ProjectedAcceleration, ProjectedGradient, QpBackend, Quadratic,
-        ReachCentring, ReducedGradient, RhoConstraint, RhoGeometry, RhoModel, RhoObjective,
-        RhoQpContext, SmoothHandover, SpatialAnalyticResolver, SpatialQpResolver, TaskRows,
-        TreeSplit, VelocityQp, VelocityQpConfig, VelocityResolver, WeightedPseudoInverse,
+        AccelerationResolver, AnalyticResolver, AnalyticRhoMap, Band, BaseMotion, BaseReference,
+        Bypass, ConfigurationSplit, HeadingPolicy, IntegratingAccelerationResolver,
+        IntegratingResolver, JointRange, Manipulability, ManipulabilityMeasure,
+        ManipulabilityOptimum, Objective, ObjectiveSet, ObstacleClearance, PanCentring,
+        PlanarAnalyticResolver, PlanarQpResolver, PlanarSmoothHandover, ProjectedAcceleration,
+        ProjectedGradient, QpBackend, Quadratic, ReachCentring, ReducedGradient, RhoConstraint,
+        RhoGeometry, RhoModel, RhoObjective, RhoQpContext, SmoothHandover, SpatialAnalyticResolver,
+        SpatialQpResolver, TaskRows, TreeSplit, VelocityQp, VelocityQpConfig, VelocityResolver,
+        WeightedPseudoInverse,
     };
     pub use mm_core::{MmError, RedundancyResolver, Reference, Split, TaskReference};
 }

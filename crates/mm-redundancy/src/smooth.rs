@@ -67,10 +67,69 @@ pub fn share(width: f64, v_eps: f64, rho: f64, u: f64, band: [f64; 2]) -> (f64, 
     (s, ds_drho, ds_du)
 }
 
-/// Smooth-handover resolver for the spatial model.
+/// A model's ρ map as the smooth handover sees it: the law of the module docs runs on the
+/// horizontal plane, with the planar model its restriction to the x axis (`û = +x`,
+/// `ρ = x_WE − x_WA` signed). Implemented for [`SpatialRhoMap`] and [`PlanarRhoMap`];
+/// [`Handover`] is generic over it.
+pub trait HandoverRhoMap: Clone + std::fmt::Debug + Send + 'static {
+    /// The EE height the band depends on (y planar, z spatial), m.
+    fn height(p: &Vector3<f64>) -> f64;
+
+    /// The horizontal part of a W vector the law moves in: `(x, y)` spatial, `(x, 0)`
+    /// planar.
+    fn horizontal(v: &Vector3<f64>) -> Vector2<f64>;
+
+    /// The interval of ρ (ρ1) at height `h`.
+    ///
+    /// # Errors
+    /// [`MmError::Unreachable`] if no admissible ρ exists at this height.
+    fn band(&self, band: Band, h: f64) -> Result<[f64; 2], MmError>;
+
+    /// The arm base `p_WA` (horizontal, W) and heading θ of the measured base pose
+    /// `(x, y, θ)` with the heading policy.
+    fn arm_base(&self, base_pose: &Vector3<f64>, heading: HeadingPolicy) -> (Vector2<f64>, f64);
+
+    /// Whether the direction û turns with the reach vector (spatial) or is fixed (planar:
+    /// `+x`, so `û̇ = 0`).
+    const TURNS: bool;
+
+    /// The reach ρ and direction û of the arm base `pa` to the EE `p` (horizontal, W), and
+    /// the arm base; the spatial map moves a degenerate one (|p − pa| < 1e-9) onto the
+    /// inner edge along the heading θ.
+    fn radial(
+        pa: Vector2<f64>,
+        p: Vector2<f64>,
+        theta: f64,
+        band: [f64; 2],
+    ) -> (Vector2<f64>, Vector2<f64>, f64, Vector2<f64>);
+
+    /// `rv` projected onto the band (`true` if it moved).
+    fn project(rv: Vector2<f64>, band: [f64; 2]) -> (Vector2<f64>, bool);
+
+    /// Writes the split for the EE reference `r`, heading θ, arm-base-to-EE vector `rv` and
+    /// the arm base's velocity and acceleration `va`, `aa` (horizontal, W).
+    ///
+    /// # Errors
+    /// The map's errors.
+    #[allow(clippy::too_many_arguments)]
+    fn write_split(
+        &self,
+        r: &TaskReference,
+        theta: f64,
+        rv: Vector2<f64>,
+        va: Vector2<f64>,
+        aa: Vector2<f64>,
+        band: [f64; 2],
+        split: &mut Split,
+    ) -> Result<(), MmError>;
+}
+
+/// The smooth-handover resolver of the module docs, generic over the model's ρ map:
+/// [`SmoothHandover`] (spatial) and [`PlanarSmoothHandover`]. State: the planned arm base
+/// `p_WA` and the heading.
 #[derive(Debug, Clone)]
-pub struct SmoothHandover {
-    map: SpatialRhoMap,
+pub struct Handover<M> {
+    map: M,
     heading: HeadingPolicy,
     band: Band,
     width: f64,
@@ -78,7 +137,14 @@ pub struct SmoothHandover {
     state: Option<(Vector2<f64>, f64)>,
 }
 
-impl SmoothHandover {
+/// [`Handover`] on the spatial model, θ fixed by the [`HeadingPolicy`].
+pub type SmoothHandover = Handover<SpatialRhoMap>;
+
+/// [`Handover`] on the planar model `q = [q1, q2, x_b]` (the same law in one dimension).
+/// Split as [`crate::PlanarAnalyticResolver`].
+pub type PlanarSmoothHandover = Handover<PlanarRhoMap>;
+
+impl Handover<SpatialRhoMap> {
     /// A resolver on `map`; `width` (m, > 0) is the handover zone `w` inside each edge of the
     /// band (clipped to half the band), `v_eps` (m/s, > 0) the speed scale of the
     /// outward/inward blend σ.
@@ -92,11 +158,34 @@ impl SmoothHandover {
         width: f64,
         v_eps: f64,
     ) -> Result<Self, MmError> {
-        check_positive("width", width)?;
-        check_positive("v_eps", v_eps)?;
         if let HeadingPolicy::Fixed(th) = heading {
             check_finite("heading", &[th])?;
         }
+        Handover::with(map, heading, band, width, v_eps)
+    }
+}
+
+impl Handover<PlanarRhoMap> {
+    /// A resolver on `map`; `width` (m, > 0) and `v_eps` (m/s, > 0) as in
+    /// [`SmoothHandover::new`].
+    ///
+    /// # Errors
+    /// Non-positive `width` or `v_eps`.
+    pub fn new(map: PlanarRhoMap, band: Band, width: f64, v_eps: f64) -> Result<Self, MmError> {
+        Handover::with(map, HeadingPolicy::Fixed(0.0), band, width, v_eps)
+    }
+}
+
+impl<M: HandoverRhoMap> Handover<M> {
+    fn with(
+        map: M,
+        heading: HeadingPolicy,
+        band: Band,
+        width: f64,
+        v_eps: f64,
+    ) -> Result<Self, MmError> {
+        check_positive("width", width)?;
+        check_positive("v_eps", v_eps)?;
         Ok(Self {
             map,
             heading,
@@ -107,21 +196,14 @@ impl SmoothHandover {
         })
     }
 
-    /// The share `s` of the radial EE speed `u` (m/s) the base takes at reach `rho1` (m)
-    /// in `band`, with `∂s/∂ρ1` and `∂s/∂u`.
-    pub fn share(&self, rho1: f64, u: f64, band: [f64; 2]) -> (f64, f64, f64) {
-        share(self.width, self.v_eps, rho1, u, band)
-    }
-
-    fn interval(&self, z: f64) -> Result<[f64; 2], MmError> {
-        match self.band {
-            Band::Manipulability => self.map.manipulability_band(z),
-            Band::WorkspaceLimits => self.map.rho1_bounds(z),
-        }
+    /// The share `s` of the radial EE speed `u` (m/s) the base takes at reach `rho` (m)
+    /// in `band`, with `∂s/∂ρ` and `∂s/∂u`.
+    pub fn share(&self, rho: f64, u: f64, band: [f64; 2]) -> (f64, f64, f64) {
+        share(self.width, self.v_eps, rho, u, band)
     }
 }
 
-impl RedundancyResolver for SmoothHandover {
+impl<M: HandoverRhoMap> RedundancyResolver for Handover<M> {
     /// The first call (and the first after `reset`) starts from the measured base pose.
     ///
     /// # Errors
@@ -138,52 +220,33 @@ impl RedundancyResolver for SmoothHandover {
         check_positive("dt", dt)?;
         let r = ee_reference(reference)?;
         check_finite("base_pose", measurement.base_pose.as_slice())?;
-        let band = self.interval(r.p.z)?;
-        let d = self.map.model().d();
-        let (mut pa, theta) = match self.state {
+        let band = self.map.band(self.band, M::height(&r.p))?;
+        let (pa, theta) = match self.state {
             Some(s) => s,
-            None => {
-                let b = measurement.base_pose;
-                let th = match self.heading {
-                    HeadingPolicy::Fixed(th) => th,
-                    HeadingPolicy::Free => b.z,
-                };
-                (Vector2::new(b.x + d * th.cos(), b.y + d * th.sin()), th)
-            }
+            None => self.map.arm_base(&measurement.base_pose, self.heading),
         };
-        let p = Vector2::new(r.p.x, r.p.y);
-        let pv = Vector2::new(r.v.x, r.v.y);
-        let pacc = Vector2::new(r.a.x, r.a.y);
-        let mut rv = p - pa;
-        let mut rho1 = rv.norm();
-        if rho1 < 1e-9 {
-            rv = Vector2::new(theta.cos(), theta.sin()) * band[0];
-            pa = p - rv;
-            rho1 = band[0];
-        }
-        let u_hat = rv / rho1;
+        let p = M::horizontal(&r.p);
+        let pv = M::horizontal(&r.v);
+        let pacc = M::horizontal(&r.a);
+        let (pa, _, rho, u_hat) = M::radial(pa, p, theta, band);
         let u = u_hat.dot(&pv);
-        let (s, ds_drho, ds_du) = self.share(rho1, u, band);
+        let (s, ds_drho, ds_du) = self.share(rho, u, band);
         let va = u_hat * (s * u);
         // Chain rule for p̈_WA = d/dt (s u û).
         let rdot = pv - va;
-        let uhat_dot = (rdot - u_hat * u_hat.dot(&rdot)) / rho1;
+        let uhat_dot = if M::TURNS {
+            (rdot - u_hat * u_hat.dot(&rdot)) / rho
+        } else {
+            Vector2::zeros()
+        };
         let u_dot = u_hat.dot(&pacc) + pv.dot(&uhat_dot);
         let s_dot = ds_drho * (1.0 - s) * u + ds_du * u_dot;
         let aa = u_hat * (s_dot * u + s * u_dot) + uhat_dot * (s * u);
         // Advance the arm base, then recompute the split from positions.
-        pa += va * dt;
-        let mut rv = p - pa;
-        let n = rv.norm();
-        let mut saturated = false;
-        if n > band[1] || n < band[0] {
-            let target = n.clamp(band[0], band[1]);
-            rv *= target / n.max(1e-12);
-            pa = p - rv;
-            saturated = true;
-        }
-        self.state = Some((pa, theta));
-        spatial_split(&self.map, &r, theta, [rv, pv - va, pacc - aa], band, split)?;
+        let pa = pa + va * dt;
+        let (rv, saturated) = M::project(p - pa, band);
+        self.state = Some((if saturated { p - rv } else { pa }, theta));
+        self.map.write_split(&r, theta, rv, va, aa, band, split)?;
         split.flags.saturated = saturated;
         Ok(())
     }
@@ -193,99 +256,141 @@ impl RedundancyResolver for SmoothHandover {
     }
 }
 
-/// Smooth-handover resolver for the planar model `q = [q1, q2, x_b]` (same law as
-/// [`SmoothHandover`] in one dimension). Split as [`crate::PlanarAnalyticResolver`].
-#[derive(Debug, Clone)]
-pub struct PlanarSmoothHandover {
-    map: PlanarRhoMap,
-    band: Band,
-    width: f64,
-    v_eps: f64,
-    /// Planned arm-base position x_WA (m).
-    state: Option<f64>,
-}
+impl HandoverRhoMap for SpatialRhoMap {
+    fn height(p: &Vector3<f64>) -> f64 {
+        p.z
+    }
 
-impl PlanarSmoothHandover {
-    /// A resolver on `map`; `width` (m, > 0) and `v_eps` (m/s, > 0) as in
-    /// [`SmoothHandover::new`].
-    ///
-    /// # Errors
-    /// Non-positive `width` or `v_eps`.
-    pub fn new(map: PlanarRhoMap, band: Band, width: f64, v_eps: f64) -> Result<Self, MmError> {
-        check_positive("width", width)?;
-        check_positive("v_eps", v_eps)?;
-        Ok(Self {
-            map,
-            band,
-            width,
-            v_eps,
-            state: None,
-        })
+    fn horizontal(v: &Vector3<f64>) -> Vector2<f64> {
+        Vector2::new(v.x, v.y)
+    }
+
+    fn band(&self, band: Band, h: f64) -> Result<[f64; 2], MmError> {
+        match band {
+            Band::Manipulability => self.manipulability_band(h),
+            Band::WorkspaceLimits => self.rho1_bounds(h),
+        }
+    }
+
+    fn arm_base(&self, b: &Vector3<f64>, heading: HeadingPolicy) -> (Vector2<f64>, f64) {
+        let d = self.model().d();
+        let th = match heading {
+            HeadingPolicy::Fixed(th) => th,
+            HeadingPolicy::Free => b.z,
+        };
+        (Vector2::new(b.x + d * th.cos(), b.y + d * th.sin()), th)
+    }
+
+    const TURNS: bool = true;
+
+    fn radial(
+        pa: Vector2<f64>,
+        p: Vector2<f64>,
+        theta: f64,
+        band: [f64; 2],
+    ) -> (Vector2<f64>, Vector2<f64>, f64, Vector2<f64>) {
+        let rv = p - pa;
+        let rho1 = rv.norm();
+        if rho1 < 1e-9 {
+            let rv = Vector2::new(theta.cos(), theta.sin()) * band[0];
+            return (p - rv, rv, band[0], rv / band[0]);
+        }
+        (pa, rv, rho1, rv / rho1)
+    }
+
+    fn project(mut rv: Vector2<f64>, band: [f64; 2]) -> (Vector2<f64>, bool) {
+        let n = rv.norm();
+        if n > band[1] || n < band[0] {
+            let target = n.clamp(band[0], band[1]);
+            rv *= target / n.max(1e-12);
+            return (rv, true);
+        }
+        (rv, false)
+    }
+
+    fn write_split(
+        &self,
+        r: &TaskReference,
+        theta: f64,
+        rv: Vector2<f64>,
+        va: Vector2<f64>,
+        aa: Vector2<f64>,
+        band: [f64; 2],
+        split: &mut Split,
+    ) -> Result<(), MmError> {
+        let pv = Self::horizontal(&r.v);
+        let pacc = Self::horizontal(&r.a);
+        spatial_split(self, r, theta, [rv, pv - va, pacc - aa], band, split)
     }
 }
 
-impl RedundancyResolver for PlanarSmoothHandover {
-    /// The first call (and the first after `reset`) starts from the measured base position.
-    ///
-    /// # Errors
-    /// As [`SmoothHandover::resolve`].
-    fn resolve(
-        &mut self,
-        _t: f64,
-        dt: f64,
-        reference: &Reference,
-        measurement: &Measurement,
+impl HandoverRhoMap for PlanarRhoMap {
+    fn height(p: &Vector3<f64>) -> f64 {
+        p.y
+    }
+
+    fn horizontal(v: &Vector3<f64>) -> Vector2<f64> {
+        Vector2::new(v.x, 0.0)
+    }
+
+    fn band(&self, band: Band, h: f64) -> Result<[f64; 2], MmError> {
+        match band {
+            Band::Manipulability => self.manipulability_band(h),
+            Band::WorkspaceLimits => self.rho_bounds(h),
+        }
+    }
+
+    fn arm_base(&self, b: &Vector3<f64>, _heading: HeadingPolicy) -> (Vector2<f64>, f64) {
+        (Vector2::new(b.x + self.model().d(), 0.0), 0.0)
+    }
+
+    const TURNS: bool = false;
+
+    fn radial(
+        pa: Vector2<f64>,
+        p: Vector2<f64>,
+        _theta: f64,
+        _band: [f64; 2],
+    ) -> (Vector2<f64>, Vector2<f64>, f64, Vector2<f64>) {
+        let rho = p.x - pa.x;
+        (pa, Vector2::new(rho, 0.0), rho, Vector2::new(1.0, 0.0))
+    }
+
+    fn project(rv: Vector2<f64>, band: [f64; 2]) -> (Vector2<f64>, bool) {
+        let saturated = rv.x < band[0] || rv.x > band[1];
+        (Vector2::new(rv.x.clamp(band[0], band[1]), 0.0), saturated)
+    }
+
+    fn write_split(
+        &self,
+        r: &TaskReference,
+        _theta: f64,
+        rv: Vector2<f64>,
+        va: Vector2<f64>,
+        aa: Vector2<f64>,
+        band: [f64; 2],
         split: &mut Split,
     ) -> Result<(), MmError> {
-        check_positive("dt", dt)?;
-        let r = ee_reference(reference)?;
-        check_finite("base_pose", measurement.base_pose.as_slice())?;
         let (x, y) = (r.p.x, r.p.y);
-        let band = match self.band {
-            Band::Manipulability => self.map.manipulability_band(y)?,
-            Band::WorkspaceLimits => self.map.rho_bounds(y)?,
-        };
-        let d = self.map.model().d();
-        let xa = self.state.unwrap_or(measurement.base_pose.x + d);
-        let rho0 = x - xa;
-        let u = r.v.x;
-        let (s, ds_drho, ds_du) = share(self.width, self.v_eps, rho0, u, band);
-        let va = s * u;
-        let s_dot = ds_drho * (1.0 - s) * u + ds_du * r.a.x;
-        let aa = s_dot * u + s * r.a.x;
-        let mut xa = xa + va * dt;
-        let mut rho = x - xa;
-        let saturated = rho < band[0] || rho > band[1];
-        if saturated {
-            rho = rho.clamp(band[0], band[1]);
-            xa = x - rho;
-        }
-        self.state = Some(xa);
-        let p_AE = self.map.arm_target(&Vector2::new(x, y), rho)?;
-        let x_b = self.map.base_of_rho(x, rho)?;
-        let mut rec = self.map.rho_record(rho, y)?;
+        let rho = rv.x;
+        let p_AE = self.arm_target(&Vector2::new(x, y), rho)?;
+        let x_b = self.base_of_rho(x, rho)?;
+        let mut rec = self.rho_record(rho, y)?;
         rec.band = band;
         *split = Split {
             arm: TaskReference {
                 p: Vector3::new(p_AE.x, p_AE.y, 0.0),
-                v: Vector3::new(r.v.x - va, r.v.y, 0.0),
-                a: Vector3::new(r.a.x - aa, r.a.y, 0.0),
+                v: Vector3::new(r.v.x - va.x, r.v.y, 0.0),
+                a: Vector3::new(r.a.x - aa.x, r.a.y, 0.0),
             },
             base: TaskReference {
                 p: Vector3::new(x_b, 0.0, 0.0),
-                v: Vector3::new(va, 0.0, 0.0),
-                a: Vector3::new(aa, 0.0, 0.0),
+                v: Vector3::new(va.x, 0.0, 0.0),
+                a: Vector3::new(aa.x, 0.0, 0.0),
             },
             rho: rec,
-            flags: SplitFlags {
-                best_effort: false,
-                saturated,
-            },
+            flags: SplitFlags::default(),
         };
         Ok(())
-    }
-
-    fn reset(&mut self) {
-        self.state = None;
     }
 }
