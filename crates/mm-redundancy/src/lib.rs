@@ -14,12 +14,15 @@
 //!   at acceleration level, [`IntegratingAccelerationResolver`], on the planar and spatial
 //!   models and on URDF mobile manipulators ([`TreeSplit`], e.g. the 9-DoF Ridgeback + UR10).
 //! * Position-level resolvers on the redundancy parameters ρ (thesis §4.1), implementing
-//!   [`mm_core::RedundancyResolver`]: [`PlanarAnalyticResolver`] / [`SpatialAnalyticResolver`]
-//!   (Eq. 4.5-4.7 in closed form, errata fixed), [`PlanarQpResolver`] /
-//!   [`SpatialQpResolver`] (Listing 5.1 as a clarabel QP with an open set of objectives,
-//!   the trait [`RhoObjective`]: the thesis' terms of Eq. 4.2-4.7 and user-defined ones),
-//!   [`SmoothHandover`] / [`PlanarSmoothHandover`] (C¹ base/arm handover, beyond the
-//!   thesis) and [`Bypass`] (§4.4).
+//!   [`mm_core::RedundancyResolver`], each one type generic over the model's ρ map (a trait
+//!   the planar and the spatial map implement): [`AnalyticResolver`] (Eq. 4.5-4.7 in closed
+//!   form, errata fixed; [`AnalyticRhoMap`]), [`QpResolver`] (Listing 5.1 as a QP with an
+//!   open set of objectives, the trait [`RhoObjective`]: the thesis' terms of Eq. 4.2-4.7
+//!   and user-defined ones; [`QpRhoMap`]: exact closed form on the planar model, clarabel on
+//!   the spatial one), [`Handover`] (C¹ base/arm handover, beyond the thesis;
+//!   [`HandoverRhoMap`]), with the aliases [`PlanarAnalyticResolver`] /
+//!   [`SpatialAnalyticResolver`], [`PlanarQpResolver`] / [`SpatialQpResolver`],
+//!   [`PlanarSmoothHandover`] / [`SmoothHandover`]; and [`Bypass`] (§4.4).
 //! * Small dense QP machinery: [`qp::DenseQp`] on clarabel and the allocation-free
 //!   active-set box-QP solver [`active_set::BoxQp`].
 //!
@@ -70,7 +73,9 @@ pub use integrating::{
 pub use objectives::{JointRange, Manipulability, Objective, ObjectiveSet, ObstacleClearance};
 pub use projected_gradient::ProjectedGradient;
 pub use pseudo_inverse::WeightedPseudoInverse;
-pub use qp_resolver::{PlanarQpResolver, RhoConstraint, SpatialQpResolver};
+pub use qp_resolver::{
+    BaseHistory, PlanarQpResolver, QpCall, QpResolver, QpRhoMap, RhoConstraint, SpatialQpResolver,
+};
 pub use reduced_gradient::ReducedGradient;
 pub use rho_objective::{
     BaseMotion, ManipulabilityMeasure, ManipulabilityOptimum, PanCentring, Quadratic,

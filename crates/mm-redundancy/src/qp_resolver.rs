@@ -54,6 +54,7 @@ use mm_core::validate::check_finite;
 use mm_core::{
     Measurement, MmError, RedundancyResolver, Reference, Split, SplitFlags, TaskReference,
 };
+use mm_kinematics::rho::EdgeJet;
 use mm_kinematics::{PlanarRhoMap, SpatialRhoMap};
 use nalgebra::{Matrix2, Vector2, Vector3};
 
@@ -148,21 +149,24 @@ fn assemble(
     Ok((h, c))
 }
 
-/// Backward-difference state of a planned base (for velocities/accelerations).
+/// Backward-difference state of a planned base (for velocities/accelerations): the last
+/// planned base pose `(x_b, y_b, θ)` (W) and its velocity.
 #[derive(Debug, Clone, Copy, Default)]
-struct History {
+pub struct BaseHistory {
     base: Option<Vector3<f64>>,
     vel: Vector3<f64>,
 }
 
-impl History {
+impl BaseHistory {
     /// Records a planned base whose velocity and acceleration are known exactly.
-    fn set(&mut self, base: Vector3<f64>, vel: Vector3<f64>) {
+    pub fn set(&mut self, base: Vector3<f64>, vel: Vector3<f64>) {
         self.base = Some(base);
         self.vel = vel;
     }
 
-    fn step(&mut self, base: Vector3<f64>, dt: f64) -> (Vector3<f64>, Vector3<f64>) {
+    /// Records the planned base `base` at `dt` (s) after the previous one and returns its
+    /// backward-difference velocity and acceleration (zero at the first call).
+    pub fn step(&mut self, base: Vector3<f64>, dt: f64) -> (Vector3<f64>, Vector3<f64>) {
         let (v, a) = match self.base {
             Some(b) if dt > 0.0 => {
                 let v = (base - b) / dt;
@@ -176,20 +180,115 @@ impl History {
     }
 }
 
-/// QP resolver for the planar model (variable ρ).
+/// The parts of a resolver call that are the same for every model.
 #[derive(Debug)]
-pub struct PlanarQpResolver {
-    map: PlanarRhoMap,
+pub struct QpCall<'a> {
+    /// The objectives (validated at construction).
+    pub objectives: &'a [Box<dyn RhoObjective>],
+    /// The user constraints (validated at construction).
+    pub constraints: &'a [RhoConstraint],
+    /// The backward-difference state of the planned base.
+    pub hist: &'a mut BaseHistory,
+    /// The control period, s.
+    pub dt: f64,
+}
+
+/// A model's ρ map as the QP resolver solves on it: the variables, the band and the solver
+/// of the module docs (planar: ρ, exact closed form; spatial: the reach vector r, clarabel).
+/// [`QpResolver`] is generic over it.
+pub trait QpRhoMap: Clone + std::fmt::Debug + Send + 'static {
+    /// The model the objectives are validated for.
+    const MODEL: RhoModel;
+    /// The band data of one call ([`QpRhoMap::prepare`]).
+    type Prepared: Copy + std::fmt::Debug;
+    /// The solver state (planar: the active constraint of the previous call; spatial: the
+    /// dense QP).
+    type Solver: std::fmt::Debug + Send;
+
+    /// Builds the solver for `constraints` (allocates).
+    ///
+    /// # Errors
+    /// The solver's construction error.
+    fn solver(constraints: &[RhoConstraint]) -> Result<Self::Solver, MmError>;
+
+    /// Forgets the solver's memory of previous calls.
+    fn reset(solver: &mut Self::Solver);
+
+    /// The band (and workspace limits) at the EE reference `r`.
+    ///
+    /// # Errors
+    /// [`MmError::Unreachable`] if the target height is outside the arm's reach.
+    fn prepare(&self, band: Band, r: &TaskReference) -> Result<Self::Prepared, MmError>;
+
+    /// Solves one call for the EE reference `r` and the reference base pose `base_bar`
+    /// (`(x̄_b, ȳ_b, θ)`, W) and writes the split.
+    ///
+    /// # Errors
+    /// [`MmError::Solver`] for an infeasible QP; the objectives' and the map's errors.
+    fn solve(
+        &self,
+        solver: &mut Self::Solver,
+        prep: &Self::Prepared,
+        q: QpCall<'_>,
+        r: &TaskReference,
+        base_bar: Vector3<f64>,
+        split: &mut Split,
+    ) -> Result<(), MmError>;
+}
+
+/// QP resolver (Listing 5.1 with composable objectives), generic over the model's ρ map:
+/// [`PlanarQpResolver`] (variable ρ) and [`SpatialQpResolver`] (variables r = horizontal
+/// reach vector in W).
+#[derive(Debug)]
+pub struct QpResolver<M: QpRhoMap> {
+    map: M,
     base_reference: BaseReference,
+    heading: HeadingPolicy,
     band: Band,
     objectives: Vec<Box<dyn RhoObjective>>,
     constraints: Vec<RhoConstraint>,
-    /// Which constraint was active at the previous call (for the difference rule).
-    active: Active,
-    hist: History,
+    solver: M::Solver,
+    hist: BaseHistory,
 }
 
-impl PlanarQpResolver {
+/// [`QpResolver`] on the planar model.
+pub type PlanarQpResolver = QpResolver<PlanarRhoMap>;
+
+/// [`QpResolver`] on the spatial model.
+pub type SpatialQpResolver = QpResolver<SpatialRhoMap>;
+
+impl<M: QpRhoMap> QpResolver<M> {
+    fn with(
+        map: M,
+        base_reference: BaseReference,
+        heading: HeadingPolicy,
+        band: Band,
+        objectives: Vec<Box<dyn RhoObjective>>,
+        constraints: &[RhoConstraint],
+    ) -> Result<Self, MmError> {
+        validate(M::MODEL, &objectives, constraints)?;
+        if let HeadingPolicy::Fixed(th) = heading {
+            check_finite("heading", &[th])?;
+        }
+        Ok(Self {
+            map,
+            base_reference,
+            heading,
+            band,
+            objectives,
+            constraints: constraints.to_vec(),
+            solver: M::solver(constraints)?,
+            hist: BaseHistory::default(),
+        })
+    }
+
+    /// The ρ map.
+    pub fn map(&self) -> &M {
+        &self.map
+    }
+}
+
+impl QpResolver<PlanarRhoMap> {
     /// Builds the QP (allocates) minimising the sum of `objectives` (each validated with
     /// [`RhoModel::Planar`]) subject to the band and `constraints` (`a[1]` must be 0); each
     /// call solves it exactly in closed form (see the module docs).
@@ -205,16 +304,15 @@ impl PlanarQpResolver {
         objectives: Vec<Box<dyn RhoObjective>>,
         constraints: &[RhoConstraint],
     ) -> Result<Self, MmError> {
-        validate(RhoModel::Planar, &objectives, constraints)?;
-        Ok(Self {
+        // The planar model has no heading coordinate.
+        Self::with(
             map,
             base_reference,
+            HeadingPolicy::Free,
             band,
             objectives,
-            constraints: constraints.to_vec(),
-            active: Active::None,
-            hist: History::default(),
-        })
+            constraints,
+        )
     }
 
     /// The thesis' objective alone: minimal base motion in the manipulability band.
@@ -232,7 +330,45 @@ impl PlanarQpResolver {
     }
 }
 
-impl RedundancyResolver for PlanarQpResolver {
+impl QpResolver<SpatialRhoMap> {
+    /// Builds the QP (allocates) minimising the sum of `objectives` (each validated with
+    /// [`RhoModel::Spatial`]) subject to `|r| ≤ ρ_hi`, the tangent half-plane of `|r| ≥ ρ_lo`
+    /// and `constraints`.
+    ///
+    /// # Errors
+    /// As [`PlanarQpResolver::new`]; a non-finite fixed heading.
+    pub fn new(
+        map: SpatialRhoMap,
+        base_reference: BaseReference,
+        heading: HeadingPolicy,
+        band: Band,
+        objectives: Vec<Box<dyn RhoObjective>>,
+        constraints: &[RhoConstraint],
+    ) -> Result<Self, MmError> {
+        Self::with(map, base_reference, heading, band, objectives, constraints)
+    }
+
+    /// The thesis' objective alone: minimal base motion in the manipulability band.
+    ///
+    /// # Errors
+    /// As [`SpatialQpResolver::new`].
+    pub fn thesis(
+        map: SpatialRhoMap,
+        base_reference: BaseReference,
+        heading: HeadingPolicy,
+    ) -> Result<Self, MmError> {
+        Self::new(
+            map,
+            base_reference,
+            heading,
+            Band::Manipulability,
+            vec![Box::new(BaseMotion { weight: 1.0 })],
+            &[],
+        )
+    }
+}
+
+impl<M: QpRhoMap> RedundancyResolver for QpResolver<M> {
     /// # Errors
     /// As the analytic resolver; [`MmError::Solver`] if the QP is infeasible (user
     /// constraints incompatible with the band) or clarabel fails.
@@ -245,31 +381,90 @@ impl RedundancyResolver for PlanarQpResolver {
         split: &mut Split,
     ) -> Result<(), MmError> {
         let r = ee_reference(reference)?;
-        let (x, y) = (r.p.x, r.p.y);
-        let jets = match self.band {
-            Band::Manipulability => self.map.manipulability_band_jet(y)?,
-            Band::WorkspaceLimits => self.map.rho_bounds_jet(y)?,
-        };
-        let band = [jets[0].value, jets[1].value];
-        let limits = self.map.rho_bounds(y)?;
+        let prep = self.map.prepare(self.band, &r)?;
         check_finite("base_pose", measurement.base_pose.as_slice())?;
-        let xb_bar = match (self.base_reference, self.hist.base) {
-            (BaseReference::LastPlanned, Some(b)) => b.x,
-            _ => measurement.base_pose.x,
+        let mut base_bar = match (self.base_reference, self.hist.base) {
+            (BaseReference::LastPlanned, Some(b)) => b,
+            _ => measurement.base_pose,
         };
-        let d = self.map.model().d();
+        if let HeadingPolicy::Fixed(th) = self.heading {
+            base_bar.z = th;
+        }
+        let call = QpCall {
+            objectives: &self.objectives,
+            constraints: &self.constraints,
+            hist: &mut self.hist,
+            dt,
+        };
+        self.map
+            .solve(&mut self.solver, &prep, call, &r, base_bar, split)
+    }
+
+    fn reset(&mut self) {
+        self.hist = BaseHistory::default();
+        M::reset(&mut self.solver);
+    }
+}
+
+/// The planar band of one call: the edges with their jets, and the workspace limits.
+#[derive(Debug, Clone, Copy)]
+pub struct PlanarPrepared {
+    jets: [EdgeJet; 2],
+    limits: [f64; 2],
+}
+
+impl QpRhoMap for PlanarRhoMap {
+    const MODEL: RhoModel = RhoModel::Planar;
+    type Prepared = PlanarPrepared;
+    type Solver = Active;
+
+    fn solver(_constraints: &[RhoConstraint]) -> Result<Active, MmError> {
+        Ok(Active::None)
+    }
+
+    fn reset(solver: &mut Active) {
+        *solver = Active::None;
+    }
+
+    fn prepare(&self, band: Band, r: &TaskReference) -> Result<PlanarPrepared, MmError> {
+        let y = r.p.y;
+        let jets = match band {
+            Band::Manipulability => self.manipulability_band_jet(y)?,
+            Band::WorkspaceLimits => self.rho_bounds_jet(y)?,
+        };
+        Ok(PlanarPrepared {
+            jets,
+            limits: self.rho_bounds(y)?,
+        })
+    }
+
+    fn solve(
+        &self,
+        prev: &mut Active,
+        prep: &PlanarPrepared,
+        q: QpCall<'_>,
+        r: &TaskReference,
+        base_bar: Vector3<f64>,
+        split: &mut Split,
+    ) -> Result<(), MmError> {
+        let dt = q.dt;
+        let (x, y) = (r.p.x, r.p.y);
+        let PlanarPrepared { jets, limits } = *prep;
+        let band = [jets[0].value, jets[1].value];
+        let xb_bar = base_bar.x;
+        let d = self.model().d();
         let ctx = RhoQpContext {
-            geometry: RhoGeometry::Planar(&self.map),
+            geometry: RhoGeometry::Planar(self),
             p_ee: Vector3::new(x, y, 0.0),
             x_bar: Vector2::new(x - d - xb_bar, 0.0),
             u: Vector2::new(1.0, 0.0),
             theta: 0.0,
-            height: y - self.map.model().h(),
+            height: y - self.model().h(),
             band,
             limits,
-            rho_opt: self.map.rho_opt(y)?,
+            rho_opt: self.rho_opt(y)?,
         };
-        let (h, cv) = assemble(&self.objectives, &ctx)?;
+        let (h, cv) = assemble(q.objectives, &ctx)?;
         let (p, c) = (h[(0, 0)], cv[0]);
         if p <= 0.0 {
             return Err(MmError::InvalidParameter {
@@ -280,7 +475,7 @@ impl RedundancyResolver for PlanarQpResolver {
         }
         // The feasible interval: the band, then each user constraint lo ≤ a ρ ≤ hi.
         let (mut lo, mut hi) = ((band[0], Active::BandLow), (band[1], Active::BandHigh));
-        for con in &self.constraints {
+        for con in q.constraints {
             let a = con.a.x;
             if a != 0.0 {
                 let (l, u) = if a > 0.0 {
@@ -313,7 +508,7 @@ impl RedundancyResolver for PlanarQpResolver {
         } else {
             (free, Active::None)
         };
-        let x_b = self.map.base_of_rho(x, rho)?;
+        let x_b = self.base_of_rho(x, rho)?;
         let (rho_d, rho_dd) = match active {
             Active::BandLow | Active::BandHigh => {
                 let e = jets[usize::from(active == Active::BandHigh)];
@@ -323,10 +518,10 @@ impl RedundancyResolver for PlanarQpResolver {
             Active::None => (f64::NAN, f64::NAN),
         };
         let (vb, ab) = if active == Active::None {
-            let (v, a) = self.hist.step(Vector3::new(x_b, 0.0, 0.0), dt);
+            let (v, a) = q.hist.step(Vector3::new(x_b, 0.0, 0.0), dt);
             (
                 v,
-                if self.active == Active::None {
+                if *prev == Active::None {
                     a
                 } else {
                     Vector3::zeros()
@@ -334,12 +529,12 @@ impl RedundancyResolver for PlanarQpResolver {
             )
         } else {
             let vb = Vector3::new(r.v.x - rho_d, 0.0, 0.0);
-            self.hist.set(Vector3::new(x_b, 0.0, 0.0), vb);
+            q.hist.set(Vector3::new(x_b, 0.0, 0.0), vb);
             (vb, Vector3::new(r.a.x - rho_dd, 0.0, 0.0))
         };
-        self.active = active;
-        let p_AE = self.map.arm_target(&Vector2::new(x, y), rho)?;
-        let mut rec = self.map.rho_record(rho, y)?;
+        *prev = active;
+        let p_AE = self.arm_target(&Vector2::new(x, y), rho)?;
+        let mut rec = self.rho_record(rho, y)?;
         rec.band = band;
         *split = Split {
             arm: TaskReference {
@@ -357,16 +552,11 @@ impl RedundancyResolver for PlanarQpResolver {
         };
         Ok(())
     }
-
-    fn reset(&mut self) {
-        self.hist = History::default();
-        self.active = Active::None;
-    }
 }
 
-/// Which constraint of the planar QP is active.
+/// Which constraint of the planar QP is active (its solver state).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Active {
+pub enum Active {
     /// None: the unconstrained minimiser lies inside the feasible interval.
     None,
     /// The lower band edge.
@@ -377,105 +567,57 @@ enum Active {
     User,
 }
 
-/// QP resolver for the spatial model (variables r = horizontal reach vector in W).
-#[derive(Debug)]
-pub struct SpatialQpResolver {
-    map: SpatialRhoMap,
-    base_reference: BaseReference,
-    heading: HeadingPolicy,
-    band: Band,
-    objectives: Vec<Box<dyn RhoObjective>>,
-    constraints: Vec<RhoConstraint>,
-    qp: DenseQp,
-    hist: History,
+/// The spatial band of one call: the band and the workspace limits of ρ1.
+#[derive(Debug, Clone, Copy)]
+pub struct SpatialPrepared {
+    band: [f64; 2],
+    limits: [f64; 2],
 }
 
-impl SpatialQpResolver {
-    /// Builds the QP (allocates) minimising the sum of `objectives` (each validated with
-    /// [`RhoModel::Spatial`]) subject to `|r| ≤ ρ_hi`, the tangent half-plane of `|r| ≥ ρ_lo`
-    /// and `constraints`.
-    ///
-    /// # Errors
-    /// As [`PlanarQpResolver::new`]; a non-finite fixed heading.
-    pub fn new(
-        map: SpatialRhoMap,
-        base_reference: BaseReference,
-        heading: HeadingPolicy,
-        band: Band,
-        objectives: Vec<Box<dyn RhoObjective>>,
-        constraints: &[RhoConstraint],
-    ) -> Result<Self, MmError> {
-        validate(RhoModel::Spatial, &objectives, constraints)?;
-        if let HeadingPolicy::Fixed(th) = heading {
-            check_finite("heading", &[th])?;
-        }
-        let qp = DenseQp::new(
+impl QpRhoMap for SpatialRhoMap {
+    const MODEL: RhoModel = RhoModel::Spatial;
+    type Prepared = SpatialPrepared;
+    type Solver = DenseQp;
+
+    fn solver(constraints: &[RhoConstraint]) -> Result<DenseQp, MmError> {
+        DenseQp::new(
             2,
             &[
                 SecondOrderConeT(3),
                 NonnegativeConeT(1 + 2 * constraints.len()),
             ],
-        )?;
-        Ok(Self {
-            map,
-            base_reference,
-            heading,
-            band,
-            objectives,
-            constraints: constraints.to_vec(),
-            qp,
-            hist: History::default(),
+        )
+    }
+
+    fn reset(_solver: &mut DenseQp) {}
+
+    fn prepare(&self, band: Band, r: &TaskReference) -> Result<SpatialPrepared, MmError> {
+        let z = r.p.z;
+        let b = match band {
+            Band::Manipulability => self.manipulability_band(z)?,
+            Band::WorkspaceLimits => self.rho1_bounds(z)?,
+        };
+        Ok(SpatialPrepared {
+            band: b,
+            limits: self.rho1_bounds(z)?,
         })
     }
 
-    /// The thesis' objective alone: minimal base motion in the manipulability band.
-    ///
-    /// # Errors
-    /// As [`SpatialQpResolver::new`].
-    pub fn thesis(
-        map: SpatialRhoMap,
-        base_reference: BaseReference,
-        heading: HeadingPolicy,
-    ) -> Result<Self, MmError> {
-        Self::new(
-            map,
-            base_reference,
-            heading,
-            Band::Manipulability,
-            vec![Box::new(BaseMotion { weight: 1.0 })],
-            &[],
-        )
-    }
-}
-
-impl RedundancyResolver for SpatialQpResolver {
-    /// # Errors
-    /// As [`PlanarQpResolver::resolve`].
-    fn resolve(
-        &mut self,
-        _t: f64,
-        dt: f64,
-        reference: &Reference,
-        measurement: &Measurement,
+    fn solve(
+        &self,
+        qp: &mut DenseQp,
+        prep: &SpatialPrepared,
+        q: QpCall<'_>,
+        r: &TaskReference,
+        base_bar: Vector3<f64>,
         split: &mut Split,
     ) -> Result<(), MmError> {
-        let r = ee_reference(reference)?;
+        let dt = q.dt;
         let z = r.p.z;
-        let band = match self.band {
-            Band::Manipulability => self.map.manipulability_band(z)?,
-            Band::WorkspaceLimits => self.map.rho1_bounds(z)?,
-        };
-        let limits = self.map.rho1_bounds(z)?;
-        check_finite("base_pose", measurement.base_pose.as_slice())?;
-        let mut bb = match (self.base_reference, self.hist.base) {
-            (BaseReference::LastPlanned, Some(b)) => b,
-            _ => measurement.base_pose,
-        };
-        if let HeadingPolicy::Fixed(th) = self.heading {
-            bb.z = th;
-        }
+        let SpatialPrepared { band, limits } = *prep;
+        let bb = base_bar;
         let theta = bb.z;
-        let d = self.map.model().d();
+        let d = self.model().d();
         let pa_bar = Vector2::new(bb.x + d * theta.cos(), bb.y + d * theta.sin());
         let rbar = Vector2::new(r.p.x, r.p.y) - pa_bar;
         let u = if rbar.norm() > 1e-9 {
@@ -484,43 +626,43 @@ impl RedundancyResolver for SpatialQpResolver {
             Vector2::new(theta.cos(), theta.sin())
         };
         let ctx = RhoQpContext {
-            geometry: RhoGeometry::Spatial(&self.map),
+            geometry: RhoGeometry::Spatial(self),
             p_ee: r.p,
             x_bar: rbar,
             u,
             theta,
-            height: z - self.map.model().l1(),
+            height: z - self.model().l1(),
             band,
             limits,
-            rho_opt: self.map.rho1_opt(z)?,
+            rho_opt: self.rho1_opt(z)?,
         };
-        let (P, c) = assemble(&self.objectives, &ctx)?;
-        self.qp.set_p(0, 0, P[(0, 0)]);
-        self.qp.set_p(0, 1, P[(0, 1)]);
-        self.qp.set_p(1, 1, P[(1, 1)]);
-        self.qp.set_c(0, c.x);
-        self.qp.set_c(1, c.y);
+        let (P, c) = assemble(q.objectives, &ctx)?;
+        qp.set_p(0, 0, P[(0, 0)]);
+        qp.set_p(0, 1, P[(0, 1)]);
+        qp.set_p(1, 1, P[(1, 1)]);
+        qp.set_c(0, c.x);
+        qp.set_c(1, c.y);
         // SOC: (ρ_hi, r_x, r_y) ∈ K_soc.
-        self.qp.set_b(0, band[1]);
-        self.qp.set_a(1, 0, -1.0);
-        self.qp.set_b(1, 0.0);
-        self.qp.set_a(2, 1, -1.0);
-        self.qp.set_b(2, 0.0);
+        qp.set_b(0, band[1]);
+        qp.set_a(1, 0, -1.0);
+        qp.set_b(1, 0.0);
+        qp.set_a(2, 1, -1.0);
+        qp.set_b(2, 0.0);
         // Tangent half-plane of the inner circle: −û·r ≤ −ρ_lo.
-        self.qp.set_a(3, 0, -u.x);
-        self.qp.set_a(3, 1, -u.y);
-        self.qp.set_b(3, -band[0]);
-        for (k, con) in self.constraints.iter().enumerate() {
+        qp.set_a(3, 0, -u.x);
+        qp.set_a(3, 1, -u.y);
+        qp.set_b(3, -band[0]);
+        for (k, con) in q.constraints.iter().enumerate() {
             let row = 4 + 2 * k;
-            self.qp.set_a(row, 0, con.a.x);
-            self.qp.set_a(row, 1, con.a.y);
-            self.qp.set_b(row, con.hi);
-            self.qp.set_a(row + 1, 0, -con.a.x);
-            self.qp.set_a(row + 1, 1, -con.a.y);
-            self.qp.set_b(row + 1, -con.lo);
+            qp.set_a(row, 0, con.a.x);
+            qp.set_a(row, 1, con.a.y);
+            qp.set_b(row, con.hi);
+            qp.set_a(row + 1, 0, -con.a.x);
+            qp.set_a(row + 1, 1, -con.a.y);
+            qp.set_b(row + 1, -con.lo);
         }
-        self.qp.solve()?;
-        let sol = self.qp.solution();
+        qp.solve()?;
+        let sol = qp.solution();
         let mut rv = Vector2::new(sol[0], sol[1]);
         let n = rv.norm();
         // The polish of DenseQp skips an active cone; the interior-point answer then lies up
@@ -531,16 +673,12 @@ impl RedundancyResolver for SpatialQpResolver {
         // Base from r, then backward differences for the derivatives.
         let pa = Vector2::new(r.p.x, r.p.y) - rv;
         let base = Vector3::new(pa.x - d * theta.cos(), pa.y - d * theta.sin(), theta);
-        let (vb, ab) = self.hist.step(base, dt);
+        let (vb, ab) = q.hist.step(base, dt);
         let rv_d = Vector2::new(r.v.x - vb.x, r.v.y - vb.y);
         let rv_dd = Vector2::new(r.a.x - ab.x, r.a.y - ab.y);
-        spatial_split(&self.map, &r, theta, [rv, rv_d, rv_dd], band, split)?;
+        spatial_split(self, r, theta, [rv, rv_d, rv_dd], band, split)?;
         split.base.v.z = vb.z;
         split.base.a.z = ab.z;
         Ok(())
-    }
-
-    fn reset(&mut self) {
-        self.hist = History::default();
     }
 }

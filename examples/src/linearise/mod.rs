@@ -390,6 +390,10 @@ impl ClosedLoop {
             initial: &s.initial,
             control_dt: s.control_dt,
             extensions: &s.extensions,
+            robot_keys: s
+                .robot
+                .as_ref()
+                .map_or(&mm_sim::registry::NO_EXTENSIONS, |r| &r.extensions),
             model: &model,
             env: &env,
             method: cfg.method,

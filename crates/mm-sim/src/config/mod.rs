@@ -5,6 +5,7 @@
 //! them.
 
 pub mod exact;
+pub mod extensions;
 pub mod limits;
 
 use serde::Deserialize;

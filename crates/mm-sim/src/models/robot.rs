@@ -3,6 +3,7 @@
 //! [`ModelCtx`] that every other block builder reads.
 #![allow(non_snake_case)]
 
+use crate::config::extensions::Extensions;
 use crate::error::ScenarioError;
 use mm_core::na::Vector3;
 use mm_core::{ArmTaskKind, BaseCoordinates, Dynamics, Kinematics, MmError, SplitKinematics};
@@ -198,6 +199,11 @@ pub struct RobotConfig {
     /// Mount offset along the base's x axis, m (default 0.27).
     #[serde(default)]
     pub d: Option<f64>,
+    /// The registered keys of `[robot]` beyond these
+    /// ([`crate::registry::Registry::add_robot_key`]), by type.
+    #[serde(skip)]
+    #[schemars(skip)]
+    pub extensions: Extensions,
 }
 
 fn default_ee() -> String {
@@ -229,6 +235,7 @@ impl Default for RobotConfig {
             l2: None,
             l3: None,
             d: None,
+            extensions: Extensions::default(),
         }
     }
 }

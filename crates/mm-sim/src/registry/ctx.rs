@@ -26,6 +26,10 @@ pub struct BuildCtx<'a> {
     /// The scenario's registered tables ([`crate::registry::TableKind`]), for a block that
     /// reads its own table (`ctx.extensions.get::<T>()`).
     pub extensions: &'a Extensions,
+    /// The registered keys of the scenario's `[robot]` table
+    /// ([`crate::registry::Registry::add_robot_key`]; empty without `[robot]`), for a block
+    /// that reads its own robot key (`ctx.robot_keys.get::<K>()`).
+    pub robot_keys: &'a Extensions,
     /// The model and its maps.
     pub model: &'a ModelCtx,
     /// The walls.

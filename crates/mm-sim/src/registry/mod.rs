@@ -79,7 +79,7 @@ pub use families::{
     ObserverDeclared, ObserverFamily, PlantDeclared, PlantFamily, PlantProvided, ResolverDeclared,
     ResolverFamily,
 };
-pub use tables::{Extensions, TableKind};
+pub use tables::{Extensions, TableKind, NO_EXTENSIONS};
 
 use crate::error::ScenarioError;
 pub use ctx::BuildCtx;
@@ -410,6 +410,7 @@ pub struct Registry {
     pub(crate) motion: Kinds<MotionFamily>,
     pub(crate) plant: Kinds<PlantFamily>,
     pub(crate) tables: Vec<tables::TableEntry>,
+    pub(crate) robot_keys: Vec<tables::TableEntry>,
 }
 
 impl PartialEq for Registry {
@@ -440,6 +441,7 @@ impl Registry {
             motion: Kinds::empty(),
             plant: Kinds::empty(),
             tables: Vec::new(),
+            robot_keys: Vec::new(),
         }
     }
 
@@ -528,13 +530,16 @@ impl Registry {
             .for_deserialize()
             .with_transform(magnitude)
             .into_generator();
-        let (mut schema, tables) = self.scope(|| {
-            let tables: Vec<(&str, Schema)> = self
-                .tables
-                .iter()
-                .map(|t| (t.name, (t.schema)(&mut generator)))
-                .collect();
-            (generator.into_root_schema_for::<S>(), tables)
+        let (mut schema, tables, robot_keys) = self.scope(|| {
+            let mut of = |entries: &[tables::TableEntry]| -> Vec<(&str, Schema)> {
+                entries
+                    .iter()
+                    .map(|t| (t.name, (t.schema)(&mut generator)))
+                    .collect()
+            };
+            let tables = of(&self.tables);
+            let robot_keys = of(&self.robot_keys);
+            (generator.into_root_schema_for::<S>(), tables, robot_keys)
         });
         if let Some(props) = schema
             .as_object_mut()
@@ -543,6 +548,18 @@ impl Registry {
         {
             for (name, s) in tables {
                 props.insert(name.to_string(), s.to_value());
+            }
+        }
+        // The registered [robot] keys join the properties of `[robot]`'s definition.
+        if let Some(props) = schema
+            .as_object_mut()
+            .and_then(|o| o.get_mut("$defs"))
+            .and_then(|d| d.get_mut("RobotConfig"))
+            .and_then(|r| r.get_mut("properties"))
+            .and_then(|p| p.as_object_mut())
+        {
+            for (name, s) in robot_keys {
+                props.entry(name.to_string()).or_insert(s.to_value());
             }
         }
         if let Some(obj) = schema.as_object_mut() {

@@ -35,127 +35,13 @@
 //! table: the parse hands the registered tables to their types and the rest to the struct.
 
 use super::{with_current, Registry, SchemaFn};
+use crate::config::extensions::{boxed, DynTable};
+pub use crate::config::extensions::{Extensions, TableKind, NO_EXTENSIONS};
 use schemars::JsonSchema;
-use serde::de::{DeserializeOwned, DeserializeSeed, IntoDeserializer, MapAccess, Visitor};
+use serde::de::{DeserializeSeed, IntoDeserializer, MapAccess, Visitor};
 use serde::{Deserialize, Deserializer};
-use std::any::Any;
 use std::fmt;
 use std::marker::PhantomData;
-
-/// A top-level table of a scenario file that a registration adds.
-pub trait TableKind: 'static {
-    /// The table's name (`"ros2"` for `[ros2]`).
-    const NAME: &'static str;
-    /// Its keys (`Deserialize` with `#[serde(deny_unknown_fields)]`, `JsonSchema`: its doc
-    /// comments are the table's docs in the schema).
-    type Config: DeserializeOwned
-        + JsonSchema
-        + Clone
-        + PartialEq
-        + fmt::Debug
-        + Send
-        + Sync
-        + 'static;
-}
-
-trait DynTable: Send + Sync {
-    fn name(&self) -> &'static str;
-    fn clone_box(&self) -> Box<dyn DynTable>;
-    fn eq_dyn(&self, other: &dyn DynTable) -> bool;
-    fn debug(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result;
-    fn as_any(&self) -> &dyn Any;
-}
-
-struct Table<T: TableKind> {
-    config: T::Config,
-    kind: PhantomData<fn() -> T>,
-}
-
-impl<T: TableKind> DynTable for Table<T> {
-    fn name(&self) -> &'static str {
-        T::NAME
-    }
-    fn clone_box(&self) -> Box<dyn DynTable> {
-        Box::new(Table::<T> {
-            config: self.config.clone(),
-            kind: PhantomData,
-        })
-    }
-    fn eq_dyn(&self, other: &dyn DynTable) -> bool {
-        other
-            .as_any()
-            .downcast_ref::<Table<T>>()
-            .is_some_and(|o| o.config == self.config)
-    }
-    fn debug(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "[{}] {:?}", T::NAME, self.config)
-    }
-    fn as_any(&self) -> &dyn Any {
-        self
-    }
-}
-
-/// The registered tables a scenario file holds, by type ([`Extensions::get`]).
-#[derive(Default)]
-pub struct Extensions(Vec<Box<dyn DynTable>>);
-
-impl Extensions {
-    /// The configuration of the table `T`, if the file has it.
-    pub fn get<T: TableKind>(&self) -> Option<&T::Config> {
-        self.0
-            .iter()
-            .find_map(|t| t.as_any().downcast_ref::<Table<T>>())
-            .map(|t| &t.config)
-    }
-
-    /// Sets the table `T` (replacing the one the file had).
-    pub fn insert<T: TableKind>(&mut self, config: T::Config) {
-        self.0.retain(|t| t.name() != T::NAME);
-        self.0.push(Box::new(Table::<T> {
-            config,
-            kind: PhantomData,
-        }));
-    }
-
-    /// The names of the tables held.
-    pub fn names(&self) -> impl Iterator<Item = &'static str> + '_ {
-        self.0.iter().map(|t| t.name())
-    }
-}
-
-impl Clone for Extensions {
-    fn clone(&self) -> Self {
-        Extensions(self.0.iter().map(|t| t.clone_box()).collect())
-    }
-}
-
-impl PartialEq for Extensions {
-    fn eq(&self, other: &Self) -> bool {
-        self.0.len() == other.0.len()
-            && self
-                .0
-                .iter()
-                .all(|t| other.0.iter().any(|o| o.eq_dyn(&**t)))
-    }
-}
-
-impl fmt::Debug for Extensions {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let mut l = f.debug_list();
-        for t in &self.0 {
-            l.entry(&format_args!("{}", DebugTable(&**t)));
-        }
-        l.finish()
-    }
-}
-
-struct DebugTable<'a>(&'a dyn DynTable);
-
-impl fmt::Display for DebugTable<'_> {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        self.0.debug(f)
-    }
-}
 
 type TableParse = fn(toml::Value) -> Result<Box<dyn DynTable>, toml::de::Error>;
 
@@ -174,11 +60,7 @@ impl fmt::Debug for TableEntry {
 }
 
 fn parse_table<T: TableKind>(v: toml::Value) -> Result<Box<dyn DynTable>, toml::de::Error> {
-    let config = T::Config::deserialize(v)?;
-    Ok(Box::new(Table::<T> {
-        config,
-        kind: PhantomData,
-    }))
+    Ok(boxed::<T>(T::Config::deserialize(v)?))
 }
 
 impl Registry {
@@ -200,41 +82,98 @@ impl Registry {
     pub fn table_names(&self) -> Vec<&'static str> {
         self.tables.iter().map(|e| e.name).collect()
     }
+
+    /// Registers the key `T::NAME` of the `[robot]` table with the value type `T::Config`
+    /// (replacing a registered key of the same name): the parse hands it to its type
+    /// ([`crate::models::RobotConfig::extensions`]), the schema lists it among `[robot]`'s
+    /// keys, and without the registration it is an unknown key as before. A key of the core
+    /// `[robot]` table (`file`, `ee`, …) cannot be registered: the core key wins.
+    pub fn add_robot_key<T: TableKind>(&mut self) -> &mut Self {
+        let entry = TableEntry {
+            name: T::NAME,
+            parse: parse_table::<T>,
+            schema: <T::Config as JsonSchema>::json_schema,
+        };
+        match self.robot_keys.iter_mut().find(|e| e.name == T::NAME) {
+            Some(e) => *e = entry,
+            None => self.robot_keys.push(entry),
+        }
+        self
+    }
+
+    /// The names of the registered `[robot]` keys.
+    pub fn robot_key_names(&self) -> Vec<&'static str> {
+        self.robot_keys.iter().map(|e| e.name).collect()
+    }
 }
 
-/// A document (the scenario) deserialized with the registered tables of the parse's
-/// registry split off into its [`Extensions`].
-pub(crate) struct WithTables<S>(pub(crate) S, pub(crate) Extensions);
+/// Which registered entries a [`WithTables`] parse splits off.
+pub(crate) trait Registered {
+    /// What is expected (for serde's messages).
+    const WHAT: &'static str;
+    /// The entries of `r`.
+    fn entries(r: &Registry) -> &[TableEntry];
+}
 
-impl<'de, S: Deserialize<'de>> Deserialize<'de> for WithTables<S> {
+/// The registered top-level tables.
+pub(crate) struct TopLevel;
+
+impl Registered for TopLevel {
+    const WHAT: &'static str = "a scenario table";
+    fn entries(r: &Registry) -> &[TableEntry] {
+        &r.tables
+    }
+}
+
+/// The registered keys of `[robot]`.
+pub(crate) struct RobotKeys;
+
+impl Registered for RobotKeys {
+    const WHAT: &'static str = "the [robot] table";
+    fn entries(r: &Registry) -> &[TableEntry] {
+        &r.robot_keys
+    }
+}
+
+/// A table (the scenario, or `[robot]`: `W`) deserialized with the entries the parse's
+/// registry registered for it split off into its [`Extensions`].
+pub(crate) struct WithTables<S, W = TopLevel>(
+    pub(crate) S,
+    pub(crate) Extensions,
+    pub(crate) PhantomData<W>,
+);
+
+impl<'de, S: Deserialize<'de>, W: Registered> Deserialize<'de> for WithTables<S, W> {
     fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
         d.deserialize_map(WithTablesVisitor(PhantomData))
     }
 }
 
-struct WithTablesVisitor<S>(PhantomData<S>);
+struct WithTablesVisitor<S, W>(PhantomData<(S, W)>);
 
-impl<'de, S: Deserialize<'de>> Visitor<'de> for WithTablesVisitor<S> {
-    type Value = WithTables<S>;
+impl<'de, S: Deserialize<'de>, W: Registered> Visitor<'de> for WithTablesVisitor<S, W> {
+    type Value = WithTables<S, W>;
 
     fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str("a scenario table")
+        f.write_str(W::WHAT)
     }
 
-    fn visit_map<M: MapAccess<'de>>(self, map: M) -> Result<WithTables<S>, M::Error> {
+    fn visit_map<M: MapAccess<'de>>(self, map: M) -> Result<WithTables<S, W>, M::Error> {
         let mut found = Extensions::default();
         let s = S::deserialize(serde::de::value::MapAccessDeserializer::new(Filtering {
             inner: map,
             found: &mut found,
+            which: PhantomData::<W>,
         }))?;
-        Ok(WithTables(s, found))
+        Ok(WithTables(s, found, PhantomData))
     }
 }
 
-/// The top-level keys with the registered tables taken out.
-struct Filtering<'a, M> {
+/// The keys of a table with the registered entries taken out.
+struct Filtering<'a, M, W> {
     inner: M,
     found: &'a mut Extensions,
+    which: PhantomData<W>,
 }
 
 struct TableSeed(TableParse);
@@ -248,7 +187,7 @@ impl<'de> DeserializeSeed<'de> for TableSeed {
     }
 }
 
-impl<'de, M: MapAccess<'de>> MapAccess<'de> for Filtering<'_, M> {
+impl<'de, M: MapAccess<'de>, W: Registered> MapAccess<'de> for Filtering<'_, M, W> {
     type Error = M::Error;
 
     fn next_key_seed<K: DeserializeSeed<'de>>(
@@ -259,11 +198,16 @@ impl<'de, M: MapAccess<'de>> MapAccess<'de> for Filtering<'_, M> {
             let Some(key) = self.inner.next_key::<String>()? else {
                 return Ok(None);
             };
-            let parse = with_current(|r| r.tables.iter().find(|e| e.name == key).map(|e| e.parse));
+            let parse = with_current(|r| {
+                W::entries(r)
+                    .iter()
+                    .find(|e| e.name == key)
+                    .map(|e| e.parse)
+            });
             match parse {
                 Some(parse) => {
                     let table = self.inner.next_value_seed(TableSeed(parse))?;
-                    self.found.0.push(table);
+                    self.found.push_parsed(table);
                 }
                 None => {
                     let key: serde::de::value::StringDeserializer<M::Error> =

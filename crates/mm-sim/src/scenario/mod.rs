@@ -19,7 +19,7 @@ pub use crate::blocks::resolver::{
 };
 use crate::models::ModelSpec;
 pub use crate::models::{ModelName, PlanarParams, RobotConfig, SpatialParams};
-use crate::registry::tables::WithTables;
+use crate::registry::tables::{RobotKeys, WithTables};
 pub use crate::registry::BlockConfig;
 use crate::registry::Registry;
 use serde::Deserialize;
@@ -40,7 +40,7 @@ pub struct Scenario {
     pub model: ModelName,
     /// The URDF mobile manipulator (`model = "urdf"`; optional overrides for
     /// `"ridgeback_ur10"`).
-    #[serde(default)]
+    #[serde(default, deserialize_with = "robot_with_keys")]
     pub robot: Option<RobotConfig>,
     /// Parameters of the planar model (`model = "planar3"` only).
     #[serde(default)]
@@ -86,6 +86,16 @@ pub struct Scenario {
 
 fn default_control_dt() -> f64 {
     0.01
+}
+
+/// `[robot]` with the registered robot keys ([`Registry::add_robot_key`]) split off into
+/// [`RobotConfig::extensions`].
+fn robot_with_keys<'de, D: serde::Deserializer<'de>>(
+    d: D,
+) -> Result<Option<RobotConfig>, D::Error> {
+    let WithTables(mut robot, keys, _) = WithTables::<RobotConfig, RobotKeys>::deserialize(d)?;
+    robot.extensions = keys;
+    Ok(Some(robot))
 }
 
 impl<'a> From<&'a Scenario> for ModelSpec<'a> {
@@ -241,7 +251,7 @@ pub fn parse(file: &str, text: &str) -> Result<Scenario, ScenarioError> {
 /// [`ScenarioError::Parse`] with line and column (an unknown kind lists the registered ones
 /// and the closest), then [`validate`]'s errors.
 pub fn parse_with(registry: &Registry, file: &str, text: &str) -> Result<Scenario, ScenarioError> {
-    let WithTables(mut s, extensions) = registry
+    let WithTables(mut s, extensions, _) = registry
         .scope(|| toml::from_str::<WithTables<Scenario>>(text))
         .map_err(|e| error::from_toml(file, text, &e))?;
     s.extensions = extensions;
