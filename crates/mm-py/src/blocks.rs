@@ -34,9 +34,8 @@ use numpy::PyArray1;
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyAny, PyDict, PyString};
-use std::cell::RefCell;
 use std::path::PathBuf;
-use std::rc::Rc;
+use std::sync::{Arc, Mutex, PoisonError};
 use toml::{Table, Value};
 
 /// The error a Python block returns to the Rust pipeline when its callback raised; the
@@ -45,10 +44,10 @@ const RAISED: MmError =
     MmError::External("a block written in Python raised an exception (re-raised by mm)");
 
 /// Where a Python block leaves the exception of its callback for the caller to raise.
-pub(crate) type Pending = Rc<RefCell<Option<PyErr>>>;
+pub(crate) type Pending = Arc<Mutex<Option<PyErr>>>;
 
 fn keep(pending: &Pending, e: PyErr) -> MmError {
-    let mut slot = pending.borrow_mut();
+    let mut slot = pending.lock().unwrap_or_else(|e| e.into_inner());
     if slot.is_none() {
         *slot = Some(e);
     }
@@ -94,7 +93,7 @@ impl ForceLaw for PyForceLaw {
         f_measured: &Vector3<f64>,
         p_f: &mut Vector3<f64>,
     ) -> Result<(), MmError> {
-        if self.pending.borrow().is_some() {
+        if self.pending.lock().map_or(true, |p| p.is_some()) {
             return Err(RAISED);
         }
         Python::attach(|py| {
@@ -150,7 +149,7 @@ impl RedundancyResolver for PyResolver {
         measurement: &Measurement,
         split: &mut Split,
     ) -> Result<(), MmError> {
-        if self.pending.borrow().is_some() {
+        if self.pending.lock().map_or(true, |p| p.is_some()) {
             return Err(RAISED);
         }
         Python::attach(|py| {
@@ -745,10 +744,12 @@ fn kind_of(o: &Override) -> Option<&str> {
 /// message of `mm-sim` for that override (`FILE: controller.force_law.k_i: …`).
 /// `Controller.from_scenario(scenario, ...)` builds the controller of a scenario, blocks
 /// optionally replaced.
-#[pyclass(module = "mm", unsendable)]
+#[pyclass(module = "mm")]
 pub struct Controller {
     scenario: Scenario,
-    ctrl: BoxedController,
+    /// In a mutex only so that the class is `Sync` (every method takes `&mut self`, which
+    /// PyO3 borrows exclusively: a second thread gets a `RuntimeError`, never a race).
+    ctrl: Mutex<BoxedController>,
     dt: f64,
     kind: CommandKind,
     base: BaseCoordinates,
@@ -770,7 +771,7 @@ impl std::fmt::Debug for Controller {
 impl Controller {
     fn build(scenario: Scenario, py_blocks: &PythonBlocks<'_>) -> PyResult<Self> {
         let mut sim = Simulation::build(&scenario.loaded).map_err(scenario_error)?;
-        let pending: Pending = Rc::new(RefCell::new(None));
+        let pending: Pending = Arc::new(Mutex::new(None));
         py_blocks.plug(&mut sim, &pending)?;
         let (nq, nv) = (sim.nq(), sim.nv());
         let kind = sim.command_kind();
@@ -780,7 +781,7 @@ impl Controller {
         out.command = mm_sim::mm_core::ActuatorCommand::zeros(kind, nq, nv);
         Ok(Self {
             scenario,
-            ctrl: sim.into_controller(),
+            ctrl: Mutex::new(sim.into_controller()),
             dt,
             kind,
             base,
@@ -792,7 +793,10 @@ impl Controller {
 
     /// The pending exception of a Python block, if any.
     fn raised(&self) -> Option<PyErr> {
-        self.pending.borrow_mut().take()
+        self.pending
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .take()
     }
 
     fn read_joints(&mut self, q: &Bound<'_, PyAny>, v: &Bound<'_, PyAny>) -> PyResult<()> {
@@ -956,7 +960,8 @@ impl Controller {
             reference: &reference,
             measurement: &self.meas,
         };
-        let r = self.ctrl.update(t, self.dt, &input, &mut self.out);
+        let ctrl = self.ctrl.get_mut().unwrap_or_else(PoisonError::into_inner);
+        let r = ctrl.update(t, self.dt, &input, &mut self.out);
         if let Some(e) = self.raised() {
             return Err(e);
         }
@@ -973,7 +978,10 @@ impl Controller {
     /// Resets every block (resolver, observer, force law, composer, motion controller; a
     /// Python block's `reset()` is called): the next step behaves as the first.
     fn reset(&mut self) -> PyResult<()> {
-        self.ctrl.reset();
+        self.ctrl
+            .get_mut()
+            .unwrap_or_else(PoisonError::into_inner)
+            .reset();
         match self.raised() {
             Some(e) => Err(e),
             None => Ok(()),
@@ -984,7 +992,11 @@ impl Controller {
     /// for the next step (observers with `position_error`; the others ignore it).
     fn set_position_error(&mut self, e: &Bound<'_, PyAny>) -> PyResult<()> {
         let e = Vector3::from(fixed::<3>("e", e)?);
-        self.ctrl.observer.set_position_error(&e);
+        self.ctrl
+            .get_mut()
+            .unwrap_or_else(PoisonError::into_inner)
+            .observer
+            .set_position_error(&e);
         Ok(())
     }
 
@@ -1107,7 +1119,7 @@ pub(crate) fn run_with_python(
     steps: usize,
 ) -> PyResult<(mm_sim::output::summary::Summary, mm_sim::output::Trace)> {
     let mut sim = Simulation::build(&scenario.loaded).map_err(scenario_error)?;
-    let pending: Pending = Rc::new(RefCell::new(None));
+    let pending: Pending = Arc::new(Mutex::new(None));
     blocks.plug(&mut sim, &pending)?;
     let mut cb_err: Option<PyErr> = None;
     let result = {
@@ -1120,7 +1132,7 @@ pub(crate) fn run_with_python(
         };
         sim.run(&mut cb)
     };
-    if let Some(e) = pending.borrow_mut().take() {
+    if let Some(e) = pending.lock().unwrap_or_else(|e| e.into_inner()).take() {
         if let Err(mm_sim::scenario::ScenarioError::Run { file, t, stage, .. }) = &result {
             let note = PyString::new(
                 py,

@@ -263,3 +263,37 @@ def test_a_tuple_of_three_with_a_bool_str_or_complex_is_a_type_error_naming_the_
 def test_numpy_scalars_are_real_numbers_in_a_tuple():
     p = mm.PlanarModel()
     assert p.rho_of_q((np.float32(0.5), np.int64(1), 0.0)) == p.rho_of_q((0.5, 1.0, 0.0))
+
+
+# --- threads: a Controller moves between threads ------------------------------------------
+
+import threading  # noqa: E402
+
+
+def test_a_controller_steps_and_prints_from_another_thread_like_in_its_own():
+    from mm.blocks import Motion, Resolver
+
+    q0 = np.array([0.3, 1.2, 0.0])
+
+    def make():
+        return mm.Controller("planar3", resolver=Resolver("analytic"), motion=Motion("inverse_dynamics"), q0=q0)
+
+    p = mm.PlanarModel().ee_position(q0) + [0.01, 0.0, 0.0]
+    here = make()
+    expected = [here.step(0.01 * k, q0, np.zeros(3), np.zeros(3), p).copy() for k in range(5)]
+    there = make()
+    got, errors = [], []
+
+    def work():
+        try:
+            got.extend(there.step(0.01 * k, q0, np.zeros(3), np.zeros(3), p).copy() for k in range(5))
+            got.append(repr(there))
+        except BaseException as e:  # a PanicException is a BaseException
+            errors.append(e)
+
+    t = threading.Thread(target=work)
+    t.start()
+    t.join(timeout=60)
+    assert not errors, errors
+    assert all(np.array_equal(a, b) for a, b in zip(got[:5], expected))
+    assert "Controller" in got[5]

@@ -108,6 +108,13 @@ pub trait AnalyticRhoMap: Clone + std::fmt::Debug + Send + 'static {
     /// [`MmError::Unreachable`] if no admissible ρ exists at this height.
     fn band_jet(&self, band: Band, h: f64) -> Result<[EdgeJet; 2], MmError>;
 
+    /// The values of [`AnalyticRhoMap::band_jet`]'s edges (computed without the
+    /// derivatives).
+    ///
+    /// # Errors
+    /// As [`AnalyticRhoMap::band_jet`].
+    fn band(&self, band: Band, h: f64) -> Result<[f64; 2], MmError>;
+
     /// Writes the split of Eq. 4.7's minimiser for the EE reference `r` (W), the reference
     /// base pose `base_bar = (x̄_b, ȳ_b, θ)` (W; the planar model reads x̄_b only) and the
     /// band's edge jets `jets`; returns the planned base pose `(x_b, y_b, θ)`.
@@ -265,6 +272,13 @@ impl AnalyticRhoMap for PlanarRhoMap {
         }
     }
 
+    fn band(&self, band: Band, h: f64) -> Result<[f64; 2], MmError> {
+        match band {
+            Band::Manipulability => self.manipulability_band(h),
+            Band::WorkspaceLimits => self.rho_bounds(h),
+        }
+    }
+
     fn minimal_base_motion_split(
         &self,
         r: &TaskReference,
@@ -313,6 +327,13 @@ impl AnalyticRhoMap for SpatialRhoMap {
         match band {
             Band::Manipulability => self.manipulability_band_jet(h),
             Band::WorkspaceLimits => self.rho1_bounds_jet(h),
+        }
+    }
+
+    fn band(&self, band: Band, h: f64) -> Result<[f64; 2], MmError> {
+        match band {
+            Band::Manipulability => self.manipulability_band(h),
+            Band::WorkspaceLimits => self.rho1_bounds(h),
         }
     }
 

@@ -46,7 +46,9 @@
 //! exactly. Construction allocates. Time per call: benches/README.md.
 #![allow(non_snake_case)]
 
-use crate::analytic::{ee_reference, spatial_split, Band, BaseReference, HeadingPolicy};
+use crate::analytic::{
+    ee_reference, spatial_split, AnalyticRhoMap, Band, BaseReference, HeadingPolicy,
+};
 use crate::qp::DenseQp;
 use crate::rho_objective::{BaseMotion, RhoGeometry, RhoModel, RhoObjective, RhoQpContext};
 use clarabel::solver::SupportedConeT::{NonnegativeConeT, SecondOrderConeT};
@@ -196,7 +198,7 @@ pub struct QpCall<'a> {
 /// A model's ρ map as the QP resolver solves on it: the variables, the band and the solver
 /// of the module docs (planar: ρ, exact closed form; spatial: the reach vector r, clarabel).
 /// [`QpResolver`] is generic over it.
-pub trait QpRhoMap: Clone + std::fmt::Debug + Send + 'static {
+pub trait QpRhoMap: AnalyticRhoMap {
     /// The model the objectives are validated for.
     const MODEL: RhoModel;
     /// The band data of one call ([`QpRhoMap::prepare`]).
@@ -428,12 +430,8 @@ impl QpRhoMap for PlanarRhoMap {
 
     fn prepare(&self, band: Band, r: &TaskReference) -> Result<PlanarPrepared, MmError> {
         let y = r.p.y;
-        let jets = match band {
-            Band::Manipulability => self.manipulability_band_jet(y)?,
-            Band::WorkspaceLimits => self.rho_bounds_jet(y)?,
-        };
         Ok(PlanarPrepared {
-            jets,
+            jets: self.band_jet(band, y)?,
             limits: self.rho_bounds(y)?,
         })
     }
@@ -593,10 +591,7 @@ impl QpRhoMap for SpatialRhoMap {
 
     fn prepare(&self, band: Band, r: &TaskReference) -> Result<SpatialPrepared, MmError> {
         let z = r.p.z;
-        let b = match band {
-            Band::Manipulability => self.manipulability_band(z)?,
-            Band::WorkspaceLimits => self.rho1_bounds(z)?,
-        };
+        let b = AnalyticRhoMap::band(self, band, z)?;
         Ok(SpatialPrepared {
             band: b,
             limits: self.rho1_bounds(z)?,

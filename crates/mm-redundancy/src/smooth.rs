@@ -31,7 +31,7 @@
 //! Real-time safe: yes.
 #![allow(non_snake_case)]
 
-use crate::analytic::{ee_reference, spatial_split, Band, HeadingPolicy};
+use crate::analytic::{ee_reference, spatial_split, AnalyticRhoMap, Band, HeadingPolicy};
 use mm_core::validate::{check_finite, check_positive};
 use mm_core::{Measurement, MmError, RedundancyResolver, Reference, Split};
 use mm_core::{SplitFlags, TaskReference};
@@ -71,19 +71,10 @@ pub fn share(width: f64, v_eps: f64, rho: f64, u: f64, band: [f64; 2]) -> (f64, 
 /// horizontal plane, with the planar model its restriction to the x axis (`û = +x`,
 /// `ρ = x_WE − x_WA` signed). Implemented for [`SpatialRhoMap`] and [`PlanarRhoMap`];
 /// [`Handover`] is generic over it.
-pub trait HandoverRhoMap: Clone + std::fmt::Debug + Send + 'static {
-    /// The EE height the band depends on (y planar, z spatial), m.
-    fn height(p: &Vector3<f64>) -> f64;
-
+pub trait HandoverRhoMap: AnalyticRhoMap {
     /// The horizontal part of a W vector the law moves in: `(x, y)` spatial, `(x, 0)`
     /// planar.
     fn horizontal(v: &Vector3<f64>) -> Vector2<f64>;
-
-    /// The interval of ρ (ρ1) at height `h`.
-    ///
-    /// # Errors
-    /// [`MmError::Unreachable`] if no admissible ρ exists at this height.
-    fn band(&self, band: Band, h: f64) -> Result<[f64; 2], MmError>;
 
     /// The arm base `p_WA` (horizontal, W) and heading θ of the measured base pose
     /// `(x, y, θ)` with the heading policy.
@@ -220,7 +211,7 @@ impl<M: HandoverRhoMap> RedundancyResolver for Handover<M> {
         check_positive("dt", dt)?;
         let r = ee_reference(reference)?;
         check_finite("base_pose", measurement.base_pose.as_slice())?;
-        let band = self.map.band(self.band, M::height(&r.p))?;
+        let band = AnalyticRhoMap::band(&self.map, self.band, M::height(&r.p))?;
         let (pa, theta) = match self.state {
             Some(s) => s,
             None => self.map.arm_base(&measurement.base_pose, self.heading),
@@ -257,19 +248,8 @@ impl<M: HandoverRhoMap> RedundancyResolver for Handover<M> {
 }
 
 impl HandoverRhoMap for SpatialRhoMap {
-    fn height(p: &Vector3<f64>) -> f64 {
-        p.z
-    }
-
     fn horizontal(v: &Vector3<f64>) -> Vector2<f64> {
         Vector2::new(v.x, v.y)
-    }
-
-    fn band(&self, band: Band, h: f64) -> Result<[f64; 2], MmError> {
-        match band {
-            Band::Manipulability => self.manipulability_band(h),
-            Band::WorkspaceLimits => self.rho1_bounds(h),
-        }
     }
 
     fn arm_base(&self, b: &Vector3<f64>, heading: HeadingPolicy) -> (Vector2<f64>, f64) {
@@ -325,19 +305,8 @@ impl HandoverRhoMap for SpatialRhoMap {
 }
 
 impl HandoverRhoMap for PlanarRhoMap {
-    fn height(p: &Vector3<f64>) -> f64 {
-        p.y
-    }
-
     fn horizontal(v: &Vector3<f64>) -> Vector2<f64> {
         Vector2::new(v.x, 0.0)
-    }
-
-    fn band(&self, band: Band, h: f64) -> Result<[f64; 2], MmError> {
-        match band {
-            Band::Manipulability => self.manipulability_band(h),
-            Band::WorkspaceLimits => self.rho_bounds(h),
-        }
     }
 
     fn arm_base(&self, b: &Vector3<f64>, _heading: HeadingPolicy) -> (Vector2<f64>, f64) {

@@ -40,13 +40,15 @@ use std::time::Instant;
 /// How often (in control steps) a run reads its cancel flag ([`Simulation::set_cancel`]).
 pub const CANCEL_CHECK_STEPS: usize = 64;
 
-/// The controller with boxed blocks, as built from a scenario.
+/// The controller with boxed blocks, as built from a scenario: `Send`, so a built
+/// controller (or simulation) may move to another thread (a real-time loop, a Python
+/// thread).
 pub type BoxedController = Controller<
-    Box<dyn RedundancyResolver>,
-    Box<dyn ContactObserver>,
-    Box<dyn ForceLaw>,
-    Box<dyn Composer>,
-    Box<dyn MotionController>,
+    Box<dyn RedundancyResolver + Send>,
+    Box<dyn ContactObserver + Send>,
+    Box<dyn ForceLaw + Send>,
+    Box<dyn Composer + Send>,
+    Box<dyn MotionController + Send>,
 >;
 
 /// Which model (for the redundancy parameter of the actual state).
@@ -305,11 +307,11 @@ pub fn build_blocks(
         ..*ctx
     };
     let controller = Controller::new(
-        c.resolver.build(&ctx, ResolverFamily::KEY)?.block as Box<dyn RedundancyResolver>,
-        c.observer.build(&ctx, ObserverFamily::KEY)?.block as Box<dyn ContactObserver>,
-        c.force_law.build(&ctx, ForceLawFamily::KEY)?.block as Box<dyn ForceLaw>,
-        c.composer.build(&ctx, ComposerFamily::KEY)?.block as Box<dyn Composer>,
-        c.motion.build(&ctx, MotionFamily::KEY)?.block as Box<dyn MotionController>,
+        c.resolver.build(&ctx, ResolverFamily::KEY)?.block,
+        c.observer.build(&ctx, ObserverFamily::KEY)?.block,
+        c.force_law.build(&ctx, ForceLawFamily::KEY)?.block,
+        c.composer.build(&ctx, ComposerFamily::KEY)?.block,
+        c.motion.build(&ctx, MotionFamily::KEY)?.block,
     );
     Ok((plant.block, controller))
 }

@@ -13,9 +13,8 @@ use mm_sim::mm_force::AdaptiveIntegral;
 use mm_sim::output::Trace;
 use mm_sim::run::Simulation;
 use mm_sim::scenario::{self, LoadedScenario};
-use std::cell::RefCell;
 use std::path::Path;
-use std::rc::Rc;
+use std::sync::{Arc, Mutex};
 
 const F_D: f64 = 10.0;
 
@@ -50,7 +49,7 @@ fn settling_time(trace: &Trace) -> Option<f64> {
 }
 
 /// The scenario's own law, shared so that its estimate can be read after the run.
-struct Shared(Rc<RefCell<AdaptiveIntegral>>);
+struct Shared(Arc<Mutex<AdaptiveIntegral>>);
 
 impl ForceLaw for Shared {
     fn update(
@@ -60,10 +59,13 @@ impl ForceLaw for Shared {
         f_measured: &Vector3<f64>,
         p_f: &mut Vector3<f64>,
     ) -> Result<(), MmError> {
-        self.0.borrow_mut().update(dt, f_desired, f_measured, p_f)
+        self.0
+            .lock()
+            .unwrap()
+            .update(dt, f_desired, f_measured, p_f)
     }
     fn reset(&mut self) {
-        self.0.borrow_mut().reset();
+        self.0.lock().unwrap().reset();
     }
 }
 
@@ -76,12 +78,12 @@ fn adaptive(name: &str) -> (Option<f64>, f64, f64) {
         .force_law
         .config::<ForceLawOf<AdaptiveIntegral>>()
         .expect("the scenario names adaptive_integral");
-    let law = Rc::new(RefCell::new(AdaptiveIntegral::new(params).unwrap()));
+    let law = Arc::new(Mutex::new(AdaptiveIntegral::new(params).unwrap()));
     let mut sim = Simulation::build(&loaded).unwrap();
     sim.controller_mut().force_law = Box::new(Shared(law.clone()));
     let trace = sim.run(&mut |_| {}).unwrap();
     let f = *trace.series("f_true_x").last().unwrap();
-    let k = law.borrow().stiffness_estimate().x;
+    let k = law.lock().unwrap().stiffness_estimate().x;
     (settling_time(&trace), k, f)
 }
 

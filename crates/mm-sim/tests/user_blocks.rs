@@ -8,9 +8,8 @@ use mm_sim::mm_core::{ForceLaw, Measurement, MmError, RedundancyResolver, Refere
 use mm_sim::mm_force::{PiDecay, PiDecayParams};
 use mm_sim::run::Simulation;
 use mm_sim::scenario::{self, LoadedScenario};
-use std::cell::RefCell;
 use std::path::{Path, PathBuf};
-use std::rc::Rc;
+use std::sync::{Arc, Mutex};
 
 /// The first 3 s of the Fig. 5.14 scenario (contact with the wall, PI law with decay).
 fn fig5_14() -> LoadedScenario {
@@ -35,7 +34,7 @@ struct Log {
 /// A force law that logs its calls and delegates to `inner`.
 struct Recording<F> {
     inner: F,
-    log: Rc<RefCell<Log>>,
+    log: Arc<Mutex<Log>>,
 }
 
 impl<F: ForceLaw> ForceLaw for Recording<F> {
@@ -47,13 +46,14 @@ impl<F: ForceLaw> ForceLaw for Recording<F> {
         p_f: &mut Vector3<f64>,
     ) -> Result<(), MmError> {
         self.log
-            .borrow_mut()
+            .lock()
+            .unwrap()
             .calls
             .push((dt, *f_desired, *f_measured));
         self.inner.update(dt, f_desired, f_measured, p_f)
     }
     fn reset(&mut self) {
-        self.log.borrow_mut().resets += 1;
+        self.log.lock().unwrap().resets += 1;
         self.inner.reset();
     }
 }
@@ -66,7 +66,7 @@ fn a_user_force_law_equal_to_the_configured_one_gives_the_identical_trace() {
         .run(&mut |_| {})
         .unwrap();
     let mut sim = Simulation::build(&loaded).unwrap();
-    let log = Rc::new(RefCell::new(Log::default()));
+    let log = Arc::new(Mutex::new(Log::default()));
     // The scenario's law: k_p = 0, k_i = 0.01, k_d = 0.01, no limit.
     let law = PiDecay::new(PiDecayParams::uniform(0.0, 0.01, 0.01, f64::INFINITY)).unwrap();
     sim.controller_mut().force_law = Box::new(Recording {
@@ -78,7 +78,7 @@ fn a_user_force_law_equal_to_the_configured_one_gives_the_identical_trace() {
     for k in 0..trace.len() {
         assert_eq!(trace.row(k), reference.row(k), "row {k}");
     }
-    let log = log.borrow();
+    let log = log.lock().unwrap();
     assert_eq!(
         log.resets, 1,
         "the loop resets the block once before the first step"
@@ -113,7 +113,7 @@ impl ForceLaw for Constant {
 #[test]
 fn a_user_force_law_changes_the_run_and_its_offset_is_recorded() {
     let loaded = fig5_14();
-    let max_force = |law: Box<dyn ForceLaw>| {
+    let max_force = |law: Box<dyn ForceLaw + Send>| {
         let mut sim = Simulation::build(&loaded).unwrap();
         sim.controller_mut().force_law = law;
         let t = sim.run(&mut |_| {}).unwrap();
@@ -175,8 +175,8 @@ fn an_error_of_a_user_block_stops_the_run_at_its_step() {
 
 /// A resolver that counts its calls and delegates to the scenario's own.
 struct Counting {
-    inner: Box<dyn RedundancyResolver>,
-    calls: Rc<RefCell<usize>>,
+    inner: Box<dyn RedundancyResolver + Send>,
+    calls: Arc<Mutex<usize>>,
 }
 
 impl RedundancyResolver for Counting {
@@ -188,7 +188,7 @@ impl RedundancyResolver for Counting {
         measurement: &Measurement,
         split: &mut Split,
     ) -> Result<(), MmError> {
-        *self.calls.borrow_mut() += 1;
+        *self.calls.lock().unwrap() += 1;
         self.inner.resolve(t, dt, reference, measurement, split)
     }
     fn reset(&mut self) {
@@ -208,13 +208,13 @@ fn a_user_resolver_replaces_the_configured_one() {
         .unwrap()
         .into_controller()
         .resolver;
-    let calls = Rc::new(RefCell::new(0));
+    let calls = Arc::new(Mutex::new(0));
     sim.controller_mut().resolver = Box::new(Counting {
         inner,
         calls: calls.clone(),
     });
     let trace = sim.run(&mut |_| {}).unwrap();
-    assert_eq!(*calls.borrow(), sim.steps());
+    assert_eq!(*calls.lock().unwrap(), sim.steps());
     for k in 0..trace.len() {
         assert_eq!(trace.row(k), reference.row(k), "row {k}");
     }
