@@ -34,6 +34,7 @@ use numpy::PyArray1;
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyAny, PyDict, PyString};
+use pyo3::{PyTraverseError, PyVisit};
 use std::path::PathBuf;
 use std::sync::{Arc, Mutex, PoisonError};
 use toml::{Table, Value};
@@ -65,11 +66,25 @@ fn method(obj: &Bound<'_, PyAny>, name: &str, key: &str, needs: &str) -> PyResul
     }
 }
 
+/// The two methods of a Python block (`update`/`resolve` and `reset`), shared with the
+/// `Controller` that owns the block so that Python's garbage collector can see and break a
+/// cycle through them (`Controller.__traverse__`/`__clear__`); `None` once cleared.
+pub(crate) type Methods = Arc<Mutex<Option<[Py<PyAny>; 2]>>>;
+
+/// The error of a block whose methods the garbage collector cleared.
+const CLEARED: MmError =
+    MmError::External("a Python block of this controller was cleared by the garbage collector");
+
+/// Method `i` of `slot` (a new reference, so that no lock is held while Python runs).
+fn method_of(slot: &Methods, i: usize, py: Python<'_>) -> Result<Py<PyAny>, MmError> {
+    let guard = slot.lock().unwrap_or_else(PoisonError::into_inner);
+    guard.as_ref().map(|m| m[i].clone_ref(py)).ok_or(CLEARED)
+}
+
 /// A force law written in Python (see the module docs), as a `mm_core::ForceLaw`.
 #[derive(Debug)]
 pub(crate) struct PyForceLaw {
-    update: Py<PyAny>,
-    reset: Py<PyAny>,
+    methods: Methods,
     pending: Pending,
 }
 
@@ -77,9 +92,12 @@ impl PyForceLaw {
     const NEEDS: &'static str = "update(dt, f_desired, f_measured) -> p_f and reset()";
 
     pub(crate) fn new(obj: &Bound<'_, PyAny>, pending: Pending) -> PyResult<Self> {
+        let methods = [
+            method(obj, "update", "force_law", Self::NEEDS)?,
+            method(obj, "reset", "force_law", Self::NEEDS)?,
+        ];
         Ok(Self {
-            update: method(obj, "update", "force_law", Self::NEEDS)?,
-            reset: method(obj, "reset", "force_law", Self::NEEDS)?,
+            methods: Arc::new(Mutex::new(Some(methods))),
             pending,
         })
     }
@@ -99,8 +117,8 @@ impl ForceLaw for PyForceLaw {
         Python::attach(|py| {
             let fd = PyArray1::from_slice(py, f_desired.as_slice());
             let fm = PyArray1::from_slice(py, f_measured.as_slice());
-            let r = self
-                .update
+            let update = method_of(&self.methods, 0, py)?;
+            let r = update
                 .call1(py, (dt, fd, fm))
                 .map_err(|e| keep(&self.pending, e))?;
             let p = fixed::<3>("force_law.update: the returned p_f", r.bind(py))
@@ -112,8 +130,10 @@ impl ForceLaw for PyForceLaw {
 
     fn reset(&mut self) {
         Python::attach(|py| {
-            if let Err(e) = self.reset.call0(py) {
-                keep(&self.pending, e);
+            if let Ok(reset) = method_of(&self.methods, 1, py) {
+                if let Err(e) = reset.call0(py) {
+                    keep(&self.pending, e);
+                }
             }
         })
     }
@@ -123,8 +143,7 @@ impl ForceLaw for PyForceLaw {
 /// `mm_core::RedundancyResolver`.
 #[derive(Debug)]
 pub(crate) struct PyResolver {
-    resolve: Py<PyAny>,
-    reset: Py<PyAny>,
+    methods: Methods,
     pending: Pending,
 }
 
@@ -132,9 +151,12 @@ impl PyResolver {
     const NEEDS: &'static str = "resolve(t, dt, reference, measurement) -> mm.Split and reset()";
 
     pub(crate) fn new(obj: &Bound<'_, PyAny>, pending: Pending) -> PyResult<Self> {
+        let methods = [
+            method(obj, "resolve", "resolver", Self::NEEDS)?,
+            method(obj, "reset", "resolver", Self::NEEDS)?,
+        ];
         Ok(Self {
-            resolve: method(obj, "resolve", "resolver", Self::NEEDS)?,
-            reset: method(obj, "reset", "resolver", Self::NEEDS)?,
+            methods: Arc::new(Mutex::new(Some(methods))),
             pending,
         })
     }
@@ -162,7 +184,8 @@ impl RedundancyResolver for PyResolver {
                 },
             )
             .map_err(keep)?;
-            let out = self.resolve.call1(py, (t, dt, r, m)).map_err(keep)?;
+            let resolve = method_of(&self.methods, 0, py)?;
+            let out = resolve.call1(py, (t, dt, r, m)).map_err(keep)?;
             let out = out.bind(py);
             let s = out.cast::<PySplit>().map_err(|_| {
                 keep(PyTypeError::new_err(format!(
@@ -182,8 +205,10 @@ impl RedundancyResolver for PyResolver {
 
     fn reset(&mut self) {
         Python::attach(|py| {
-            if let Err(e) = self.reset.call0(py) {
-                keep(&self.pending, e);
+            if let Ok(reset) = method_of(&self.methods, 1, py) {
+                if let Err(e) = reset.call0(py) {
+                    keep(&self.pending, e);
+                }
             }
         })
     }
@@ -586,15 +611,20 @@ impl PythonBlocks<'_> {
         self.force_law.is_none() && self.resolver.is_none()
     }
 
-    /// Replaces the built blocks of `sim` by the Python ones.
-    pub(crate) fn plug(&self, sim: &mut Simulation, pending: &Pending) -> PyResult<()> {
+    /// Replaces the built blocks of `sim` by the Python ones; returns their method slots.
+    pub(crate) fn plug(&self, sim: &mut Simulation, pending: &Pending) -> PyResult<Vec<Methods>> {
+        let mut slots = Vec::new();
         if let Some(f) = &self.force_law {
-            sim.controller_mut().force_law = Box::new(PyForceLaw::new(f, pending.clone())?);
+            let law = PyForceLaw::new(f, pending.clone())?;
+            slots.push(law.methods.clone());
+            sim.controller_mut().force_law = Box::new(law);
         }
         if let Some(r) = &self.resolver {
-            sim.controller_mut().resolver = Box::new(PyResolver::new(r, pending.clone())?);
+            let resolver = PyResolver::new(r, pending.clone())?;
+            slots.push(resolver.methods.clone());
+            sim.controller_mut().resolver = Box::new(resolver);
         }
-        Ok(())
+        Ok(slots)
     }
 }
 
@@ -756,6 +786,8 @@ pub struct Controller {
     meas: Measurement,
     out: ControllerOutput,
     pending: Pending,
+    /// The method slots of its Python blocks (for the garbage collector).
+    python: Vec<Methods>,
 }
 
 impl std::fmt::Debug for Controller {
@@ -772,7 +804,7 @@ impl Controller {
     fn build(scenario: Scenario, py_blocks: &PythonBlocks<'_>) -> PyResult<Self> {
         let mut sim = Simulation::build(&scenario.loaded).map_err(scenario_error)?;
         let pending: Pending = Arc::new(Mutex::new(None));
-        py_blocks.plug(&mut sim, &pending)?;
+        let python = py_blocks.plug(&mut sim, &pending)?;
         let (nq, nv) = (sim.nq(), sim.nv());
         let kind = sim.command_kind();
         let base = sim.base_coordinates();
@@ -788,6 +820,7 @@ impl Controller {
             meas: Measurement::zeros(nq, nv),
             out,
             pending,
+            python,
         })
     }
 
@@ -824,6 +857,29 @@ impl Controller {
 
 #[pymethods]
 impl Controller {
+    /// Garbage-collector support: the Python blocks' methods (which may reference this
+    /// controller, e.g. a block that keeps its controller) are visited...
+    fn __traverse__(&self, visit: PyVisit<'_>) -> Result<(), PyTraverseError> {
+        for slot in &self.python {
+            // A slot in use by a call on this thread is skipped: visiting less keeps the
+            // objects alive, never frees them early.
+            if let Ok(guard) = slot.try_lock() {
+                for m in guard.iter().flatten() {
+                    visit.call(m)?;
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// ...and dropped to break such a cycle (a controller cleared this way reports it
+    /// at its next step).
+    fn __clear__(&mut self) {
+        for slot in &self.python {
+            slot.lock().unwrap_or_else(PoisonError::into_inner).take();
+        }
+    }
+
     #[new]
     #[pyo3(signature = (model, *, resolver, motion, observer = None, force_law = None, composer = None, plant = None, planar = None, spatial = None, robot = None, control_dt = 0.01, q0 = None, path = None))]
     #[allow(clippy::too_many_arguments)]
@@ -1120,7 +1176,8 @@ pub(crate) fn run_with_python(
 ) -> PyResult<(mm_sim::output::summary::Summary, mm_sim::output::Trace)> {
     let mut sim = Simulation::build(&scenario.loaded).map_err(scenario_error)?;
     let pending: Pending = Arc::new(Mutex::new(None));
-    blocks.plug(&mut sim, &pending)?;
+    // The slots die with this call (no cycle can outlive it).
+    let _slots = blocks.plug(&mut sim, &pending)?;
     let mut cb_err: Option<PyErr> = None;
     let result = {
         let mut cb = |k: usize| {

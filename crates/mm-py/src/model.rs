@@ -26,6 +26,8 @@ pub fn value_error(e: impl std::fmt::Display) -> PyErr {
 #[derive(Debug, Clone)]
 pub struct Model {
     pub(crate) inner: Arc<TreeModel>,
+    /// The URDF text and its name for messages (what a pickle stores).
+    source: Arc<(String, String)>,
 }
 
 impl Model {
@@ -51,8 +53,8 @@ impl Model {
     /// Loads a URDF file (`path`). Errors name the file and line.
     #[staticmethod]
     fn from_urdf(path: &str) -> PyResult<Self> {
-        let m = TreeModel::from_urdf_file(path).map_err(value_error)?;
-        Ok(Self { inner: Arc::new(m) })
+        let (text, file) = TreeModel::read_urdf_file(path).map_err(value_error)?;
+        Self::from_urdf_string(&text, &file)
     }
 
     /// Parses URDF text; `source` names it in error messages.
@@ -60,7 +62,18 @@ impl Model {
     #[pyo3(signature = (text, source = "<string>"))]
     fn from_urdf_string(text: &str, source: &str) -> PyResult<Self> {
         let m = TreeModel::from_urdf_str(text, source).map_err(value_error)?;
-        Ok(Self { inner: Arc::new(m) })
+        Ok(Self {
+            inner: Arc::new(m),
+            source: Arc::new((text.to_string(), source.to_string())),
+        })
+    }
+
+    /// Pickling and `copy.deepcopy`: the model is rebuilt from its URDF text
+    /// (`Model.from_urdf_string(text, source)`), so the copy equals the original.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, (String, String))> {
+        let m = slf.get();
+        let ctor = slf.get_type().getattr("from_urdf_string")?;
+        Ok((ctor, (m.source.0.clone(), m.source.1.clone())))
     }
 
     /// A built-in robot of `mm_sim::models` (`planar3`, `spatial6`, `ur10`,
@@ -73,8 +86,7 @@ impl Model {
                 mm_sim::models::names().join(", ")
             ))
         })?;
-        let m = TreeModel::from_urdf_str(b.urdf, b.source).map_err(value_error)?;
-        Ok(Self { inner: Arc::new(m) })
+        Self::from_urdf_string(b.urdf, b.source)
     }
 
     /// The names of the built-in robots.
@@ -155,11 +167,16 @@ impl Model {
     }
 }
 
+/// What `__reduce__` returns: the callable and its arguments.
+pub(crate) type Reduced<'py, A> = (Bound<'py, PyAny>, A);
+
 /// Every buffer of the algorithms for one model (made once; calls do not allocate).
 #[pyclass(module = "mm")]
 #[derive(Debug)]
 pub struct Data {
     model: Arc<TreeModel>,
+    /// The model object it was made for (what a pickle stores with it).
+    model_obj: Py<Model>,
     kin: tree::Data,
     dynamics: DynamicsData,
     zeros: Vec<f64>,
@@ -171,14 +188,16 @@ impl Data {
     /// (default (0, 0, −9.81)).
     #[new]
     #[pyo3(signature = (model, gravity = None))]
-    fn new(model: &Model, gravity: Option<[f64; 3]>) -> PyResult<Self> {
-        let m = &model.inner;
+    fn new(model: &Bound<'_, Model>, gravity: Option<[f64; 3]>) -> PyResult<Self> {
+        let model_obj = model.clone().unbind();
+        let m = &model.get().inner;
         let dynamics = match gravity {
             None => DynamicsData::new(m),
             Some(g) => DynamicsData::with_gravity(m, Vector3::from(g)).map_err(value_error)?,
         };
         Ok(Self {
             model: m.clone(),
+            model_obj,
             kin: tree::Data::new(m),
             dynamics,
             zeros: vec![0.0; m.nv()],
@@ -190,6 +209,17 @@ impl Data {
     fn gravity(&self) -> [f64; 3] {
         let g = self.dynamics.gravity_w();
         [g[0], g[1], g[2]]
+    }
+
+    /// Pickling and `copy.deepcopy`: fresh buffers for the same model object (pickled with
+    /// it, so `(model, data)` stay a pair) and the same gravity.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Reduced<'py, (Py<Model>, [f64; 3])>> {
+        let d = slf.borrow();
+        let g = d.dynamics.gravity_w();
+        Ok((
+            slf.get_type().into_any(),
+            (d.model_obj.clone_ref(slf.py()), [g[0], g[1], g[2]]),
+        ))
     }
 
     /// Sets the free-fall acceleration in W, m/s² (finite).

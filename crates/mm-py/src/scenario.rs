@@ -249,6 +249,14 @@ pub fn scenario_from_toml(
 
 #[pymethods]
 impl Scenario {
+    /// Pickling and `copy.deepcopy`: rebuilt from its text (overrides applied) and path
+    /// (`scenario_from_toml(text, path)`, validated again; relative files are resolved from
+    /// the path's folder where it is unpickled).
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, (String, PathBuf))> {
+        let ctor = py.import("mm._mm")?.getattr("scenario_from_toml")?;
+        Ok((ctor, (self.text.clone(), self.path.clone())))
+    }
+
     /// The scenario's name (`name`, else the file stem).
     #[getter]
     fn name(&self) -> String {
@@ -308,12 +316,16 @@ impl Scenario {
     /// The blocks may be replaced: an `mm.blocks` spec (or a dict with `kind`) replaces the
     /// table (as an override), a Python object with `update` (force law) or `resolve`
     /// (resolver) is called from the Rust loop at every control step, with the GIL held.
-    #[pyo3(signature = (progress = None, *, resolver = None, observer = None, force_law = None, composer = None, motion = None))]
+    ///
+    /// `keep`: `"trace"` (default) keeps every step; `"summary"` keeps only the summary
+    /// (memory independent of the duration; `columns` and `data` are then empty).
+    #[pyo3(signature = (progress = None, *, keep = "trace", resolver = None, observer = None, force_law = None, composer = None, motion = None))]
     #[allow(clippy::too_many_arguments)]
     fn run_raw<'py>(
         &self,
         py: Python<'py>,
         progress: Option<Py<PyAny>>,
+        keep: &str,
         resolver: Option<&Bound<'py, PyAny>>,
         observer: Option<&Bound<'py, PyAny>>,
         force_law: Option<&Bound<'py, PyAny>>,
@@ -335,8 +347,20 @@ impl Scenario {
             edited = self.overridden(&overrides)?;
             &edited
         };
+        let summary_only = match keep {
+            "trace" => false,
+            "summary" => true,
+            other => {
+                return Err(PyValueError::new_err(format!(
+                    "keep: expected \"trace\" or \"summary\", got {other:?}"
+                )))
+            }
+        };
         let loaded = &sc.loaded;
         let steps = (loaded.scenario.duration / loaded.scenario.control_dt).round() as usize;
+        if summary_only && py_blocks.is_empty() {
+            return run_summary_only(py, loaded, progress, steps);
+        }
         let (summary, trace) = if py_blocks.is_empty() {
             let mut cb_err: Option<PyErr> = None;
             let mut interrupt: Option<PyErr> = None;
@@ -377,19 +401,25 @@ impl Scenario {
         } else {
             crate::blocks::run_with_python(py, sc, &py_blocks, progress.as_ref(), steps)?
         };
+        if summary_only {
+            // With Python blocks the run keeps its trace; only the summary is returned.
+            return summary_tuple(py, &summary);
+        }
         result_tuple(py, loaded, &summary, &trace)
     }
 
     /// Runs the closed loop; returns an `mm.RunResult` (`trajectory`: column name →
     /// float64 array over the control steps, names as in `trajectory.csv`; `summary`: the
     /// `summary.json` fields). `progress(step, steps)` is called every 1000 control steps;
-    /// the blocks may be replaced as in `run_raw`.
-    #[pyo3(signature = (progress = None, *, resolver = None, observer = None, force_law = None, composer = None, motion = None))]
+    /// the blocks may be replaced as in `run_raw`; `keep="summary"` returns the summary only
+    /// (an empty `trajectory`), in memory independent of the duration.
+    #[pyo3(signature = (progress = None, *, keep = "trace", resolver = None, observer = None, force_law = None, composer = None, motion = None))]
     #[allow(clippy::too_many_arguments)]
     fn run<'py>(
         &self,
         py: Python<'py>,
         progress: Option<Py<PyAny>>,
+        keep: &str,
         resolver: Option<&Bound<'py, PyAny>>,
         observer: Option<&Bound<'py, PyAny>>,
         force_law: Option<&Bound<'py, PyAny>>,
@@ -397,7 +427,7 @@ impl Scenario {
         motion: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let raw = self.run_raw(
-            py, progress, resolver, observer, force_law, composer, motion,
+            py, progress, keep, resolver, observer, force_law, composer, motion,
         )?;
         py.import("mm")?.getattr("_run_result")?.call1(raw)
     }
@@ -413,6 +443,63 @@ impl Scenario {
 
 /// How often a run or a sweep lets Python handle its signals (Ctrl-C), wall time.
 const SIGNAL_CHECK: Duration = Duration::from_millis(10);
+
+/// `run(keep="summary")` with Rust blocks only: the summary accumulated online
+/// (`mm_sim::sweep::run_summary_cancellable`), Ctrl-C and `progress` as in a full run.
+fn run_summary_only<'py>(
+    py: Python<'py>,
+    loaded: &mm_sim::scenario::LoadedScenario,
+    progress: Option<Py<PyAny>>,
+    steps: usize,
+) -> PyResult<Bound<'py, PyTuple>> {
+    let mut cb_err: Option<PyErr> = None;
+    let mut interrupt: Option<PyErr> = None;
+    let cancel = Arc::new(AtomicBool::new(false));
+    let result = py.detach(|| {
+        let mut last_check = Instant::now();
+        let mut cb = |k: usize| {
+            if let (Some(p), None) = (&progress, &cb_err) {
+                if let Err(e) = Python::attach(|py| p.call1(py, (k, steps)).map(drop)) {
+                    cb_err = Some(e);
+                }
+            }
+            if interrupt.is_none() && last_check.elapsed() >= SIGNAL_CHECK {
+                last_check = Instant::now();
+                if let Err(e) = Python::attach(|py| py.check_signals()) {
+                    interrupt = Some(e);
+                    cancel.store(true, Ordering::Relaxed);
+                }
+            }
+        };
+        sweep::run_summary_cancellable(loaded, Some(cancel.clone()), &mut cb)
+    });
+    if let Some(e) = interrupt {
+        return Err(e);
+    }
+    if let Some(e) = cb_err {
+        return Err(e);
+    }
+    let summary = result.map_err(scenario_error)?;
+    summary_tuple(py, &summary)
+}
+
+/// `([], empty array, summary)`: a run kept as its summary only.
+fn summary_tuple<'py>(
+    py: Python<'py>,
+    summary: &mm_sim::output::summary::Summary,
+) -> PyResult<Bound<'py, PyTuple>> {
+    let table = Table::try_from(summary).map_err(value_error)?;
+    let summary = to_py(py, &Value::Table(table))?;
+    let columns: Vec<String> = Vec::new();
+    PyTuple::new(
+        py,
+        [
+            PyList::new(py, columns)?.into_any(),
+            PyArray2::<f64>::zeros(py, [0, 0], false).into_any(),
+            summary,
+        ],
+    )
+}
 
 /// `(columns, data, summary)` of a run: the columns of `trajectory.csv`, a float64 array of
 /// one row per column, the `summary.json` fields as a dict.

@@ -297,3 +297,120 @@ def test_a_controller_steps_and_prints_from_another_thread_like_in_its_own():
     assert not errors, errors
     assert all(np.array_equal(a, b) for a, b in zip(got[:5], expected))
     assert "Controller" in got[5]
+
+
+# --- Scenario.run(keep="summary"): the same summary in memory independent of the duration ---
+
+
+def test_a_summary_only_run_has_the_summary_of_the_full_run():
+    s = mm.load_scenario(FIG, {"duration": 3.0})
+    full = s.run().summary
+    only = s.run(keep="summary")
+    assert only.trajectory == {} and only.columns == []
+    for k in ("wall_time_s", "realtime_factor"):
+        full.pop(k)
+        only.summary.pop(k)
+    assert only.summary == full
+    assert mm.run(s, keep="summary").summary["steps"] == full["steps"]
+    with pytest.raises(ValueError, match=r"keep: expected \"trace\" or \"summary\", got \"all\""):
+        s.run(keep="all")
+
+
+def test_a_summary_only_run_does_not_grow_with_the_duration():
+    # 200,000 steps: the full trace would be ~60 MB; the summary-only run stays within a few.
+    r = _child(
+        f"""
+        import resource, mm
+        s = mm.load_scenario({FIG!r}, {{"duration": 2000.0}})
+        s.run(keep="summary")  # warm-up: code, allocator pools
+        before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+        r = s.run(keep="summary")
+        grown = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss - before
+        full = s.run()  # the measure sees a trace: the full run's peak is far higher
+        grown_full = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss - before
+        print(r.summary["steps"], grown, grown_full, len(full.trajectory["t"]))
+        """
+    )
+    assert r.returncode == 0, r.stderr
+    steps, grown_kib, grown_full_kib, rows = map(int, r.stdout.split())
+    assert steps == 200_000 and rows == steps
+    assert grown_kib < 5 * 1024, f"max RSS grew {grown_kib} KiB"
+    assert grown_full_kib > 30 * 1024, f"the full run grew only {grown_full_kib} KiB"
+
+
+# --- pickling and deep copies ----------------------------------------------------------------
+
+import copy  # noqa: E402
+import pickle  # noqa: E402
+
+
+@pytest.mark.parametrize("clone", [lambda x: pickle.loads(pickle.dumps(x)), copy.deepcopy])
+def test_a_model_and_its_data_survive_pickling_as_a_pair_with_equal_results(clone):
+    m = mm.Model.built_in("ridgeback_ur10")
+    d = mm.Data(m, gravity=[0.0, 0.0, -3.7])
+    q = np.linspace(-0.4, 0.5, m.nq)
+    v = np.linspace(0.3, -0.2, m.nv)
+    m2, d2 = clone((m, d))
+    assert m2.name == m.name and m2.joint_names == m.joint_names
+    assert list(d2.gravity) == [0.0, 0.0, -3.7]
+    assert np.array_equal(mm.rnea(m2, d2, q, v, v), mm.rnea(m, d, q, v, v))
+    assert np.array_equal(mm.crba(m2, d2, q), mm.crba(m, d, q))
+
+
+def test_a_model_loaded_from_a_file_pickles_its_text_not_its_path(tmp_path):
+    urdf = tmp_path / "arm.urdf"
+    urdf.write_text(mm.Model.built_in("ur10").__reduce__()[1][0])
+    m = mm.Model.from_urdf(str(urdf))
+    blob = pickle.dumps(m)
+    urdf.unlink()  # the copy does not need the file
+    m2 = pickle.loads(blob)
+    assert m2.joint_names == m.joint_names and m2.total_mass == m.total_mass
+
+
+@pytest.mark.parametrize("clone", [lambda x: pickle.loads(pickle.dumps(x)), copy.deepcopy])
+def test_a_scenario_with_overrides_survives_pickling_and_runs_the_same(clone):
+    s = mm.load_scenario(FIG, {"duration": 1.0, "controller.force_law.k_i": 0.02})
+    s2 = clone(s)
+    assert s2.text == s.text and s2.path == s.path and s2.name == s.name
+    a, b = s.run(keep="summary").summary, s2.run(keep="summary").summary
+    for k in ("wall_time_s", "realtime_factor"):
+        a.pop(k)
+        b.pop(k)
+    assert a == b
+
+
+# --- the garbage collector frees a controller whose Python block references it --------------
+
+import gc  # noqa: E402
+
+
+def test_a_cycle_through_a_python_block_and_its_controller_is_collected():
+    from mm.blocks import Motion, Resolver
+
+    freed = []
+
+    class KeepsItsController:
+        """A force law that holds the controller it is plugged into (a cycle)."""
+
+        def __init__(self):
+            self.controller = None
+
+        def update(self, dt, f_desired, f_measured):
+            return (0.0, 0.0, 0.0)
+
+        def reset(self):
+            pass
+
+        def __del__(self):
+            freed.append(1)
+
+    q0 = np.array([0.3, 1.2, 0.0])
+    gc.collect()
+    for _ in range(20):
+        law = KeepsItsController()
+        c = mm.Controller("planar3", resolver=Resolver("analytic"), motion=Motion("inverse_dynamics"), force_law=law, q0=q0)
+        law.controller = c
+        c.step(0.0, q0, np.zeros(3), np.zeros(3), mm.PlanarModel().ee_position(q0))
+        del law, c
+    gc.collect()
+    assert len(freed) == 20, f"{len(freed)} of 20 cycles freed"

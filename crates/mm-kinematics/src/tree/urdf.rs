@@ -756,10 +756,21 @@ impl Model {
     /// [`UrdfError::Io`] (missing, unreadable, not a regular file, not UTF-8),
     /// [`UrdfError::TooLarge`], and the errors of [`Model::from_urdf_str`].
     pub fn from_urdf_file(path: impl AsRef<Path>) -> Result<Model, UrdfError> {
+        let (text, file) = Model::read_urdf_file(path)?;
+        Model::from_urdf_str(&text, &file)
+    }
+
+    /// The text of the URDF file `path` and its name for messages, read as
+    /// [`Model::from_urdf_file`] reads it (a regular file of at most [`MAX_URDF_BYTES`]):
+    /// for a caller that keeps the source (e.g. to serialise the model).
+    ///
+    /// # Errors
+    /// [`UrdfError::Io`] naming the file.
+    pub fn read_urdf_file(path: impl AsRef<Path>) -> Result<(String, String), UrdfError> {
         let path = path.as_ref();
         let file = path.display().to_string();
         let text = read_urdf_text(path, &file)?;
-        Model::from_urdf_str(&text, &file)
+        Ok((text, file))
     }
 }
 

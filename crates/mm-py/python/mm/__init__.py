@@ -136,6 +136,7 @@ def run(
     scenario: Scenario | str | _os.PathLike[str],
     progress: Callable[[int, int], Any] | None = None,
     *,
+    keep: str = "trace",
     resolver: Any = None,
     observer: Any = None,
     force_law: Any = None,
@@ -151,13 +152,16 @@ def run(
     (resolver) is called from the Rust loop at every control step. An exception raised in
     it propagates unchanged (with a note naming the step).
 
+    ``keep="summary"`` returns only the summary (``trajectory`` empty), computed online in
+    memory independent of the duration (a 5e6-step run needs a few MB instead of GB).
+
     Ctrl-C stops the run within ~0.1 s and raises ``KeyboardInterrupt`` whose ``partial``
     attribute is the ``RunResult`` of the steps run (``summary["status"] == "cancelled"``)."""
     if not isinstance(scenario, Scenario):
         scenario = load_scenario(scenario)
     return _run_result(
         *scenario.run_raw(
-            progress, resolver=resolver, observer=observer, force_law=force_law, composer=composer, motion=motion
+            progress, keep=keep, resolver=resolver, observer=observer, force_law=force_law, composer=composer, motion=motion
         )
     )
 

@@ -1,7 +1,7 @@
 """Type stubs of the native module mm._mm (SI units; world frame W; tree coordinate order)."""
 
 from os import PathLike
-from typing import Any, Callable, Sequence
+from typing import Any, Callable, Literal, Sequence
 
 import numpy as np
 import numpy.typing as npt
@@ -100,17 +100,20 @@ class Scenario:
         self,
         progress: Callable[[int, int], Any] | None = None,
         *,
+        keep: Literal["trace", "summary"] = "trace",
         resolver: Any = None,
         observer: Any = None,
         force_law: Any = None,
         composer: Any = None,
         motion: Any = None,
     ) -> Any:
-        """Returns an mm.RunResult; a block argument replaces that block (see mm.run)."""
+        """Returns an mm.RunResult; a block argument replaces that block (see mm.run);
+        `keep="summary"`: the summary only, in memory independent of the duration."""
     def run_raw(
         self,
         progress: Callable[[int, int], Any] | None = None,
         *,
+        keep: Literal["trace", "summary"] = "trace",
         resolver: Any = None,
         observer: Any = None,
         force_law: Any = None,
