@@ -414,3 +414,76 @@ def test_a_cycle_through_a_python_block_and_its_controller_is_collected():
         del law, c
     gc.collect()
     assert len(freed) == 20, f"{len(freed)} of 20 cycles freed"
+
+
+# --- no leak: RSS between iteration 10^3 and 10^4 of each looped case grows < 5 MB ----------
+
+LEAK_CASES = {
+    "rnea overflow error": """
+        m = mm.Model.built_in("ur10"); d = mm.Data(m); z = np.zeros(6); v = z.copy(); v[0] = 1e160
+        def case():
+            try:
+                mm.rnea(m, d, z, v, z)
+            except ValueError:
+                pass
+    """,
+    "nested override error": """
+        deep = 1.0
+        for _ in range(40):
+            deep = [deep]
+        def case():
+            try:
+                mm.load_scenario(FIG, {"trajectory.speed": deep})
+            except TypeError:
+                pass
+    """,
+    "coerced array error": """
+        m = mm.Model.built_in("ur10"); d = mm.Data(m); q = ["0"] * 6
+        def case():
+            try:
+                mm.crba(m, d, q)
+            except TypeError:
+                pass
+    """,
+    "controller step": """
+        from mm.blocks import Motion, Resolver
+        q0 = np.array([0.3, 1.2, 0.0])
+        c = mm.Controller("planar3", resolver=Resolver("analytic"), motion=Motion("inverse_dynamics"), q0=q0)
+        p = mm.PlanarModel().ee_position(q0); z = np.zeros(3); out = np.empty(3)
+        def case():
+            c.step(0.0, q0, z, z, p, out=out)
+    """,
+    "model pickle round trip": """
+        import pickle
+        blob = pickle.dumps(mm.Model.built_in("planar3"))
+        def case():
+            pickle.loads(blob)
+    """,
+}
+
+
+@pytest.mark.parametrize("name", sorted(LEAK_CASES))
+def test_a_looped_case_does_not_leak(name):
+    setup = textwrap.indent(textwrap.dedent(LEAK_CASES[name]).strip(), "    ")
+    program = "\n".join(
+        [
+            "import numpy as np, mm, os",
+            f"FIG = {FIG!r}",
+            "def rss_kib():",
+            "    with open('/proc/self/statm') as f:",
+            "        return int(f.read().split()[1]) * os.sysconf('SC_PAGE_SIZE') // 1024",
+            "def main():",
+            setup,
+            "    for _ in range(1000):",
+            "        case()",
+            "    a = rss_kib()",
+            "    for _ in range(9000):",
+            "        case()",
+            "    print(rss_kib() - a)",
+            "main()",
+        ]
+    )
+    r = subprocess.run([sys.executable, "-c", program], capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    grown = int(r.stdout.split()[-1])
+    assert grown < 5 * 1024, f"{name}: RSS grew {grown} KiB from iteration 1000 to 10000"
