@@ -487,3 +487,20 @@ def test_a_looped_case_does_not_leak(name):
     assert r.returncode == 0, r.stderr
     grown = int(r.stdout.split()[-1])
     assert grown < 5 * 1024, f"{name}: RSS grew {grown} KiB from iteration 1000 to 10000"
+
+
+@pytest.mark.parametrize("clone", [lambda x: pickle.loads(pickle.dumps(x)), copy.deepcopy])
+def test_split_reference_and_measurement_pickle_with_every_field(clone):
+    s = mm.Split(arm_p=[1, 2, 3], arm_v=[4, 5, 6], base_p=[0.1, 0.2, 0.3], rho=[0.5, 0.1, 0.2], rho_band=[0.3, 0.9], best_effort=True, saturated=True)
+    s2 = clone(s)
+    for k in ("arm_p", "arm_v", "arm_a", "base_p", "base_v", "base_a", "rho", "rho_limits", "rho_band"):
+        assert np.array_equal(getattr(s2, k), getattr(s, k)), k
+    assert (s2.best_effort, s2.saturated) == (True, True)
+    for r in (mm.Reference([1, 2, 3], [0.1, 0, 0]), mm.Reference([1, 2, 3], base_p=[0.5, 0.0, 0.1])):
+        r2 = clone(r)
+        assert r2.kind == r.kind and np.array_equal(r2.p, r.p) and np.array_equal(r2.v, r.v)
+        assert (r2.base_p is None) == (r.base_p is None)
+    m = mm.Measurement(np.arange(3.0), np.ones(3), [0.1, 0.2, 0.3], [1.0, 2.0, 3.0])
+    m2 = clone(m)
+    for k in ("q", "v", "base_pose", "force"):
+        assert np.array_equal(getattr(m2, k), getattr(m, k)), k

@@ -40,6 +40,7 @@ Errors of the Rust library are ``ValueError`` with the same message; scenario er
 from __future__ import annotations
 
 import collections.abc as _abc
+import copyreg as _copyreg
 import csv as _csv
 import io as _io
 import numbers as _numbers
@@ -109,6 +110,34 @@ __all__ = [
     "scenario_from_toml",
     "sweep",
 ]
+
+
+# --- pickling and deep copies of the value types (their fields are their constructor's) ---
+
+_SPLIT_FIELDS = ("arm_p", "arm_v", "arm_a", "base_p", "base_v", "base_a", "rho", "rho_limits", "rho_band", "best_effort", "saturated")
+
+
+def _split_of(fields: dict[str, Any]) -> Split:
+    return Split(**fields)
+
+
+def _reference_of(p: Any, v: Any, a: Any, base: dict[str, Any]) -> Reference:
+    return Reference(p, v, a, **base)
+
+
+def _measurement_of(q: Any, v: Any, base_pose: Any, force: Any) -> Measurement:
+    return Measurement(q, v, base_pose, force)
+
+
+_copyreg.pickle(Split, lambda s: (_split_of, ({k: getattr(s, k) for k in _SPLIT_FIELDS},)))
+_copyreg.pickle(
+    Reference,
+    lambda r: (
+        _reference_of,
+        (r.p, r.v, r.a, {k: getattr(r, k) for k in ("base_p", "base_v", "base_a") if getattr(r, k) is not None}),
+    ),
+)
+_copyreg.pickle(Measurement, lambda m: (_measurement_of, (m.q, m.v, m.base_pose, m.force)))
 
 
 def load_scenario(path: str | _os.PathLike[str], overrides: Mapping[str, Any] | None = None) -> Scenario:
