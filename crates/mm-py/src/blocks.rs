@@ -948,6 +948,20 @@ impl Controller {
         Self::build(sc, &py_blocks)
     }
 
+    /// Pickling and `copy.deepcopy` keep the configuration, not the state: the copy is a
+    /// fresh controller of the same scenario (`Controller.from_scenario(scenario)`, as after
+    /// `reset()`). A controller with Python blocks is not picklable (`TypeError`).
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<crate::model::Reduced<'py, (Scenario,)>> {
+        let c = slf.borrow();
+        if !c.python.is_empty() {
+            return Err(PyTypeError::new_err(
+                "a Controller with Python blocks cannot be pickled (pickle the scenario and the blocks instead)",
+            ));
+        }
+        let ctor = slf.get_type().getattr("from_scenario")?;
+        Ok((ctor, (c.scenario.clone(),)))
+    }
+
     /// The controller of a scenario (`mm.Scenario`), with any of its blocks replaced
     /// (a spec or dict: the table; a Python object: a Python block).
     #[staticmethod]

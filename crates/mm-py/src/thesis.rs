@@ -61,6 +61,8 @@ fn model_overrides(table: &str, kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<
             let key = if RHO_KEYS.contains(&k.as_str()) {
                 format!("controller.resolver.{k}")
             } else if k == "gravity" {
+                // The default plant (`dynamic`), named: a `[plant]` table needs its kind.
+                o.push(Override::new("plant.kind", toml::Value::String("dynamic".into())));
                 "plant.gravity".to_string()
             } else {
                 format!("{table}.{k}")

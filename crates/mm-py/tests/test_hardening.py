@@ -504,3 +504,50 @@ def test_split_reference_and_measurement_pickle_with_every_field(clone):
     m2 = clone(m)
     for k in ("q", "v", "base_pose", "force"):
         assert np.array_equal(getattr(m2, k), getattr(m, k)), k
+
+
+@pytest.mark.parametrize("clone", [lambda x: pickle.loads(pickle.dumps(x)), copy.deepcopy])
+def test_the_thesis_models_pickle_with_their_parameters(clone):
+    p = mm.PlanarModel(l1=3.0, l2=2.5, d=0.4, h=0.3, rho_min=0.5, delta=1.0, margin=0.02, gravity=3.7)
+    p2 = clone(p)
+    assert (p2.lengths, p2.offset, p2.rho_limits) == (p.lengths, p.offset, p.rho_limits)
+    q = np.array([0.3, 1.1, 0.2])
+    assert np.array_equal(p2.ee_position(q), p.ee_position(q))
+    assert np.array_equal(p2.gravity(q), p.gravity(q))
+    s = mm.SpatialModel(rho_min=0.4, delta=0.25, gravity=5.0)
+    s2 = clone(s)
+    q6 = np.array([0.1, -0.4, 0.9, 0.2, -0.1, 0.3])
+    assert np.array_equal(s2.ee_position(q6), s.ee_position(q6))
+    assert np.array_equal(s2.gravity(q6), s.gravity(q6))
+    assert s2.scenario.text == s.scenario.text
+
+
+def test_a_controller_pickles_its_configuration_as_a_fresh_controller():
+    from mm.blocks import Motion, Resolver
+
+    q0 = np.array([0.3, 1.2, 0.0])
+    c = mm.Controller("planar3", resolver=Resolver("analytic"), motion=Motion("inverse_dynamics"), q0=q0)
+    p = mm.PlanarModel().ee_position(q0) + [0.01, 0.0, 0.0]
+    first = c.step(0.0, q0, np.zeros(3), np.zeros(3), p).copy()
+    c.step(0.01, q0, np.zeros(3), np.zeros(3), p)
+    c2 = pickle.loads(pickle.dumps(c))
+    assert c2.scenario.text == c.scenario.text
+    assert np.array_equal(c2.step(0.0, q0, np.zeros(3), np.zeros(3), p), first)  # fresh state
+
+    class Law:
+        def update(self, dt, f_desired, f_measured):
+            return (0.0, 0.0, 0.0)
+
+        def reset(self):
+            pass
+
+    with_python = mm.Controller("planar3", resolver=Resolver("analytic"), motion=Motion("inverse_dynamics"), force_law=Law(), q0=q0)
+    with pytest.raises(TypeError, match="Python blocks cannot be pickled"):
+        pickle.dumps(with_python)
+
+
+def test_a_thesis_model_with_its_own_gravity_scales_the_gravity_vector():
+    # `gravity=` alone used to fail with "plant: missing field `kind`" (a table the user never wrote).
+    q = np.array([0.3, 1.1, 0.2])
+    g = mm.PlanarModel(gravity=3.7).gravity(q)
+    np.testing.assert_allclose(g, mm.PlanarModel().gravity(q) * 3.7 / 9.81, rtol=1e-12, atol=1e-12)

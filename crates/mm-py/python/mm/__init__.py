@@ -140,6 +140,29 @@ _copyreg.pickle(
 _copyreg.pickle(Measurement, lambda m: (_measurement_of, (m.q, m.v, m.base_pose, m.force)))
 
 
+def _thesis_kwargs(model: ThesisModel, table: str) -> dict[str, Any]:
+    """The keyword arguments a thesis model was made with, read back from its scenario."""
+    d = model.scenario.to_dict()
+    kwargs = dict(d.get(table, {}))
+    resolver = d.get("controller", {}).get("resolver", {})
+    kwargs.update({k: resolver[k] for k in ("rho_min", "delta", "margin") if k in resolver})
+    if "gravity" in d.get("plant", {}):
+        kwargs["gravity"] = d["plant"]["gravity"]
+    return kwargs
+
+
+def _planar_of(path: Any, kwargs: dict[str, Any]) -> PlanarModel:
+    return PlanarModel(path=path, **kwargs)
+
+
+def _spatial_of(path: Any, kwargs: dict[str, Any]) -> SpatialModel:
+    return SpatialModel(path=path, **kwargs)
+
+
+_copyreg.pickle(PlanarModel, lambda m: (_planar_of, (m.scenario.path, _thesis_kwargs(m, "planar"))))
+_copyreg.pickle(SpatialModel, lambda m: (_spatial_of, (m.scenario.path, _thesis_kwargs(m, "spatial"))))
+
+
 def load_scenario(path: str | _os.PathLike[str], overrides: Mapping[str, Any] | None = None) -> Scenario:
     """Loads the scenario file ``path`` and applies ``overrides`` ({dotted.key: value},
     e.g. ``{"controller.force_law.k_i": 0.02, "walls.0.stiffness": 5e3}``).
