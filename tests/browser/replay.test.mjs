@@ -220,7 +220,16 @@ test('the speed menu gives the focus back, the controls wrap at 420 px, the view
   await page.keyboard.press(' ');
   const legend = await page.textContent('#views .legend');
   assert.ok(legend.includes('end-effector path') && legend.includes('reference'), legend);
-  assert.ok((await page.textContent('#charts')).includes('t (s)'));
+  const charts = await page.textContent('#charts');
+  assert.ok(charts.includes('t (s)'));
+  // The measured force beside the true one: its own line in the force chart, in the readout.
+  assert.ok(charts.includes('|f| (measured)') && charts.includes('|f| (true)'), charts);
+  const measuredPath = await page.evaluate(() => {
+    const items = [...document.querySelectorAll('#charts .legend span')].map((s) => s.textContent);
+    return items.some((t) => t.includes('measured'));
+  });
+  assert.ok(measuredPath, 'the legend names the measured force');
+  assert.ok((await page.textContent('#readout')).includes('measured'));
   await page.setViewportSize({ width: 420, height: 800 });
   const overflow = await page.evaluate(() => {
     const c = document.getElementById('controls');

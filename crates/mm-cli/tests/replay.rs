@@ -621,6 +621,19 @@ fn the_decimated_charts_keep_every_peak_of_the_csv() {
     };
     let page_f = max_of("f_max", 1e-3);
     let page_e = max_of("err_max", 1e-6);
+    // The measured force (the sensor model's output) has its own envelope, beside the true one.
+    let (mx, my, mz) = (col("f_meas_x"), col("f_meas_y"), col("f_meas_z"));
+    let csv_fm = rows
+        .iter()
+        .map(|r| (r[mx] * r[mx] + r[my] * r[my] + r[mz] * r[mz]).sqrt())
+        .fold(0.0, f64::max);
+    let page_fm = max_of("fm_max", 1e-3);
+    assert!(csv_fm > 1.0, "the sensor measured the contact: {csv_fm}");
+    assert!(
+        (page_fm - csv_fm).abs() <= 0.5e-3,
+        "page {page_fm} N vs csv {csv_fm} N (measured)"
+    );
+    assert_eq!(d["fm"].as_array().unwrap().len(), d["f"].as_array().unwrap().len());
     assert!(csv_f > 1.0, "a run with contact: {csv_f}");
     assert!(
         (page_f - csv_f).abs() <= 0.5e-3,

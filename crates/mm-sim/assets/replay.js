@@ -31,6 +31,9 @@
   var ERR = decode(D.err, U.err);
   // Each frame's bucket extremes of |f| (N) and the EE error (m): the charts' envelopes.
   var F_LO = decode(D.f_min, U.force), F_HI = decode(D.f_max, U.force);
+  // The measured force (the sensor model's output: noise, bias, drift, delay).
+  var FM = decode(D.fm || [], U.force);
+  var FM_LO = decode(D.fm_min || [], U.force), FM_HI = decode(D.fm_max || [], U.force);
   var ERR_LO_MM = decode(D.err_min, U.err * 1e3), ERR_HI_MM = decode(D.err_max, U.err * 1e3);
   var CONTACT = D.contact;
   var DURATION = N > 0 ? T[N - 1] : 0;
@@ -40,9 +43,10 @@
     for (var k = 0; k < w; k++) s += a[i * w + k] * a[i * w + k];
     return Math.sqrt(s);
   }
-  var FN = new Float64Array(N), FDN = new Float64Array(N), FMAX = 0;
+  var FN = new Float64Array(N), FDN = new Float64Array(N), FMN = new Float64Array(N), FMAX = 0;
   for (i = 0; i < N; i++) {
     FN[i] = norm(F, i, DIMS);
+    FMN[i] = FM.length >= (i + 1) * DIMS ? norm(FM, i, DIMS) : NaN;
     FDN[i] = norm(FD, i, DIMS);
     if (isFinite(FN[i]) && FN[i] > FMAX) FMAX = FN[i];
   }
@@ -434,8 +438,9 @@
     { label: 'ρ limits', v: LIM_LO, color: '#ff7f0e', dash: '6 4' },
     { label: '', v: LIM_HI, color: '#ff7f0e', dash: '6 4', noLegend: true }
   ], { band: [BAND_LO, BAND_HI] });
-  chart('contact force (N): |f| and |f_d|', [
+  chart('contact force (N): |f|, measured |f| and |f_d|', [
     { label: '|f| (true)', v: FN, lo: F_LO, hi: F_HI, color: '#c2185b', w: 2 },
+    { label: '|f| (measured)', v: FMN, lo: FM_LO.length === N ? FM_LO : null, hi: FM_HI.length === N ? FM_HI : null, color: '#ef8a17', w: 1 },
     { label: '|f_d| (desired)', v: FDN, color: '#2c3e50', dash: '5 3' }
   ], { zero: true });
   chart('end-effector error |p_WE − p_ref| (mm)', [
@@ -547,7 +552,7 @@
     clock.textContent = 't = ' + fmt(t, 3) + ' s / ' + fmt(DURATION, 2) + ' s · frame ' + (i + 1) + '/' + N;
     var bx = BASE[near * 3], by = BASE[near * 3 + 1], bt = BASE[near * 3 + 2];
     readout.textContent = 'ρ = ' + fmt(lerp(RHO_ACT[i], RHO_ACT[j], sIJ), 3) + ' m (band ' + fmt(bLo, 2) + ' … ' + fmt(bHi, 2) +
-      ')   |f| = ' + fmt(fmag, 2) + ' N   |f_d| = ' + fmt(lerp(FDN[i], FDN[j], sIJ), 2) +
+      ')   |f| = ' + fmt(fmag, 2) + ' N (measured ' + fmt(lerp(FMN[i], FMN[j], sIJ), 2) + ' N)   |f_d| = ' + fmt(lerp(FDN[i], FDN[j], sIJ), 2) +
       ' N   EE error = ' + fmt(lerp(ERR_MM[i], ERR_MM[j], sIJ), 3) + ' mm   base (' + fmt(bx, 3) + ', ' + fmt(by, 3) + ') m, θ = ' + fmt(bt, 3) + ' rad' +
       (CONTACT[near] ? '   in contact' : '');
   }

@@ -78,6 +78,7 @@ struct Cols {
     reference: usize,
     rho: [usize; 6],
     f_true: usize,
+    f_meas: usize,
     f_d: usize,
     err: usize,
     contact: usize,
@@ -118,6 +119,7 @@ impl Cols {
             reference: three("ref")?,
             rho,
             f_true: three("f_true")?,
+            f_meas: three("f_meas")?,
             f_d: three("f_d")?,
             err: find("ee_err")?,
             contact: find("contact")?,
@@ -129,6 +131,7 @@ impl Cols {
             self.t,
             self.reference + 2,
             self.f_true + 2,
+            self.f_meas + 2,
             self.f_d + 2,
             self.err,
             self.contact,
@@ -159,6 +162,8 @@ pub struct ReplayRecorder {
     rho_center: Vec<i64>,
     reference: Vec<i64>,
     f_true: Vec<i64>,
+    /// The force the sensor model measured (noise, bias, drift, delay), N.
+    f_meas: Vec<i64>,
     f_d: Vec<i64>,
     rho: Vec<i64>,
     err: Vec<i64>,
@@ -170,6 +175,9 @@ pub struct ReplayRecorder {
     f_max: Vec<i64>,
     err_min: Vec<i64>,
     err_max: Vec<i64>,
+    /// |f_meas| over each frame's bucket, N.
+    fm_min: Vec<i64>,
+    fm_max: Vec<i64>,
     bucket: Bucket,
 }
 
@@ -178,21 +186,25 @@ pub struct ReplayRecorder {
 struct Bucket {
     f: (f64, f64),
     err: (f64, f64),
+    f_meas: (f64, f64),
 }
 
 impl Bucket {
     const EMPTY: Bucket = Bucket {
         f: (f64::INFINITY, f64::NEG_INFINITY),
         err: (f64::INFINITY, f64::NEG_INFINITY),
+        f_meas: (f64::INFINITY, f64::NEG_INFINITY),
     };
 
-    fn add(&mut self, f: f64, err: f64) {
-        if f.is_finite() {
-            self.f = (self.f.0.min(f), self.f.1.max(f));
-        }
-        if err.is_finite() {
-            self.err = (self.err.0.min(err), self.err.1.max(err));
-        }
+    fn add(&mut self, f: f64, err: f64, f_meas: f64) {
+        let widen = |r: &mut (f64, f64), x: f64| {
+            if x.is_finite() {
+                *r = (r.0.min(x), r.1.max(x));
+            }
+        };
+        widen(&mut self.f, f);
+        widen(&mut self.err, err);
+        widen(&mut self.f_meas, f_meas);
     }
 }
 
@@ -228,6 +240,7 @@ impl ReplayRecorder {
             rho_center: cap(dims),
             reference: cap(dims),
             f_true: cap(dims),
+            f_meas: cap(dims),
             f_d: cap(dims),
             rho: cap(6),
             err: cap(1),
@@ -236,6 +249,8 @@ impl ReplayRecorder {
             f_max: cap(1),
             err_min: cap(1),
             err_max: cap(1),
+            fm_min: cap(1),
+            fm_max: cap(1),
             bucket: Bucket::EMPTY,
             export,
             cols,
@@ -259,11 +274,8 @@ impl ReplayRecorder {
             ));
         }
         let c = &self.cols;
-        let f = (0..self.dims)
-            .map(|k| row[c.f_true + k] * row[c.f_true + k])
-            .sum::<f64>()
-            .sqrt();
-        self.bucket.add(f, row[c.err]);
+        let norm = |i: usize| (0..self.dims).map(|k| row[i + k] * row[i + k]).sum::<f64>().sqrt();
+        self.bucket.add(norm(c.f_true), row[c.err], norm(c.f_meas));
         let keep = self.seen.is_multiple_of(self.stride);
         if keep {
             self.record(row);
@@ -321,6 +333,7 @@ impl ReplayRecorder {
         for k in 0..d {
             self.reference.push(quantize(row[c.reference + k], POS));
             self.f_true.push(quantize(row[c.f_true + k], FORCE));
+            self.f_meas.push(quantize(row[c.f_meas + k], FORCE));
             self.f_d.push(quantize(row[c.f_d + k], FORCE));
         }
         for &i in &c.rho {
@@ -335,6 +348,8 @@ impl ReplayRecorder {
         self.f_max.push(quantize(b.f.1, FORCE));
         self.err_min.push(quantize(b.err.0, ERR));
         self.err_max.push(quantize(b.err.1, ERR));
+        self.fm_min.push(quantize(b.f_meas.0, FORCE));
+        self.fm_max.push(quantize(b.f_meas.1, FORCE));
     }
 
     /// Records the last row if it was not a displayed one (the final state is always
@@ -538,6 +553,9 @@ pub fn data_json(meta: &ReplayMeta, rec: &mut ReplayRecorder) -> String {
     int_array(&mut o, "f_max", &rec.f_max);
     int_array(&mut o, "err_min", &rec.err_min);
     int_array(&mut o, "err_max", &rec.err_max);
+    int_array(&mut o, "fm", &rec.f_meas);
+    int_array(&mut o, "fm_min", &rec.fm_min);
+    int_array(&mut o, "fm_max", &rec.fm_max);
     o.push('}');
     o
 }
