@@ -230,6 +230,21 @@ test('the speed menu gives the focus back, the controls wrap at 420 px, the view
   });
   assert.ok(measuredPath, 'the legend names the measured force');
   assert.ok((await page.textContent('#readout')).includes('measured'));
+  // The joint-space charts: hidden until switched on, then q, v and the command per joint.
+  assert.equal(await page.isVisible('#joints'), false);
+  await page.check('#joint-space');
+  assert.equal(await page.isVisible('#joints'), true);
+  const joints = await page.evaluate(() => [...document.querySelectorAll('#joints .card h2')].map((h) => h.textContent));
+  assert.deepEqual(joints, ['joint positions q (rad, m)', 'joint velocities v (rad/s, m/s)', 'command tau (N·m, N)']);
+  const jointLegend = await page.textContent('#joints');
+  assert.ok(['q0', 'q1', 'q2', 'v2', 'tau2'].every((s) => jointLegend.includes(s)), jointLegend);
+  const drawn = await page.evaluate(() => [...document.querySelectorAll('#joints path')].filter((p) => (p.getAttribute('d') || '').length > 100).length);
+  assert.ok(drawn >= 9, `${drawn} joint lines drawn`);
+  await page.keyboard.press(' ');
+  assert.equal(await page.evaluate(() => mmReplay.playing), true, 'space plays after the switch');
+  await page.keyboard.press(' ');
+  await page.uncheck('#joint-space');
+  assert.equal(await page.isVisible('#joints'), false);
   await page.setViewportSize({ width: 420, height: 800 });
   const overflow = await page.evaluate(() => {
     const c = document.getElementById('controls');

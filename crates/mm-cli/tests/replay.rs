@@ -633,7 +633,28 @@ fn the_decimated_charts_keep_every_peak_of_the_csv() {
         (page_fm - csv_fm).abs() <= 0.5e-3,
         "page {page_fm} N vs csv {csv_fm} N (measured)"
     );
-    assert_eq!(d["fm"].as_array().unwrap().len(), d["f"].as_array().unwrap().len());
+    assert_eq!(
+        d["fm"].as_array().unwrap().len(),
+        d["f"].as_array().unwrap().len()
+    );
+    // Joint space per frame: q, v and the command (`tau` here), the last frame the last row.
+    let frames = d["t"].as_array().unwrap().len();
+    assert_eq!(d["ju_label"], "tau");
+    for key in ["jq", "jv", "ju"] {
+        assert_eq!(d[key].as_array().unwrap().len(), 3 * frames, "{key}");
+    }
+    let last = rows.last().unwrap();
+    let jq = d["jq"].as_array().unwrap();
+    let ju = d["ju"].as_array().unwrap();
+    for k in 0..3 {
+        let q = jq[3 * (frames - 1) + k].as_i64().unwrap() as f64 * 1e-4;
+        assert!((q - last[col(&format!("q{k}"))]).abs() <= 0.5e-4, "q{k}");
+        let u = ju[3 * (frames - 1) + k].as_i64().unwrap() as f64 * 1e-3;
+        assert!(
+            (u - last[col(&format!("tau{k}"))]).abs() <= 0.5e-3,
+            "tau{k}"
+        );
+    }
     assert!(csv_f > 1.0, "a run with contact: {csv_f}");
     assert!(
         (page_f - csv_f).abs() <= 0.5e-3,

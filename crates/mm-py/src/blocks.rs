@@ -951,7 +951,9 @@ impl Controller {
     /// Pickling and `copy.deepcopy` keep the configuration, not the state: the copy is a
     /// fresh controller of the same scenario (`Controller.from_scenario(scenario)`, as after
     /// `reset()`). A controller with Python blocks is not picklable (`TypeError`).
-    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<crate::model::Reduced<'py, (Scenario,)>> {
+    fn __reduce__<'py>(
+        slf: &Bound<'py, Self>,
+    ) -> PyResult<crate::model::Reduced<'py, (Scenario,)>> {
         let c = slf.borrow();
         if !c.python.is_empty() {
             return Err(PyTypeError::new_err(

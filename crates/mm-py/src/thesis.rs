@@ -62,7 +62,10 @@ fn model_overrides(table: &str, kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<
                 format!("controller.resolver.{k}")
             } else if k == "gravity" {
                 // The default plant (`dynamic`), named: a `[plant]` table needs its kind.
-                o.push(Override::new("plant.kind", toml::Value::String("dynamic".into())));
+                o.push(Override::new(
+                    "plant.kind",
+                    toml::Value::String("dynamic".into()),
+                ));
                 "plant.gravity".to_string()
             } else {
                 format!("{table}.{k}")

@@ -350,7 +350,7 @@
     var h = document.createElement('h2');
     h.textContent = title;
     card.appendChild(h);
-    document.getElementById('charts').appendChild(card);
+    (opts.parent || document.getElementById('charts')).appendChild(card);
     var W = 560, H = 190, L = 46, R = 8, TP = 6, B = 20;
     var lo = Infinity, hi = -Infinity;
     function scan(a) {
@@ -446,6 +446,43 @@
   chart('end-effector error |p_WE − p_ref| (mm)', [
     { label: 'EE error', v: ERR_MM, lo: ERR_LO_MM, hi: ERR_HI_MM, color: '#1f77b4', w: 1.6 }
   ], { zero: true });
+
+  // Joint space (q, v and the command per coordinate), shown with the "joint space" switch.
+  var NQ = D.jq && N > 0 ? Math.floor(D.jq.length / N) : 0;
+  if (NQ > 0 && D.jv && D.ju && D.jv.length === NQ * N && D.ju.length === NQ * N) {
+    var JQ = decode(D.jq, U.pos), JV = decode(D.jv, U.pos), JU = decode(D.ju, U.force);
+    var joints = document.createElement('div');
+    joints.id = 'joints';
+    joints.hidden = true;
+    document.getElementById('charts').appendChild(joints);
+    var PALETTE = ['#1f77b4', '#ff7f0e', '#2ca02c', '#d62728', '#9467bd', '#8c564b', '#e377c2', '#7f7f7f', '#bcbd22', '#17becf'];
+    var col = function (a, k) {
+      var out = new Float64Array(N);
+      for (var i = 0; i < N; i++) out[i] = a[i * NQ + k];
+      return out;
+    };
+    var perJoint = function (a, name) {
+      var out = [];
+      for (var k = 0; k < NQ; k++) out.push({ label: name + k, v: col(a, k), color: PALETTE[k % PALETTE.length], w: 1.3 });
+      return out;
+    };
+    var ul = String(D.ju_label || 'u');
+    chart('joint positions q (rad, m)', perJoint(JQ, 'q'), { parent: joints });
+    chart('joint velocities v (rad/s, m/s)', perJoint(JV, 'v'), { parent: joints, zero: true });
+    chart('command ' + ul + (ul === 'tau' ? ' (N·m, N)' : ' (rad/s, m/s)'), perJoint(JU, ul), { parent: joints, zero: true });
+    var sw = document.createElement('label');
+    sw.title = 'show the joint-space charts (q, v, command)';
+    var box = document.createElement('input');
+    box.type = 'checkbox';
+    box.id = 'joint-space';
+    sw.appendChild(box);
+    sw.appendChild(document.createTextNode(' joint space'));
+    document.getElementById('controls').insertBefore(sw, document.getElementById('keys'));
+    box.addEventListener('change', function () {
+      joints.hidden = !box.checked;
+      box.blur();
+    });
+  }
 
   var readout = document.createElement('div');
   readout.id = 'readout';

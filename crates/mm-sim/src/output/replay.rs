@@ -75,6 +75,10 @@ fn quantize(x: f64, unit: f64) -> i64 {
 struct Cols {
     t: usize,
     q: Vec<usize>,
+    /// Joint velocities `v0…` and the command columns after them (`tau0…`, `v_cmd0…`).
+    v: Vec<usize>,
+    u: Vec<usize>,
+    u_label: String,
     reference: usize,
     rho: [usize; 6],
     f_true: usize,
@@ -96,6 +100,26 @@ impl Cols {
         let q = (0..nq)
             .map(|i| find(&format!("q{i}")))
             .collect::<Result<Vec<_>, _>>()?;
+        let v = (0..nq)
+            .map(|i| find(&format!("v{i}")))
+            .collect::<Result<Vec<_>, _>>()?;
+        // The command: the nq columns after the velocities, named LABEL0….
+        let first_u = v.last().map_or(0, |&i| i + 1);
+        let u: Vec<usize> = (first_u..first_u + nq).collect();
+        let u_label = names
+            .get(first_u)
+            .map(|n| {
+                n.trim_end_matches(|ch: char| ch.is_ascii_digit())
+                    .to_string()
+            })
+            .unwrap_or_default();
+        for (k, &i) in u.iter().enumerate() {
+            if names.get(i) != Some(&format!("{u_label}{k}")) {
+                return Err(format!(
+                    "no command column `{u_label}{k}` after the velocities"
+                ));
+            }
+        }
         let rho = [
             find("rho")?,
             find("rho_cmd")?,
@@ -116,6 +140,9 @@ impl Cols {
         Ok(Self {
             t: find("t")?,
             q,
+            v,
+            u,
+            u_label,
             reference: three("ref")?,
             rho,
             f_true: three("f_true")?,
@@ -138,6 +165,8 @@ impl Cols {
         ]
         .into_iter()
         .chain(self.q.iter().copied())
+        .chain(self.v.iter().copied())
+        .chain(self.u.iter().copied())
         .chain(self.rho)
         .max()
         .unwrap_or(0)
@@ -178,6 +207,10 @@ pub struct ReplayRecorder {
     /// |f_meas| over each frame's bucket, N.
     fm_min: Vec<i64>,
     fm_max: Vec<i64>,
+    /// Joint space per frame: q (rad, m), v (rad/s, m/s), the command (its own unit).
+    jq: Vec<i64>,
+    jv: Vec<i64>,
+    ju: Vec<i64>,
     bucket: Bucket,
 }
 
@@ -251,6 +284,9 @@ impl ReplayRecorder {
             err_max: cap(1),
             fm_min: cap(1),
             fm_max: cap(1),
+            jq: cap(export.nq()),
+            jv: cap(export.nq()),
+            ju: cap(export.nq()),
             bucket: Bucket::EMPTY,
             export,
             cols,
@@ -274,7 +310,12 @@ impl ReplayRecorder {
             ));
         }
         let c = &self.cols;
-        let norm = |i: usize| (0..self.dims).map(|k| row[i + k] * row[i + k]).sum::<f64>().sqrt();
+        let norm = |i: usize| {
+            (0..self.dims)
+                .map(|k| row[i + k] * row[i + k])
+                .sum::<f64>()
+                .sqrt()
+        };
         self.bucket.add(norm(c.f_true), row[c.err], norm(c.f_meas));
         let keep = self.seen.is_multiple_of(self.stride);
         if keep {
@@ -341,6 +382,11 @@ impl ReplayRecorder {
         }
         self.err.push(quantize(row[c.err], ERR));
         self.contact.push(quantize(row[c.contact], 1.0));
+        for k in 0..c.q.len() {
+            self.jq.push(quantize(row[c.q[k]], POS));
+            self.jv.push(quantize(row[c.v[k]], POS));
+            self.ju.push(quantize(row[c.u[k]], FORCE));
+        }
         // The bucket ends with this row (offered to it before the frame is recorded).
         // (An empty bucket's ±inf quantize to "none".)
         let b = std::mem::replace(&mut self.bucket, Bucket::EMPTY);
@@ -556,6 +602,14 @@ pub fn data_json(meta: &ReplayMeta, rec: &mut ReplayRecorder) -> String {
     int_array(&mut o, "fm", &rec.f_meas);
     int_array(&mut o, "fm_min", &rec.fm_min);
     int_array(&mut o, "fm_max", &rec.fm_max);
+    int_array(&mut o, "jq", &rec.jq);
+    int_array(&mut o, "jv", &rec.jv);
+    int_array(&mut o, "ju", &rec.ju);
+    let _ = write!(
+        o,
+        ",\"ju_label\":{}",
+        serde_json::to_string(&rec.cols.u_label).unwrap_or_else(|_| "\"\"".into())
+    );
     o.push('}');
     o
 }
