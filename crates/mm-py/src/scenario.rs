@@ -362,26 +362,8 @@ impl Scenario {
             return run_summary_only(py, loaded, progress, steps);
         }
         let (summary, trace) = if py_blocks.is_empty() {
-            let mut cb_err: Option<PyErr> = None;
-            let mut interrupt: Option<PyErr> = None;
-            let cancel = Arc::new(AtomicBool::new(false));
-            let result = py.detach(|| {
-                let mut last_check = Instant::now();
-                let mut cb = |k: usize| {
-                    if let (Some(p), None) = (&progress, &cb_err) {
-                        if let Err(e) = Python::attach(|py| p.call1(py, (k, steps)).map(drop)) {
-                            cb_err = Some(e);
-                        }
-                    }
-                    if interrupt.is_none() && last_check.elapsed() >= SIGNAL_CHECK {
-                        last_check = Instant::now();
-                        if let Err(e) = Python::attach(|py| py.check_signals()) {
-                            interrupt = Some(e);
-                            cancel.store(true, Ordering::Relaxed);
-                        }
-                    }
-                };
-                sweep::run_trace_partial(loaded, Some(cancel.clone()), &mut cb)
+            let (result, cb_err, interrupt) = with_hooks(py, &progress, steps, |cancel, cb| {
+                sweep::run_trace_partial(loaded, Some(cancel), cb)
             });
             let run = result.map_err(scenario_error)?;
             if let Some(e) = interrupt {
@@ -444,21 +426,23 @@ impl Scenario {
 /// How often a run or a sweep lets Python handle its signals (Ctrl-C), wall time.
 const SIGNAL_CHECK: Duration = Duration::from_millis(10);
 
-/// `run(keep="summary")` with Rust blocks only: the summary accumulated online
-/// (`mm_sim::sweep::run_summary_cancellable`), Ctrl-C and `progress` as in a full run.
-fn run_summary_only<'py>(
-    py: Python<'py>,
-    loaded: &mm_sim::scenario::LoadedScenario,
-    progress: Option<Py<PyAny>>,
+/// Runs `run` without the GIL with a progress hook that calls `progress(k, steps)` (every
+/// 1000 control steps) and lets Python handle its signals every [`SIGNAL_CHECK`]: an
+/// exception there (Ctrl-C's `KeyboardInterrupt`) sets the cancel flag handed to `run`.
+/// Returns `run`'s result, the progress callback's first exception and the signal's.
+fn with_hooks<T: Send>(
+    py: Python<'_>,
+    progress: &Option<Py<PyAny>>,
     steps: usize,
-) -> PyResult<Bound<'py, PyTuple>> {
+    run: impl FnOnce(Arc<AtomicBool>, &mut dyn FnMut(usize)) -> T + Send,
+) -> (T, Option<PyErr>, Option<PyErr>) {
     let mut cb_err: Option<PyErr> = None;
     let mut interrupt: Option<PyErr> = None;
     let cancel = Arc::new(AtomicBool::new(false));
     let result = py.detach(|| {
         let mut last_check = Instant::now();
         let mut cb = |k: usize| {
-            if let (Some(p), None) = (&progress, &cb_err) {
+            if let (Some(p), None) = (progress, &cb_err) {
                 if let Err(e) = Python::attach(|py| p.call1(py, (k, steps)).map(drop)) {
                     cb_err = Some(e);
                 }
@@ -471,7 +455,21 @@ fn run_summary_only<'py>(
                 }
             }
         };
-        sweep::run_summary_cancellable(loaded, Some(cancel.clone()), &mut cb)
+        run(cancel.clone(), &mut cb)
+    });
+    (result, cb_err, interrupt)
+}
+
+/// `run(keep="summary")` with Rust blocks only: the summary accumulated online
+/// (`mm_sim::sweep::run_summary_cancellable`), Ctrl-C and `progress` as in a full run.
+fn run_summary_only<'py>(
+    py: Python<'py>,
+    loaded: &mm_sim::scenario::LoadedScenario,
+    progress: Option<Py<PyAny>>,
+    steps: usize,
+) -> PyResult<Bound<'py, PyTuple>> {
+    let (result, cb_err, interrupt) = with_hooks(py, &progress, steps, |cancel, cb| {
+        sweep::run_summary_cancellable(loaded, Some(cancel), cb)
     });
     if let Some(e) = interrupt {
         return Err(e);
