@@ -316,6 +316,47 @@ pub fn build_blocks(
     Ok((plant.block, controller))
 }
 
+/// A [`Wall::new`] error in the file's words: the key of `walls[i]` it concerns
+/// (`point`, `normal`, `stiffness`, `damping`) and the rule.
+fn wall_error(file: &str, i: usize, error: MmError) -> ScenarioError {
+    let key = |name: &str| {
+        let leaf = match name {
+            "wall.point" => "point",
+            "wall.normal" => "normal",
+            "wall.k_s" => "stiffness",
+            "wall.k_d" => "damping",
+            _ => return format!("walls[{i}]"),
+        };
+        format!("walls[{i}].{leaf}")
+    };
+    let (key, message) = match &error {
+        MmError::NonFinite { what, index } => (
+            format!("{}[{index}]", key(what)),
+            "must be finite".to_string(),
+        ),
+        MmError::InvalidParameter {
+            name,
+            value,
+            reason,
+        } => (
+            key(name),
+            format!("{reason}, got {}", crate::fmt_num(*value)),
+        ),
+        _ => {
+            return ScenarioError::Model {
+                file: file.to_string(),
+                key: format!("walls[{i}]"),
+                error,
+            }
+        }
+    };
+    ScenarioError::Invalid {
+        file: file.to_string(),
+        key,
+        message,
+    }
+}
+
 impl Simulation {
     /// Builds every block of `loaded` (see [`crate::blocks`]).
     ///
@@ -356,13 +397,8 @@ impl Simulation {
         let mut walls = Vec::with_capacity(s.walls.len());
         for (i, w) in s.walls.iter().enumerate() {
             walls.push(
-                Wall::new(v3(w.point), v3(w.normal), w.stiffness, w.damping).map_err(|error| {
-                    ScenarioError::Model {
-                        file: file.clone(),
-                        key: format!("walls[{i}]"),
-                        error,
-                    }
-                })?,
+                Wall::new(v3(w.point), v3(w.normal), w.stiffness, w.damping)
+                    .map_err(|error| wall_error(&file, i, error))?,
             );
         }
         let env = Environment::new(walls);

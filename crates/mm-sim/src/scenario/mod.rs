@@ -579,31 +579,26 @@ pub fn validate(file: &str, s: &Scenario) -> Result<(), ScenarioError> {
             ));
         }
     }
+    // A wall's own rules (finite point and normal, a non-zero normal, stiffness > 0,
+    // damping >= 0) are `Wall::new`'s, checked when the scenario is built; here only the
+    // file's magnitude limits (a non-finite value is left to the constructor's message).
     for (i, w) in s.walls.iter().enumerate() {
         let key = format!("walls[{i}]");
-        finite(&format!("{key}.point"), &w.point)?;
-        finite(&format!("{key}.normal"), &w.normal)?;
-        if w.normal.iter().map(|x| x * x).sum::<f64>() < 1e-24 {
-            return Err(bad(
-                &format!("{key}.normal"),
-                "must be non-zero".to_string(),
-            ));
-        }
-        positive(&format!("{key}.stiffness"), w.stiffness)?;
-        at_most(
+        let limit = |k: &str, v: f64, max: f64| {
+            if v.is_finite() {
+                at_most(k, v, max)
+            } else {
+                Ok(())
+            }
+        };
+        limit(
             &format!("{key}.stiffness"),
             w.stiffness,
             limits::MAX_STIFFNESS,
         )?;
-        at_most(&format!("{key}.damping"), w.damping, limits::MAX_STIFFNESS)?;
+        limit(&format!("{key}.damping"), w.damping, limits::MAX_STIFFNESS)?;
         for (j, v) in w.point.iter().enumerate() {
-            at_most(&format!("{key}.point[{j}]"), *v, limits::MAX_POSITION)?;
-        }
-        if !(w.damping.is_finite() && w.damping >= 0.0) {
-            return Err(bad(
-                &format!("{key}.damping"),
-                format!("must be finite and >= 0, got {}", w.damping),
-            ));
+            limit(&format!("{key}.point[{j}]"), *v, limits::MAX_POSITION)?;
         }
     }
     if let Some(r) = s.sensor.rate_hz {
@@ -781,10 +776,6 @@ kind = "inverse_dynamics"
         )
         .unwrap_err();
         assert!(e.to_string().contains("duration: more than 5e6"), "{e}");
-        let walls =
-            format!("{MINIMAL}\n[[walls]]\npoint = [1.0, 0.0, 0.0]\nnormal = [0.0, 0.0, 0.0]\n");
-        let e = parse("x.toml", &walls).unwrap_err();
-        assert!(e.to_string().contains("walls[0].normal"), "{e}");
         let servo = format!("{MINIMAL}\n[plant]\nkind = \"servo\"\n");
         let e = parse("x.toml", &servo).unwrap_err();
         assert!(e.to_string().contains("controller.motion.kind"), "{e}");
