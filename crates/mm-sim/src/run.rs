@@ -316,44 +316,62 @@ pub fn build_blocks(
     Ok((plant.block, controller))
 }
 
-/// A [`Wall::new`] error in the file's words: the key of `walls[i]` it concerns
-/// (`point`, `normal`, `stiffness`, `damping`) and the rule.
-fn wall_error(file: &str, i: usize, error: MmError) -> ScenarioError {
-    let key = |name: &str| {
+/// A constructor's parameter error in the file's words: `key_of(name)` is the file's
+/// dotted key of the constructor's parameter `name` (`None`: the error stays a
+/// [`ScenarioError::Model`] of the table `table`).
+fn param_error(
+    file: &str,
+    table: &str,
+    error: MmError,
+    key_of: impl Fn(&str) -> Option<String>,
+) -> ScenarioError {
+    let keyed = match &error {
+        MmError::NonFinite { what, index } => {
+            key_of(what).map(|k| (format!("{k}[{index}]"), "must be finite".to_string()))
+        }
+        MmError::InvalidParameter {
+            name,
+            value,
+            reason,
+        } => key_of(name).map(|k| (k, format!("{reason}, got {}", crate::fmt_num(*value)))),
+        _ => None,
+    };
+    match keyed {
+        Some((key, message)) => ScenarioError::Invalid {
+            file: file.to_string(),
+            key,
+            message,
+        },
+        None => ScenarioError::Model {
+            file: file.to_string(),
+            key: table.to_string(),
+            error,
+        },
+    }
+}
+
+/// The file's key of a [`Wall::new`] parameter of `walls[i]`.
+fn wall_key(i: usize) -> impl Fn(&str) -> Option<String> {
+    move |name| {
         let leaf = match name {
             "wall.point" => "point",
             "wall.normal" => "normal",
             "wall.k_s" => "stiffness",
             "wall.k_d" => "damping",
-            _ => return format!("walls[{i}]"),
+            _ => return None,
         };
-        format!("walls[{i}].{leaf}")
-    };
-    let (key, message) = match &error {
-        MmError::NonFinite { what, index } => (
-            format!("{}[{index}]", key(what)),
-            "must be finite".to_string(),
-        ),
-        MmError::InvalidParameter {
-            name,
-            value,
-            reason,
-        } => (
-            key(name),
-            format!("{reason}, got {}", crate::fmt_num(*value)),
-        ),
-        _ => {
-            return ScenarioError::Model {
-                file: file.to_string(),
-                key: format!("walls[{i}]"),
-                error,
-            }
-        }
-    };
-    ScenarioError::Invalid {
-        file: file.to_string(),
-        key,
-        message,
+        Some(format!("walls[{i}].{leaf}"))
+    }
+}
+
+/// The file's key of a [`ForceSensor::new`] parameter (the sensor's `delay_s` is the file's
+/// `sensor.delay`).
+fn sensor_key(name: &str) -> Option<String> {
+    match name {
+        "sensor.delay_s" => Some("sensor.delay".into()),
+        "control_dt" => Some("control_dt".into()),
+        n if n.starts_with("sensor.") => Some(n.to_string()),
+        _ => None,
     }
 }
 
@@ -397,8 +415,9 @@ impl Simulation {
         let mut walls = Vec::with_capacity(s.walls.len());
         for (i, w) in s.walls.iter().enumerate() {
             walls.push(
-                Wall::new(v3(w.point), v3(w.normal), w.stiffness, w.damping)
-                    .map_err(|error| wall_error(&file, i, error))?,
+                Wall::new(v3(w.point), v3(w.normal), w.stiffness, w.damping).map_err(|error| {
+                    param_error(&file, &format!("walls[{i}]"), error, wall_key(i))
+                })?,
             );
         }
         let env = Environment::new(walls);
@@ -410,13 +429,8 @@ impl Simulation {
             rate_hz: s.sensor.rate_hz,
             delay_s: s.sensor.delay,
         };
-        let sensor = ForceSensor::new(sensor_params, s.control_dt, s.seed).map_err(|error| {
-            ScenarioError::Model {
-                file: file.clone(),
-                key: "sensor".into(),
-                error,
-            }
-        })?;
+        let sensor = ForceSensor::new(sensor_params, s.control_dt, s.seed)
+            .map_err(|error| param_error(&file, "sensor", error, sensor_key))?;
         let physics_dt = s.physics_dt.unwrap_or(s.control_dt / 10.0);
         let method = match s.integrator {
             IntegratorName::Rk4 => Method::Rk4,

@@ -1,6 +1,8 @@
-//! A wall's rules live in one place, `environment::Wall::new` (finite point and normal, a
-//! non-zero normal, stiffness > 0, damping >= 0); the scenario reports its errors under the
-//! file's keys (`walls[0].stiffness`, not the constructor's `wall.k_s`). The file's magnitude
+//! A wall's and the force sensor's rules live in one place each, `environment::Wall::new`
+//! (finite point and normal, a non-zero normal, stiffness > 0, damping >= 0) and
+//! `sensor::ForceSensor::new` (rate > 0, noise, drift and delay >= 0, finite bias); the
+//! scenario reports their errors under the file's keys (`walls[0].stiffness`, not the
+//! constructor's `wall.k_s`; `sensor.delay`, not `sensor.delay_s`). The file's magnitude
 //! limits stay the scenario's.
 
 use mm_sim::run::Simulation;
@@ -62,7 +64,10 @@ fn each_wall_rule_is_reported_under_the_files_key() {
     }
     // The file's magnitude limits are still the scenario's (at parse time): ±inf among them.
     let e = build_error(("point = [12.0, 0.0, 0.0]", "point = [12.0, inf, 0.0]"));
-    assert!(e.contains("walls[0].point[1]: |inf| exceeds the limit"), "{e}");
+    assert!(
+        e.contains("walls[0].point[1]: |inf| exceeds the limit"),
+        "{e}"
+    );
     let e = build_error(("stiffness = 1000.0", "stiffness = 1e300"));
     assert!(
         e.contains("walls[0].stiffness") && e.contains("exceeds the limit"),
@@ -70,4 +75,44 @@ fn each_wall_rule_is_reported_under_the_files_key() {
     );
     // And a valid wall builds.
     assert_eq!(build_error(("damping = 0.0", "damping = 2.0")), "");
+}
+
+#[test]
+fn each_sensor_rule_is_reported_under_the_files_key() {
+    let with_sensor = |table: &str| {
+        (
+            "[[walls]]",
+            // A [sensor] table before the walls (the scenario has none).
+            Box::leak(format!("[sensor]\n{table}\n\n[[walls]]").into_boxed_str()) as &str,
+        )
+    };
+    let cases = [
+        (
+            "delay = -0.5",
+            "fig.toml: sensor.delay: must be finite and >= 0, got -0.5",
+        ),
+        (
+            "rate_hz = 0.0",
+            "fig.toml: sensor.rate_hz: must be finite and > 0, got 0",
+        ),
+        (
+            "noise_std = -1.0",
+            "fig.toml: sensor.noise_std: must be finite and >= 0, got -1",
+        ),
+        (
+            "noise_std = nan",
+            "fig.toml: sensor.noise_std: must be finite and >= 0, got NaN",
+        ),
+        (
+            "bias = [0.0, nan, 0.0]",
+            "fig.toml: sensor.bias[1]: must be finite",
+        ),
+    ];
+    for (table, expected) in cases {
+        assert_eq!(build_error(with_sensor(table)), expected, "{table}");
+    }
+    assert_eq!(
+        build_error(with_sensor("noise_std = 0.5\ndelay = 0.02")),
+        ""
+    );
 }

@@ -579,40 +579,40 @@ pub fn validate(file: &str, s: &Scenario) -> Result<(), ScenarioError> {
             ));
         }
     }
+    // A magnitude limit of the file; a non-finite value is left to the constructor's rule.
+    let finite_at_most = |key: &str, v: f64, max: f64| {
+        if v.is_finite() {
+            at_most(key, v, max)
+        } else {
+            Ok(())
+        }
+    };
     // A wall's own rules (finite point and normal, a non-zero normal, stiffness > 0,
     // damping >= 0) are `Wall::new`'s, checked when the scenario is built; here only the
-    // file's magnitude limits (a non-finite value is left to the constructor's message).
+    // file's magnitude limits.
     for (i, w) in s.walls.iter().enumerate() {
         let key = format!("walls[{i}]");
-        let limit = |k: &str, v: f64, max: f64| {
-            if v.is_finite() {
-                at_most(k, v, max)
-            } else {
-                Ok(())
-            }
-        };
-        limit(
+        finite_at_most(
             &format!("{key}.stiffness"),
             w.stiffness,
             limits::MAX_STIFFNESS,
         )?;
-        limit(&format!("{key}.damping"), w.damping, limits::MAX_STIFFNESS)?;
+        finite_at_most(&format!("{key}.damping"), w.damping, limits::MAX_STIFFNESS)?;
         for (j, v) in w.point.iter().enumerate() {
-            limit(&format!("{key}.point[{j}]"), *v, limits::MAX_POSITION)?;
+            finite_at_most(&format!("{key}.point[{j}]"), *v, limits::MAX_POSITION)?;
         }
     }
-    if let Some(r) = s.sensor.rate_hz {
-        positive("sensor.rate_hz", r)?;
-    }
+    // The sensor's own rules (rate > 0, noise, drift and delay >= 0, finite bias) are
+    // `ForceSensor::new`'s; here only the file's magnitude limits.
     for (j, v) in s.sensor.bias.iter().enumerate() {
-        at_most(&format!("sensor.bias[{j}]"), *v, limits::MAX_FORCE)?;
+        finite_at_most(&format!("sensor.bias[{j}]"), *v, limits::MAX_FORCE)?;
     }
     for (key, v) in [
         ("sensor.noise_std", s.sensor.noise_std),
         ("sensor.drift_rate", s.sensor.drift_rate),
         ("sensor.drift_bound", s.sensor.drift_bound),
     ] {
-        at_most(key, v, limits::MAX_FORCE)?;
+        finite_at_most(key, v, limits::MAX_FORCE)?;
     }
     match &s.trajectory {
         TrajectoryConfig::Polyline { points, speed } => {
