@@ -9,7 +9,8 @@ use mm_sim::run::Simulation;
 use mm_sim::scenario::{self, LoadedScenario};
 use std::path::Path;
 
-fn build_error(replace: (&str, &str)) -> String {
+fn build_error<S: AsRef<str>>(replace: (&str, S)) -> String {
+    let replace = (replace.0, replace.1.as_ref());
     let path =
         Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/fig5_13_wall_block.toml");
     let text = std::fs::read_to_string(&path).unwrap();
@@ -83,7 +84,7 @@ fn each_sensor_rule_is_reported_under_the_files_key() {
         (
             "[[walls]]",
             // A [sensor] table before the walls (the scenario has none).
-            Box::leak(format!("[sensor]\n{table}\n\n[[walls]]").into_boxed_str()) as &str,
+            format!("[sensor]\n{table}\n\n[[walls]]"),
         )
     };
     let cases = [

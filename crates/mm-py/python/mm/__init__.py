@@ -205,7 +205,8 @@ def run(
     it propagates unchanged (with a note naming the step).
 
     ``keep="summary"`` returns only the summary (``trajectory`` empty), computed online in
-    memory independent of the duration (a 5e6-step run needs a few MB instead of GB).
+    memory independent of the duration (over 200,000 steps the peak RSS grows < 5 MB:
+    ``tests/test_hardening.py``).
 
     Ctrl-C stops the run within ~0.1 s and raises ``KeyboardInterrupt`` whose ``partial``
     attribute is the ``RunResult`` of the steps run (``summary["status"] == "cancelled"``)."""
